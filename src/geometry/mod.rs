@@ -1,1 +1,429 @@
-//! (to be built)
+//! The domain: a polygon with holes (2D), with a marker on every boundary edge, validated with
+//! exact predicates; inside tests and projection onto the boundary for the bubble packer.
+//! 3D domains (box, extrusion, faceted surfaces) are described by their planar faces.
+
+pub mod predicates;
+
+use crate::{Error, Result};
+use predicates::{orient2d, segments_intersect};
+
+/// A boundary segment of a 2D domain.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Segment {
+    /// Start point.
+    pub a: [f64; 2],
+    /// End point.
+    pub b: [f64; 2],
+    /// The marker carried to the mesh's boundary edges.
+    pub marker: i32,
+    /// Indices of the start and end vertices in `Domain2::vertices`.
+    pub ends: [usize; 2],
+}
+
+/// A polygon with holes: loop 0 is the outer boundary, the others are holes. Loops may have
+/// either orientation; the inside is what the outer loop encloses and no hole does.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Domain2 {
+    /// The loops' vertices, loop after loop.
+    pub vertices: Vec<[f64; 2]>,
+    /// Where each loop starts in `vertices` (and, last, `vertices.len()`).
+    pub loop_starts: Vec<usize>,
+    /// The boundary segments: edge i of a loop joins its vertex i to vertex i + 1.
+    pub segments: Vec<Segment>,
+    /// Horizontal bands of segment indices, for inside tests that do not scan every segment.
+    bands: Bands,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+struct Bands {
+    y0: f64,
+    dy: f64,
+    lists: Vec<Vec<u32>>,
+}
+
+impl Domain2 {
+    /// Builds and validates a domain from loops (outer first) and the marker of each edge.
+    /// `names` name the loops in error messages (e.g. `geometry.outer`, `geometry.holes[0]`).
+    pub fn from_named_loops(loops: Vec<Vec<[f64; 2]>>, markers: Vec<Vec<i32>>, names: &[String]) -> Result<Self> {
+        let name = |k: usize| names.get(k).cloned().unwrap_or_else(|| format!("loop {k}"));
+        if loops.is_empty() {
+            return Err(Error::input("geometry: no outer loop"));
+        }
+        for (k, lp) in loops.iter().enumerate() {
+            if lp.len() < 3 {
+                return Err(Error::input(format!(
+                    "{}: {} vertices; a loop needs at least 3",
+                    name(k),
+                    lp.len()
+                )));
+            }
+            if let Some(i) = lp.iter().position(|p| !p[0].is_finite() || !p[1].is_finite()) {
+                return Err(Error::input(format!("{}: vertex {i} has a non-finite coordinate", name(k))));
+            }
+            if markers[k].len() != lp.len() {
+                return Err(Error::input(format!(
+                    "{}: {} markers for {} edges",
+                    name(k),
+                    markers[k].len(),
+                    lp.len()
+                )));
+            }
+        }
+        let mut vertices = Vec::new();
+        let mut loop_starts = vec![0];
+        let mut segments = Vec::new();
+        for (lp, mk) in loops.iter().zip(&markers) {
+            let s = vertices.len();
+            let n = lp.len();
+            vertices.extend_from_slice(lp);
+            for i in 0..n {
+                segments.push(Segment { a: lp[i], b: lp[(i + 1) % n], marker: mk[i], ends: [s + i, s + (i + 1) % n] });
+            }
+            loop_starts.push(vertices.len());
+        }
+        let bands = Bands::new(&segments);
+        let d = Domain2 { vertices, loop_starts, segments, bands };
+        d.validate(&name)?;
+        Ok(d)
+    }
+
+    /// [`Domain2::from_named_loops`] with loops named `loop 0`, `loop 1`, ...
+    pub fn from_loops(loops: Vec<Vec<[f64; 2]>>, markers: Vec<Vec<i32>>) -> Result<Self> {
+        Self::from_named_loops(loops, markers, &[])
+    }
+
+    /// The number of loops.
+    pub fn n_loops(&self) -> usize {
+        self.loop_starts.len() - 1
+    }
+
+    /// The vertices of loop `k`.
+    pub fn loop_vertices(&self, k: usize) -> &[[f64; 2]] {
+        &self.vertices[self.loop_starts[k]..self.loop_starts[k + 1]]
+    }
+
+    /// Which loop vertex `v` belongs to.
+    pub fn loop_of_vertex(&self, v: usize) -> usize {
+        self.loop_starts.partition_point(|&s| s <= v) - 1
+    }
+
+    /// Area: the outer loop's less the holes'.
+    pub fn area(&self) -> f64 {
+        let a = |k: usize| signed_area(self.loop_vertices(k)).abs();
+        a(0) - (1..self.n_loops()).map(a).sum::<f64>()
+    }
+
+    /// Axis-aligned bounding box (min, max).
+    pub fn bounding_box(&self) -> ([f64; 2], [f64; 2]) {
+        bbox(self.loop_vertices(0))
+    }
+
+    /// The interior angle at vertex `v` in radians (measured inside the domain).
+    pub fn interior_angle(&self, v: usize) -> f64 {
+        let k = self.loop_of_vertex(v);
+        let (s, e) = (self.loop_starts[k], self.loop_starts[k + 1]);
+        let n = e - s;
+        let i = v - s;
+        let prev = self.vertices[s + (i + n - 1) % n];
+        let next = self.vertices[s + (i + 1) % n];
+        let p = self.vertices[v];
+        let a1 = (prev[1] - p[1]).atan2(prev[0] - p[0]);
+        let a2 = (next[1] - p[1]).atan2(next[0] - p[0]);
+        let mut ang = a1 - a2; // counter-clockwise sweep from next to prev
+        while ang < 0.0 {
+            ang += 2.0 * std::f64::consts::PI;
+        }
+        // The sweep from next to prev is inside for a counter-clockwise outer loop and for a
+        // clockwise hole; flip it otherwise.
+        let ccw = signed_area(self.loop_vertices(k)) > 0.0;
+        if ccw == (k == 0) {
+            ang
+        } else {
+            2.0 * std::f64::consts::PI - ang
+        }
+    }
+
+    /// True when `p` lies strictly inside the domain (even-odd rule over all loops; points on
+    /// the boundary may go either way).
+    pub fn contains(&self, p: [f64; 2]) -> bool {
+        let mut inside = false;
+        for &s in self.bands.list(p[1]) {
+            let s = &self.segments[s as usize];
+            let (a, b) = (s.a, s.b);
+            if (a[1] > p[1]) != (b[1] > p[1]) {
+                // the crossing is to the right of p when p is left of the upward edge
+                let o = orient2d(a, b, p);
+                if (b[1] > a[1]) == (o > 0.0) {
+                    inside = !inside;
+                }
+            }
+        }
+        inside
+    }
+
+    /// The closest boundary point to `p`, with the index of its segment.
+    pub fn closest_boundary_point(&self, p: [f64; 2]) -> ([f64; 2], usize) {
+        let mut best = (f64::INFINITY, p, 0);
+        for (k, s) in self.segments.iter().enumerate() {
+            let q = closest_on_segment(s.a, s.b, p);
+            let d = dist2(p, q);
+            if d < best.0 {
+                best = (d, q, k);
+            }
+        }
+        (best.1, best.2)
+    }
+
+    fn validate(&self, name: &dyn Fn(usize) -> String) -> Result<()> {
+        let nl = self.n_loops();
+        let loop_of_seg: Vec<usize> =
+            (0..self.segments.len()).map(|s| self.loop_of_vertex(self.segments[s].ends[0])).collect();
+        let local = |s: usize| s - self.loop_starts[loop_of_seg[s]];
+        let fmt_pt = |p: [f64; 2]| format!("({}, {})", p[0], p[1]);
+        // zero-length edges and duplicate vertices
+        for (s, seg) in self.segments.iter().enumerate() {
+            if seg.a == seg.b {
+                let k = loop_of_seg[s];
+                let i = local(s);
+                let n = self.loop_vertices(k).len();
+                return Err(Error::input(format!(
+                    "{}: edge {i} (vertex {i} -> {}) has zero length at {}",
+                    name(k),
+                    (i + 1) % n,
+                    fmt_pt(seg.a)
+                )));
+            }
+        }
+        let mut order: Vec<usize> = (0..self.vertices.len()).collect();
+        order.sort_by(|&i, &j| self.vertices[i].partial_cmp(&self.vertices[j]).unwrap().then(i.cmp(&j)));
+        for w in order.windows(2) {
+            if self.vertices[w[0]] == self.vertices[w[1]] {
+                let (ka, kb) = (self.loop_of_vertex(w[0]), self.loop_of_vertex(w[1]));
+                let (ia, ib) = (w[0] - self.loop_starts[ka], w[1] - self.loop_starts[kb]);
+                let what = if ka == kb {
+                    format!("{}: vertices {ia} and {ib} coincide", name(ka))
+                } else {
+                    format!("{} vertex {ia} and {} vertex {ib} coincide", name(ka), name(kb))
+                };
+                return Err(Error::input(format!("{what} at {}", fmt_pt(self.vertices[w[0]]))));
+            }
+        }
+        // crossings: a sweep over x-sorted segment boxes keeps this near-linear for tidy input
+        let n = self.segments.len();
+        let lo = |s: &Segment| s.a[0].min(s.b[0]);
+        let hi = |s: &Segment| s.a[0].max(s.b[0]);
+        let mut by_x: Vec<usize> = (0..n).collect();
+        by_x.sort_by(|&i, &j| lo(&self.segments[i]).partial_cmp(&lo(&self.segments[j])).unwrap().then(i.cmp(&j)));
+        let mut found: Option<(usize, usize)> = None;
+        for (pos, &i) in by_x.iter().enumerate() {
+            let si = &self.segments[i];
+            for &j in &by_x[pos + 1..] {
+                let sj = &self.segments[j];
+                if lo(sj) > hi(si) {
+                    break;
+                }
+                if si.a[1].max(si.b[1]) < sj.a[1].min(sj.b[1]) || sj.a[1].max(sj.b[1]) < si.a[1].min(si.b[1]) {
+                    continue;
+                }
+                let shared = si.ends.iter().any(|v| sj.ends.contains(v));
+                let bad = if shared {
+                    // adjacent edges meet only at their shared vertex unless one folds back
+                    let (p, q, r) = if si.ends[1] == sj.ends[0] {
+                        (si.a, si.b, sj.b)
+                    } else if sj.ends[1] == si.ends[0] {
+                        (sj.a, sj.b, si.b)
+                    } else {
+                        (si.a, si.b, sj.a) // a two-edge loop cannot occur (loops have >= 3)
+                    };
+                    orient2d(p, q, r) == 0.0 && (q[0] - p[0]) * (r[0] - q[0]) + (q[1] - p[1]) * (r[1] - q[1]) < 0.0
+                } else {
+                    segments_intersect(si.a, si.b, sj.a, sj.b)
+                };
+                if bad {
+                    let (i, j) = (i.min(j), i.max(j));
+                    if found.is_none_or(|f| (i, j) < f) {
+                        found = Some((i, j));
+                    }
+                }
+            }
+        }
+        if let Some((i, j)) = found {
+            let (ki, kj) = (loop_of_seg[i], loop_of_seg[j]);
+            let near = fmt_pt(self.segments[j].a);
+            return Err(Error::input(if ki == kj {
+                format!("{}: self-intersecting: edge {} crosses edge {} (near {near})", name(ki), local(i), local(j))
+            } else {
+                format!("{} edge {} crosses {} edge {} (near {near})", name(kj), local(j), name(ki), local(i))
+            }));
+        }
+        // no crossings: each hole is wholly inside or outside every other loop
+        let inside_loop = |p: [f64; 2], k: usize| point_in_loop(p, self.loop_vertices(k));
+        for h in 1..nl {
+            let p = self.loop_vertices(h)[0];
+            if !inside_loop(p, 0) {
+                return Err(Error::input(format!("{} lies outside {}", name(h), name(0))));
+            }
+            for g in 1..nl {
+                if g != h && inside_loop(p, g) {
+                    return Err(Error::input(format!("{} lies inside {}", name(h), name(g))));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Bands {
+    fn new(segments: &[Segment]) -> Bands {
+        let (mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY);
+        for s in segments {
+            y0 = y0.min(s.a[1]).min(s.b[1]);
+            y1 = y1.max(s.a[1]).max(s.b[1]);
+        }
+        let nb = ((segments.len() as f64).sqrt().ceil() as usize).clamp(1, 4096);
+        let dy = ((y1 - y0) / nb as f64).max(f64::MIN_POSITIVE);
+        let mut lists = vec![Vec::new(); nb];
+        for (k, s) in segments.iter().enumerate() {
+            if !(s.a[1].is_finite() && s.b[1].is_finite()) {
+                continue;
+            }
+            let b0 = (((s.a[1].min(s.b[1]) - y0) / dy) as usize).min(nb - 1);
+            let b1 = (((s.a[1].max(s.b[1]) - y0) / dy) as usize).min(nb - 1);
+            for l in &mut lists[b0..=b1] {
+                l.push(k as u32);
+            }
+        }
+        Bands { y0, dy, lists }
+    }
+
+    fn list(&self, y: f64) -> &[u32] {
+        let b = (y - self.y0) / self.dy;
+        if !(b >= 0.0) || b as usize >= self.lists.len() + 1 {
+            return &[];
+        }
+        &self.lists[(b as usize).min(self.lists.len() - 1)]
+    }
+}
+
+/// Signed area of a closed polygon (positive when counter-clockwise).
+pub fn signed_area(lp: &[[f64; 2]]) -> f64 {
+    let n = lp.len();
+    0.5 * (0..n).map(|i| lp[i][0] * lp[(i + 1) % n][1] - lp[(i + 1) % n][0] * lp[i][1]).sum::<f64>()
+}
+
+/// Even-odd inside test of `p` against one closed loop.
+pub fn point_in_loop(p: [f64; 2], lp: &[[f64; 2]]) -> bool {
+    let n = lp.len();
+    let mut inside = false;
+    for i in 0..n {
+        let (a, b) = (lp[i], lp[(i + 1) % n]);
+        if (a[1] > p[1]) != (b[1] > p[1]) {
+            let o = orient2d(a, b, p);
+            if (b[1] > a[1]) == (o > 0.0) {
+                inside = !inside;
+            }
+        }
+    }
+    inside
+}
+
+/// Axis-aligned bounding box of points.
+pub fn bbox(pts: &[[f64; 2]]) -> ([f64; 2], [f64; 2]) {
+    let mut lo = [f64::INFINITY; 2];
+    let mut hi = [f64::NEG_INFINITY; 2];
+    for p in pts {
+        for d in 0..2 {
+            lo[d] = lo[d].min(p[d]);
+            hi[d] = hi[d].max(p[d]);
+        }
+    }
+    (lo, hi)
+}
+
+/// The point of segment a-b closest to p.
+pub fn closest_on_segment(a: [f64; 2], b: [f64; 2], p: [f64; 2]) -> [f64; 2] {
+    let ab = [b[0] - a[0], b[1] - a[1]];
+    let l2 = ab[0] * ab[0] + ab[1] * ab[1];
+    let t = (((p[0] - a[0]) * ab[0] + (p[1] - a[1]) * ab[1]) / l2).clamp(0.0, 1.0);
+    [a[0] + t * ab[0], a[1] + t * ab[1]]
+}
+
+/// Squared distance.
+#[inline]
+pub fn dist2<const D: usize>(a: [f64; D], b: [f64; D]) -> f64 {
+    let mut s = 0.0;
+    for d in 0..D {
+        s += (a[d] - b[d]) * (a[d] - b[d]);
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sq() -> Vec<[f64; 2]> {
+        vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]
+    }
+
+    fn names() -> Vec<String> {
+        vec!["geometry.outer".into(), "geometry.holes[0]".into(), "geometry.holes[1]".into()]
+    }
+
+    fn err(loops: Vec<Vec<[f64; 2]>>) -> String {
+        let markers = loops.iter().map(|l| vec![1; l.len()]).collect();
+        Domain2::from_named_loops(loops, markers, &names()).unwrap_err().to_string()
+    }
+
+    #[test]
+    fn lshape_area_inside_angles() {
+        let l = vec![[0.0, 0.0], [1.0, 0.0], [1.0, 0.5], [0.5, 0.5], [0.5, 1.0], [0.0, 1.0]];
+        let d = Domain2::from_loops(vec![l], vec![vec![1, 2, 3, 4, 5, 6]]).unwrap();
+        assert!((d.area() - 0.75).abs() < 1e-15);
+        assert!(d.contains([0.25, 0.75]) && !d.contains([0.75, 0.75]) && !d.contains([2.0, 0.1]));
+        assert!((d.interior_angle(3) - 1.5 * std::f64::consts::PI).abs() < 1e-12);
+        assert!((d.interior_angle(0) - 0.5 * std::f64::consts::PI).abs() < 1e-12);
+    }
+
+    #[test]
+    fn holes_of_either_orientation() {
+        let hole = vec![[0.4, 0.4], [0.4, 0.6], [0.6, 0.6], [0.6, 0.4]];
+        let d = Domain2::from_loops(vec![sq(), hole], vec![vec![1; 4], vec![0; 4]]).unwrap();
+        assert!((d.area() - 0.96).abs() < 1e-12);
+        assert!(!d.contains([0.5, 0.5]) && d.contains([0.2, 0.5]));
+        assert!((d.interior_angle(5) - 1.5 * std::f64::consts::PI).abs() < 1e-12);
+    }
+
+    #[test]
+    fn bad_loops_are_named() {
+        assert_eq!(err(vec![vec![[0.0, 0.0], [1.0, 0.0]]]), "geometry.outer: 2 vertices; a loop needs at least 3");
+        assert_eq!(
+            err(vec![vec![[0.0, 0.0], [f64::NAN, 0.0], [1.0, 1.0]]]),
+            "geometry.outer: vertex 1 has a non-finite coordinate"
+        );
+        assert_eq!(
+            err(vec![vec![[0.0, 0.0], [1.0, 0.0], [1.0, 0.0], [0.0, 1.0]]]),
+            "geometry.outer: edge 1 (vertex 1 -> 2) has zero length at (1, 0)"
+        );
+        assert_eq!(
+            err(vec![vec![[0.0, 0.0], [1.0, 0.0], [0.5, 0.5], [1.0, 1.0], [0.0, 1.0], [0.5, 0.5]]]),
+            "geometry.outer: vertices 2 and 5 coincide at (0.5, 0.5)"
+        );
+        assert_eq!(
+            err(vec![vec![[0.0, 0.0], [1.0, 1.0], [1.0, 0.0], [0.0, 1.0]]]),
+            "geometry.outer: self-intersecting: edge 0 crosses edge 2 (near (1, 0))"
+        );
+        let crossing = vec![[0.5, 0.5], [1.5, 0.5], [1.5, 0.7]];
+        assert_eq!(err(vec![sq(), crossing]), "geometry.holes[0] edge 0 crosses geometry.outer edge 1 (near (0.5, 0.5))");
+        let outside = vec![[2.0, 2.0], [3.0, 2.0], [3.0, 3.0]];
+        assert_eq!(err(vec![sq(), outside]), "geometry.holes[0] lies outside geometry.outer");
+        let big = vec![[0.2, 0.2], [0.8, 0.2], [0.8, 0.8], [0.2, 0.8]];
+        let small = vec![[0.4, 0.4], [0.6, 0.4], [0.6, 0.6]];
+        assert_eq!(err(vec![sq(), big, small]), "geometry.holes[1] lies inside geometry.holes[0]");
+        let a = vec![[0.1, 0.1], [0.5, 0.1], [0.5, 0.5]];
+        let b = vec![[0.3, 0.05], [0.6, 0.3], [0.3, 0.3]];
+        assert!(err(vec![sq(), a, b]).contains("crosses"));
+        // a loop that folds back on itself along a line
+        assert!(err(vec![vec![[0.0, 0.0], [2.0, 0.0], [1.0, 0.0]]]).contains("self-intersecting"));
+    }
+}

@@ -1,1 +1,155 @@
-//! (to be built)
+//! Size fields h(x), the target edge length, which sets each bubble's diameter: uniform, a
+//! compiled expression, or a background mesh with nodal sizes (the adaptive loop's output, eq. 16),
+//! optionally graded so that |grad h| stays under a bound, as Gmsh's and mmg's `hgrad` do.
+
+pub mod background;
+pub mod expr;
+
+use crate::{Error, Result};
+pub use background::Background;
+pub use expr::Expr;
+
+/// The default limit on |grad h| (the contract's `grading = 0.3`).
+pub const DEFAULT_GRADING: f64 = 0.3;
+
+/// A target edge length h(x) over a 2D or 3D domain.
+#[derive(Clone, Debug)]
+pub struct SizeField {
+    kind: Kind,
+    /// Where the field came from, for error messages (`size.h`, `size.expr`, a file name).
+    pub origin: String,
+}
+
+#[derive(Clone, Debug)]
+enum Kind {
+    Uniform(f64),
+    Expr(Expr),
+    Background2(Background<2>),
+    Background3(Background<3>),
+}
+
+impl SizeField {
+    /// A uniform size; `h` must be positive and finite.
+    pub fn uniform(h: f64) -> Result<Self> {
+        if !(h > 0.0 && h.is_finite()) {
+            return Err(Error::input(format!("size.h: {h} is not a positive finite length")));
+        }
+        Ok(SizeField { kind: Kind::Uniform(h), origin: "size.h".into() })
+    }
+
+    /// A size given by an expression in x, y (and z).
+    pub fn expr(e: Expr) -> Self {
+        if let Some(c) = e.constant() {
+            if c > 0.0 && c.is_finite() {
+                return SizeField { kind: Kind::Uniform(c), origin: "size.expr".into() };
+            }
+        }
+        SizeField { kind: Kind::Expr(e), origin: "size.expr".into() }
+    }
+
+    /// A size interpolated linearly on a 2D background mesh.
+    pub fn background2(bg: Background<2>, origin: impl Into<String>) -> Self {
+        SizeField { kind: Kind::Background2(bg), origin: origin.into() }
+    }
+
+    /// A size interpolated linearly on a 3D background mesh.
+    pub fn background3(bg: Background<3>, origin: impl Into<String>) -> Self {
+        SizeField { kind: Kind::Background3(bg), origin: origin.into() }
+    }
+
+    /// The uniform value, when the field is uniform.
+    pub fn as_uniform(&self) -> Option<f64> {
+        match self.kind {
+            Kind::Uniform(h) => Some(h),
+            _ => None,
+        }
+    }
+
+    /// h at a point of dimension `D` (unchecked: may be non-positive or NaN for a bad field).
+    #[inline]
+    pub fn h<const D: usize>(&self, p: &[f64; D]) -> f64 {
+        match &self.kind {
+            Kind::Uniform(h) => *h,
+            Kind::Expr(e) => e.eval_at(p),
+            Kind::Background2(b) => b.eval_slice(p),
+            Kind::Background3(b) => b.eval_slice(p),
+        }
+    }
+
+    /// h at a point, or the error that names the field and the point where it is not a
+    /// positive finite length.
+    pub fn h_checked<const D: usize>(&self, p: &[f64; D]) -> Result<f64> {
+        let h = self.h(p);
+        if h > 0.0 && h.is_finite() {
+            Ok(h)
+        } else {
+            let at: Vec<String> = p.iter().map(|c| format!("{c}")).collect();
+            Err(Error::input(format!(
+                "{}: h = {h} at ({}); sizes must be positive and finite",
+                self.origin,
+                at.join(", ")
+            )))
+        }
+    }
+
+    /// Limits |grad h| to `grading` on a 2D domain's bounding box: an expression whose gradient
+    /// already stays under the limit is kept exact; otherwise it is sampled on a quadtree that
+    /// follows h and the samples are corrected (`Background::grade`).
+    pub fn graded_2d(self, lo: [f64; 2], hi: [f64; 2], grading: f64) -> Result<Self> {
+        match self.kind {
+            Kind::Uniform(_) => Ok(self),
+            Kind::Background2(mut b) => {
+                b.grade(grading);
+                Ok(SizeField { kind: Kind::Background2(b), origin: self.origin })
+            }
+            Kind::Expr(_) => {
+                let mut bg = Background::<2>::sample_2d(&|p| self.h(p), lo, hi)
+                    .map_err(|e| e.context(&self.origin))?;
+                if bg.max_gradient() <= grading * (1.0 + 1e-9) {
+                    return Ok(self);
+                }
+                bg.grade(grading);
+                Ok(SizeField { kind: Kind::Background2(bg), origin: self.origin })
+            }
+            Kind::Background3(_) => Ok(self),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn uniform_rejects_bad_sizes() {
+        assert_eq!(SizeField::uniform(0.0).unwrap_err().to_string(), "size.h: 0 is not a positive finite length");
+        assert!(SizeField::uniform(f64::NAN).is_err());
+        assert!(SizeField::uniform(-1.0).is_err());
+        assert_eq!(SizeField::uniform(0.5).unwrap().h(&[0.3, 0.2]), 0.5);
+    }
+
+    #[test]
+    fn checked_names_the_point() {
+        let f = SizeField::expr(Expr::parse("x - 0.5").unwrap());
+        assert_eq!(
+            f.h_checked(&[0.25, 1.0]).unwrap_err().to_string(),
+            "size.expr: h = -0.25 at (0.25, 1); sizes must be positive and finite"
+        );
+    }
+
+    #[test]
+    fn gentle_expression_kept_steep_one_graded() {
+        let gentle = SizeField::expr(Expr::parse("0.05 + 0.1*x").unwrap());
+        let g = gentle.graded_2d([0.0, 0.0], [1.0, 1.0], 0.3).unwrap();
+        assert!(matches!(g.kind, Kind::Expr(_)));
+        // a jump from 0.01 to 0.2 across x = 0.5: grading must make it a ramp of slope <= 0.3
+        let steep = SizeField::expr(Expr::parse("0.01 + 0.19*(x > 0.5)".replace("(x > 0.5)", "max(0, min(1, 1000*(x-0.5)))").as_str()).unwrap());
+        let g = steep.graded_2d([0.0, 0.0], [1.0, 1.0], 0.3).unwrap();
+        assert!(matches!(g.kind, Kind::Background2(_)));
+        let h1 = g.h(&[0.52, 0.5]);
+        assert!(h1 <= 0.01 + 0.3 * 0.03 + 1e-3, "graded h just past the jump: {h1}");
+        assert!((g.h(&[0.2, 0.5]) - 0.01).abs() < 1e-3);
+        let far = g.h(&[0.99, 0.5]);
+        assert!(far > 0.1 && far <= 0.2 + 1e-9, "{far}");
+    }
+}

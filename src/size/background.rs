@@ -1,0 +1,448 @@
+//! A background mesh with nodal sizes, interpolated linearly and located through a bucket grid:
+//! how the adaptive loop hands its new sizes (eq. 16) to the bubble packer, and how a
+//! `background = "previous.msh"` field is read. `grade` limits |grad h| along mesh edges.
+
+use crate::{Error, Result};
+use std::cmp::Ordering;
+use std::collections::BinaryHeap;
+
+/// A simplex mesh in `D` dimensions with a size at each node.
+#[derive(Clone, Debug)]
+pub struct Background<const D: usize> {
+    nodes: Vec<[f64; D]>,
+    simplices: Vec<u32>,
+    sizes: Vec<f64>,
+    grid: Grid<D>,
+}
+
+#[derive(Clone, Debug)]
+struct Grid<const D: usize> {
+    lo: [f64; D],
+    cell: f64,
+    dims: [usize; D],
+    starts: Vec<u32>,
+    items: Vec<u32>,
+}
+
+impl<const D: usize> Background<D> {
+    /// Builds the field from nodes, simplices (`D + 1` indices each) and nodal sizes. Sizes must
+    /// be positive and finite; `origin` names the source in errors.
+    pub fn new(nodes: Vec<[f64; D]>, simplices: Vec<u32>, sizes: Vec<f64>, origin: &str) -> Result<Self> {
+        if nodes.len() != sizes.len() {
+            return Err(Error::input(format!("{origin}: {} nodes but {} sizes", nodes.len(), sizes.len())));
+        }
+        if simplices.is_empty() {
+            return Err(Error::input(format!("{origin}: the background mesh has no elements")));
+        }
+        if let Some(i) = sizes.iter().position(|h| !(*h > 0.0 && h.is_finite())) {
+            return Err(Error::input(format!(
+                "{origin}: size {} at node {} is not a positive finite length",
+                sizes[i],
+                i + 1
+            )));
+        }
+        if let Some(&v) = simplices.iter().find(|&&v| v as usize >= nodes.len()) {
+            return Err(Error::input(format!("{origin}: element refers to node {} of {}", v + 1, nodes.len())));
+        }
+        let grid = Grid::build(&nodes, &simplices);
+        Ok(Background { nodes, simplices, sizes, grid })
+    }
+
+    /// The nodes.
+    pub fn nodes(&self) -> &[[f64; D]] {
+        &self.nodes
+    }
+
+    /// The nodal sizes.
+    pub fn sizes(&self) -> &[f64] {
+        &self.sizes
+    }
+
+    /// The interpolated size at `p` (the nearest simplex's value, extrapolated no further than
+    /// its nodes' range, when `p` is outside the mesh).
+    pub fn eval(&self, p: &[f64; D]) -> f64 {
+        let c = self.grid.cell_of(p);
+        let mut best = (f64::NEG_INFINITY, [0.0; 4], 0usize);
+        let mut ring = 0usize;
+        loop {
+            let mut any = false;
+            self.grid.for_ring(c, ring, |s| {
+                any = true;
+                let (lam, minl) = self.barycentric(s as usize, p);
+                if minl > best.0 || (minl == best.0 && (s as usize) < best.2) {
+                    best = (minl, lam, s as usize);
+                }
+            });
+            if best.0 >= -1e-12 || (any && ring > 0) || ring > self.grid.dims.iter().copied().max().unwrap_or(1) {
+                break;
+            }
+            ring += 1;
+        }
+        let s = best.2;
+        let simplex = &self.simplices[s * (D + 1)..(s + 1) * (D + 1)];
+        // clamp outside points to the simplex so that the value stays within its nodes' range
+        let mut lam = best.1;
+        let mut sum = 0.0;
+        for l in lam.iter_mut().take(D + 1) {
+            *l = l.max(0.0);
+            sum += *l;
+        }
+        (0..=D).map(|k| lam[k] / sum * self.sizes[simplex[k] as usize]).sum()
+    }
+
+    /// `eval` from a slice of length D (for callers generic over the dimension).
+    pub fn eval_slice(&self, p: &[f64]) -> f64 {
+        let mut q = [0.0; D];
+        q.copy_from_slice(&p[..D]);
+        self.eval(&q)
+    }
+
+    fn barycentric(&self, s: usize, p: &[f64; D]) -> ([f64; 4], f64) {
+        let v = &self.simplices[s * (D + 1)..(s + 1) * (D + 1)];
+        let x0 = self.nodes[v[0] as usize];
+        // solve [x1-x0 ... xD-x0] lam' = p - x0 by Cramer's rule (D <= 3)
+        let mut m = [[0.0; 3]; 3];
+        let mut r = [0.0; 3];
+        for i in 0..D {
+            for j in 0..D {
+                m[i][j] = self.nodes[v[j + 1] as usize][i] - x0[i];
+            }
+            r[i] = p[i] - x0[i];
+        }
+        let mut lam = [0.0; 4];
+        if D == 2 {
+            let det = m[0][0] * m[1][1] - m[0][1] * m[1][0];
+            lam[1] = (r[0] * m[1][1] - m[0][1] * r[1]) / det;
+            lam[2] = (m[0][0] * r[1] - r[0] * m[1][0]) / det;
+        } else {
+            let det3 = |a: [[f64; 3]; 3]| {
+                a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1]) - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0])
+                    + a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0])
+            };
+            let det = det3(m);
+            for k in 0..3 {
+                let mut a = m;
+                for i in 0..3 {
+                    a[i][k] = r[i];
+                }
+                lam[k + 1] = det3(a) / det;
+            }
+        }
+        lam[0] = 1.0 - lam[1..=D].iter().sum::<f64>();
+        let minl = lam[..=D].iter().copied().fold(f64::INFINITY, f64::min);
+        (lam, if minl.is_nan() { f64::NEG_INFINITY } else { minl })
+    }
+
+    fn edges(&self) -> Vec<(u32, u32)> {
+        let mut e: Vec<(u32, u32)> = Vec::with_capacity(self.simplices.len() * D);
+        for s in self.simplices.chunks_exact(D + 1) {
+            for i in 0..=D {
+                for j in i + 1..=D {
+                    e.push((s[i].min(s[j]), s[i].max(s[j])));
+                }
+            }
+        }
+        e.sort_unstable();
+        e.dedup();
+        e
+    }
+
+    /// The largest |h_i - h_j| / |x_i - x_j| over the mesh edges.
+    pub fn max_gradient(&self) -> f64 {
+        self.edges()
+            .iter()
+            .map(|&(a, b)| {
+                let l = crate::geometry::dist2(self.nodes[a as usize], self.nodes[b as usize]).sqrt();
+                (self.sizes[a as usize] - self.sizes[b as usize]).abs() / l
+            })
+            .fold(0.0, f64::max)
+    }
+
+    /// Limits the growth of h along edges to `grading`: h_j <= h_i + grading |x_i - x_j|, the
+    /// smallest field above the given one with that property on the mesh graph (a Dijkstra
+    /// sweep from the smallest sizes, so each node is settled once).
+    pub fn grade(&mut self, grading: f64) {
+        if !(grading > 0.0 && grading.is_finite()) {
+            return;
+        }
+        let n = self.nodes.len();
+        let mut adj_start = vec![0u32; n + 1];
+        let edges = self.edges();
+        for &(a, b) in &edges {
+            adj_start[a as usize + 1] += 1;
+            adj_start[b as usize + 1] += 1;
+        }
+        for i in 0..n {
+            adj_start[i + 1] += adj_start[i];
+        }
+        let mut fill = adj_start.clone();
+        let mut adj = vec![0u32; edges.len() * 2];
+        for &(a, b) in &edges {
+            adj[fill[a as usize] as usize] = b;
+            fill[a as usize] += 1;
+            adj[fill[b as usize] as usize] = a;
+            fill[b as usize] += 1;
+        }
+        #[derive(PartialEq)]
+        struct Item(f64, u32);
+        impl Eq for Item {}
+        impl PartialOrd for Item {
+            fn partial_cmp(&self, o: &Self) -> Option<Ordering> {
+                Some(self.cmp(o))
+            }
+        }
+        impl Ord for Item {
+            fn cmp(&self, o: &Self) -> Ordering {
+                o.0.total_cmp(&self.0).then(o.1.cmp(&self.1))
+            }
+        }
+        let mut heap: BinaryHeap<Item> = (0..n as u32).map(|i| Item(self.sizes[i as usize], i)).collect();
+        let mut done = vec![false; n];
+        while let Some(Item(h, i)) = heap.pop() {
+            if done[i as usize] || h > self.sizes[i as usize] {
+                continue;
+            }
+            done[i as usize] = true;
+            for &j in &adj[adj_start[i as usize] as usize..adj_start[i as usize + 1] as usize] {
+                let l = crate::geometry::dist2(self.nodes[i as usize], self.nodes[j as usize]).sqrt();
+                let cand = h + grading * l;
+                if cand < self.sizes[j as usize] {
+                    self.sizes[j as usize] = cand;
+                    heap.push(Item(cand, j));
+                }
+            }
+        }
+    }
+}
+
+impl Background<2> {
+    /// Samples `h` on the corners of a quadtree over the box [lo, hi] refined until each leaf
+    /// is at most half the smallest h at its corners and centre, then triangulates the corners.
+    pub fn sample_2d(h: &dyn Fn(&[f64; 2]) -> f64, lo: [f64; 2], hi: [f64; 2]) -> Result<Self> {
+        const MAX_LEAVES: usize = 4_000_000;
+        let side = (hi[0] - lo[0]).max(hi[1] - lo[1]);
+        let mut stack = vec![(lo, side, 0u32)];
+        let mut pts: Vec<[f64; 2]> = Vec::new();
+        let mut leaves = 0usize;
+        let check = |p: [f64; 2]| -> Result<f64> {
+            let v = h(&p);
+            if v > 0.0 && v.is_finite() {
+                Ok(v)
+            } else {
+                Err(Error::input(format!("h = {v} at ({}, {}); sizes must be positive and finite", p[0], p[1])))
+            }
+        };
+        while let Some((o, s, depth)) = stack.pop() {
+            let corners = [o, [o[0] + s, o[1]], [o[0], o[1] + s], [o[0] + s, o[1] + s], [o[0] + 0.5 * s, o[1] + 0.5 * s]];
+            let mut hmin = f64::INFINITY;
+            for c in corners {
+                hmin = hmin.min(check(c)?);
+            }
+            if s > 0.5 * hmin && depth < 40 {
+                let t = 0.5 * s;
+                for k in 0..4 {
+                    stack.push(([o[0] + t * (k % 2) as f64, o[1] + t * (k / 2) as f64], t, depth + 1));
+                }
+            } else {
+                leaves += 1;
+                if leaves > MAX_LEAVES {
+                    return Err(Error::input(format!(
+                        "h falls to {hmin} somewhere in the domain: too fine to sample (more than {MAX_LEAVES} cells)"
+                    )));
+                }
+                pts.extend_from_slice(&corners[..4]);
+            }
+        }
+        pts.sort_by(|a, b| a.partial_cmp(b).unwrap());
+        pts.dedup();
+        let tri = delaunay_2d(&pts);
+        let sizes = pts.iter().map(|p| h(p)).collect();
+        Background::new(pts, tri, sizes, "size")
+    }
+}
+
+/// Triangles (flat, counter-clockwise) of the Delaunay triangulation of distinct points.
+fn delaunay_2d(pts: &[[f64; 2]]) -> Vec<u32> {
+    use spade::{DelaunayTriangulation, Point2, Triangulation};
+    let verts: Vec<Point2<f64>> = pts.iter().map(|p| Point2::new(p[0], p[1])).collect();
+    let dt = DelaunayTriangulation::<Point2<f64>>::bulk_load_stable(verts).expect("finite sample points");
+    let mut out = Vec::with_capacity(dt.num_inner_faces() * 3);
+    for f in dt.inner_faces() {
+        for v in f.vertices() {
+            out.push(v.fix().index() as u32);
+        }
+    }
+    out
+}
+
+impl<const D: usize> Grid<D> {
+    fn build(nodes: &[[f64; D]], simplices: &[u32]) -> Self {
+        let mut lo = [f64::INFINITY; D];
+        let mut hi = [f64::NEG_INFINITY; D];
+        for p in nodes {
+            for d in 0..D {
+                lo[d] = lo[d].min(p[d]);
+                hi[d] = hi[d].max(p[d]);
+            }
+        }
+        let ns = simplices.len() / (D + 1);
+        let mut vol = 1.0;
+        for d in 0..D {
+            vol *= (hi[d] - lo[d]).max(1e-300);
+        }
+        let cell = (vol / ns.max(1) as f64).powf(1.0 / D as f64).max(1e-300);
+        let mut dims = [1usize; D];
+        for d in 0..D {
+            dims[d] = (((hi[d] - lo[d]) / cell).ceil() as usize).clamp(1, 1 << 16);
+        }
+        let ncell: usize = dims.iter().product();
+        let range = |s: usize| {
+            let v = &simplices[s * (D + 1)..(s + 1) * (D + 1)];
+            let mut a = [usize::MAX; D];
+            let mut b = [0usize; D];
+            for &k in v {
+                let p = nodes[k as usize];
+                for d in 0..D {
+                    let c = (((p[d] - lo[d]) / cell) as usize).min(dims[d] - 1);
+                    a[d] = a[d].min(c);
+                    b[d] = b[d].max(c);
+                }
+            }
+            (a, b)
+        };
+        let mut counts = vec![0u32; ncell + 1];
+        let visit = |s: usize, f: &mut dyn FnMut(usize)| {
+            let (a, b) = range(s);
+            let mut idx = a;
+            loop {
+                let mut lin = 0;
+                for d in (0..D).rev() {
+                    lin = lin * dims[d] + idx[d];
+                }
+                f(lin);
+                let mut d = 0;
+                loop {
+                    if d == D {
+                        return;
+                    }
+                    if idx[d] < b[d] {
+                        idx[d] += 1;
+                        break;
+                    }
+                    idx[d] = a[d];
+                    d += 1;
+                }
+            }
+        };
+        for s in 0..ns {
+            visit(s, &mut |c| counts[c + 1] += 1);
+        }
+        for c in 0..ncell {
+            counts[c + 1] += counts[c];
+        }
+        let mut fill = counts.clone();
+        let mut items = vec![0u32; counts[ncell] as usize];
+        for s in 0..ns {
+            visit(s, &mut |c| {
+                items[fill[c] as usize] = s as u32;
+                fill[c] += 1;
+            });
+        }
+        Grid { lo, cell, dims, starts: counts, items }
+    }
+
+    fn cell_of(&self, p: &[f64; D]) -> [usize; D] {
+        let mut c = [0usize; D];
+        for d in 0..D {
+            let v = (p[d] - self.lo[d]) / self.cell;
+            c[d] = if v > 0.0 { (v as usize).min(self.dims[d] - 1) } else { 0 };
+        }
+        c
+    }
+
+    /// Calls `f` on the simplices of the cells at Chebyshev distance `ring` from `c`.
+    fn for_ring(&self, c: [usize; D], ring: usize, mut f: impl FnMut(u32)) {
+        let r = ring as isize;
+        let mut off = [-r; D];
+        loop {
+            if off.iter().any(|o| o.abs() == r) {
+                let mut lin = 0usize;
+                let mut ok = true;
+                for d in (0..D).rev() {
+                    let x = c[d] as isize + off[d];
+                    if x < 0 || x >= self.dims[d] as isize {
+                        ok = false;
+                        break;
+                    }
+                    lin = lin * self.dims[d] + x as usize;
+                }
+                if ok {
+                    for &s in &self.items[self.starts[lin] as usize..self.starts[lin + 1] as usize] {
+                        f(s);
+                    }
+                }
+            }
+            let mut d = 0;
+            loop {
+                if d == D {
+                    return;
+                }
+                if off[d] < r {
+                    off[d] += 1;
+                    break;
+                }
+                off[d] = -r;
+                d += 1;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn square(n: usize, f: impl Fn([f64; 2]) -> f64) -> Background<2> {
+        let mut nodes = Vec::new();
+        for j in 0..=n {
+            for i in 0..=n {
+                nodes.push([i as f64 / n as f64, j as f64 / n as f64]);
+            }
+        }
+        let mut tris = Vec::new();
+        let id = |i: usize, j: usize| (j * (n + 1) + i) as u32;
+        for j in 0..n {
+            for i in 0..n {
+                tris.extend([id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+            }
+        }
+        let sizes = nodes.iter().map(|&p| f(p)).collect();
+        Background::new(nodes, tris, sizes, "test").unwrap()
+    }
+
+    #[test]
+    fn linear_fields_are_reproduced() {
+        let b = square(7, |p| 1.0 + 2.0 * p[0] + 3.0 * p[1]);
+        for p in [[0.13, 0.77], [0.5, 0.5], [0.999, 0.001], [0.0, 0.0]] {
+            assert!((b.eval(&p) - (1.0 + 2.0 * p[0] + 3.0 * p[1])).abs() < 1e-12);
+        }
+        // outside: clamped to the nearest element's range
+        let v = b.eval(&[1.5, 0.5]);
+        assert!(v <= 6.0 + 1e-12 && v >= 1.0);
+    }
+
+    #[test]
+    fn grading_bounds_the_slope_and_keeps_small_sizes() {
+        let mut b = square(20, |p| if p[0] < 0.5 { 0.01 } else { 1.0 });
+        b.grade(0.3);
+        assert!(b.max_gradient() <= 0.3 + 1e-9);
+        assert!((b.eval(&[0.25, 0.5]) - 0.01).abs() < 1e-12);
+        assert!((b.eval(&[1.0, 0.5]) - (0.01 + 0.3 * 0.55)).abs() < 1e-9);
+    }
+
+    #[test]
+    fn bad_sizes_are_named() {
+        let e = Background::<2>::new(vec![[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]], vec![0, 1, 2], vec![1.0, -2.0, 1.0], "bg.msh");
+        assert_eq!(e.unwrap_err().to_string(), "bg.msh: size -2 at node 2 is not a positive finite length");
+    }
+}

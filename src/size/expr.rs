@@ -1,0 +1,475 @@
+//! Size and load expressions (`min(10, 0.5 + 0.2*sqrt((x-40)^2 + (y-40)^2))`), parsed once and
+//! compiled to a flat stack program, since a size field is evaluated millions of times.
+//!
+//! Written by hand rather than taken from a crate: the grammar is the contract's (with `^` right
+//! associative, `ln`, variadic `min`/`max`), the variables are fixed (x, y, z) and evaluation
+//! must not allocate; the general evaluators on crates.io look variables up by name per call.
+
+use std::fmt;
+
+/// A compiled expression in x, y and z.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Expr {
+    ops: Vec<Op>,
+    depth: usize,
+    source: String,
+}
+
+/// Why an expression did not parse: the message and the byte offset where it went wrong.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ExprError {
+    /// What is wrong.
+    pub message: String,
+    /// Byte offset into the source.
+    pub offset: usize,
+}
+
+impl fmt::Display for ExprError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{} at character {}", self.message, self.offset + 1)
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Func {
+    Sqrt,
+    Abs,
+    Exp,
+    Ln,
+    Sin,
+    Cos,
+    Tan,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Op {
+    Const(f64),
+    Var(u8),
+    Add,
+    Sub,
+    Mul,
+    Div,
+    Pow,
+    Neg,
+    Call(Func),
+    Min(u8),
+    Max(u8),
+}
+
+/// Deepest stack a program may need; deeper nesting is refused at parse time.
+const MAX_DEPTH: usize = 64;
+
+impl Expr {
+    /// Parses and compiles `source`.
+    pub fn parse(source: &str) -> Result<Expr, ExprError> {
+        let mut p = Parser { s: source.as_bytes(), pos: 0, ops: Vec::new() };
+        p.expr()?;
+        p.skip_ws();
+        if p.pos < p.s.len() {
+            return Err(p.err(format!("unexpected '{}'", p.s[p.pos] as char)));
+        }
+        let ops = fold_constants(p.ops);
+        let depth = stack_depth(&ops);
+        if depth > MAX_DEPTH {
+            return Err(ExprError { message: "expression nested too deeply".into(), offset: 0 });
+        }
+        Ok(Expr { ops, depth, source: source.to_string() })
+    }
+
+    /// The source text.
+    pub fn source(&self) -> &str {
+        &self.source
+    }
+
+    /// The value when the expression uses no variable.
+    pub fn constant(&self) -> Option<f64> {
+        match self.ops.as_slice() {
+            [Op::Const(c)] => Some(*c),
+            _ => None,
+        }
+    }
+
+    /// True when the expression reads the variable `name` (x, y or z).
+    pub fn uses(&self, name: char) -> bool {
+        let k = match name {
+            'x' => 0,
+            'y' => 1,
+            'z' => 2,
+            _ => return false,
+        };
+        self.ops.iter().any(|o| *o == Op::Var(k))
+    }
+
+    /// Evaluates at the point (x, y, z); a 2D point passes z = 0.
+    #[inline]
+    pub fn eval(&self, p: [f64; 3]) -> f64 {
+        let mut st = [0.0f64; MAX_DEPTH];
+        let mut n = 0usize;
+        for op in &self.ops {
+            match *op {
+                Op::Const(c) => {
+                    st[n] = c;
+                    n += 1;
+                }
+                Op::Var(k) => {
+                    st[n] = p[k as usize];
+                    n += 1;
+                }
+                Op::Neg => st[n - 1] = -st[n - 1],
+                Op::Call(f) => st[n - 1] = apply(f, st[n - 1]),
+                Op::Min(k) | Op::Max(k) => {
+                    let k = k as usize;
+                    let is_min = matches!(op, Op::Min(_));
+                    let mut v = st[n - k];
+                    for &w in &st[n - k + 1..n] {
+                        v = if is_min { min_nan(v, w) } else { max_nan(v, w) };
+                    }
+                    n -= k - 1;
+                    st[n - 1] = v;
+                }
+                bin => {
+                    let b = st[n - 1];
+                    n -= 1;
+                    let a = st[n - 1];
+                    st[n - 1] = match bin {
+                        Op::Add => a + b,
+                        Op::Sub => a - b,
+                        Op::Mul => a * b,
+                        Op::Div => a / b,
+                        _ => a.powf(b),
+                    };
+                }
+            }
+        }
+        debug_assert_eq!(n, 1);
+        st[0]
+    }
+
+    /// Evaluates at a point of dimension 1 to 3 (missing coordinates are 0).
+    #[inline]
+    pub fn eval_at(&self, p: &[f64]) -> f64 {
+        let mut q = [0.0; 3];
+        q[..p.len()].copy_from_slice(p);
+        self.eval(q)
+    }
+}
+
+// min and max propagate NaN so that a bad size is reported, not silently dropped.
+fn min_nan(a: f64, b: f64) -> f64 {
+    if a.is_nan() || b.is_nan() {
+        f64::NAN
+    } else {
+        a.min(b)
+    }
+}
+
+fn max_nan(a: f64, b: f64) -> f64 {
+    if a.is_nan() || b.is_nan() {
+        f64::NAN
+    } else {
+        a.max(b)
+    }
+}
+
+fn apply(f: Func, v: f64) -> f64 {
+    match f {
+        Func::Sqrt => v.sqrt(),
+        Func::Abs => v.abs(),
+        Func::Exp => v.exp(),
+        Func::Ln => v.ln(),
+        Func::Sin => v.sin(),
+        Func::Cos => v.cos(),
+        Func::Tan => v.tan(),
+    }
+}
+
+fn stack_depth(ops: &[Op]) -> usize {
+    let (mut n, mut max) = (0isize, 0isize);
+    for op in ops {
+        n += match op {
+            Op::Const(_) | Op::Var(_) => 1,
+            Op::Neg | Op::Call(_) => 0,
+            Op::Min(k) | Op::Max(k) => 1 - *k as isize,
+            _ => -1,
+        };
+        max = max.max(n);
+    }
+    max as usize
+}
+
+/// Replaces every operation whose operands are all constants by its value.
+fn fold_constants(ops: Vec<Op>) -> Vec<Op> {
+    let mut out: Vec<Op> = Vec::with_capacity(ops.len());
+    for op in ops {
+        let arity = match op {
+            Op::Const(_) | Op::Var(_) => 0,
+            Op::Neg | Op::Call(_) => 1,
+            Op::Min(k) | Op::Max(k) => k as usize,
+            _ => 2,
+        };
+        out.push(op);
+        if arity > 0 && out.len() > arity {
+            let args = &out[out.len() - 1 - arity..out.len() - 1];
+            if args.iter().all(|o| matches!(o, Op::Const(_))) {
+                let tail: Vec<Op> = out.drain(out.len() - 1 - arity..).collect();
+                let v = Expr { ops: tail, depth: MAX_DEPTH, source: String::new() }.eval([0.0; 3]);
+                out.push(Op::Const(v));
+            }
+        }
+    }
+    out
+}
+
+struct Parser<'a> {
+    s: &'a [u8],
+    pos: usize,
+    ops: Vec<Op>,
+}
+
+impl Parser<'_> {
+    fn err(&self, message: String) -> ExprError {
+        ExprError { message, offset: self.pos }
+    }
+
+    fn skip_ws(&mut self) {
+        while self.pos < self.s.len() && self.s[self.pos].is_ascii_whitespace() {
+            self.pos += 1;
+        }
+    }
+
+    fn peek(&mut self) -> Option<u8> {
+        self.skip_ws();
+        self.s.get(self.pos).copied()
+    }
+
+    fn expr(&mut self) -> Result<(), ExprError> {
+        self.term()?;
+        while let Some(c @ (b'+' | b'-')) = self.peek() {
+            self.pos += 1;
+            self.term()?;
+            self.ops.push(if c == b'+' { Op::Add } else { Op::Sub });
+        }
+        Ok(())
+    }
+
+    fn term(&mut self) -> Result<(), ExprError> {
+        self.unary()?;
+        while let Some(c @ (b'*' | b'/')) = self.peek() {
+            self.pos += 1;
+            self.unary()?;
+            self.ops.push(if c == b'*' { Op::Mul } else { Op::Div });
+        }
+        Ok(())
+    }
+
+    // -x^2 is -(x^2), as in mathematics and in Gmsh.
+    fn unary(&mut self) -> Result<(), ExprError> {
+        match self.peek() {
+            Some(b'-') => {
+                self.pos += 1;
+                self.unary()?;
+                self.ops.push(Op::Neg);
+                Ok(())
+            }
+            Some(b'+') => {
+                self.pos += 1;
+                self.unary()
+            }
+            _ => self.power(),
+        }
+    }
+
+    fn power(&mut self) -> Result<(), ExprError> {
+        self.atom()?;
+        if self.peek() == Some(b'^') {
+            self.pos += 1;
+            self.unary()?; // right associative: 2^3^2 = 2^(3^2)
+            self.ops.push(Op::Pow);
+        }
+        Ok(())
+    }
+
+    fn atom(&mut self) -> Result<(), ExprError> {
+        match self.peek() {
+            None => Err(self.err("unexpected end of expression".into())),
+            Some(b'(') => {
+                self.pos += 1;
+                self.expr()?;
+                self.expect(b')')
+            }
+            Some(c) if c.is_ascii_digit() || c == b'.' => self.number(),
+            Some(c) if c.is_ascii_alphabetic() || c == b'_' => self.name(),
+            Some(c) => Err(self.err(format!("unexpected '{}'", c as char))),
+        }
+    }
+
+    fn expect(&mut self, c: u8) -> Result<(), ExprError> {
+        if self.peek() == Some(c) {
+            self.pos += 1;
+            Ok(())
+        } else {
+            Err(self.err(format!("expected '{}'", c as char)))
+        }
+    }
+
+    fn number(&mut self) -> Result<(), ExprError> {
+        let start = self.pos;
+        let s = self.s;
+        let digits = |p: &mut usize| {
+            while *p < s.len() && s[*p].is_ascii_digit() {
+                *p += 1;
+            }
+        };
+        digits(&mut self.pos);
+        if self.pos < s.len() && s[self.pos] == b'.' {
+            self.pos += 1;
+            digits(&mut self.pos);
+        }
+        if self.pos < s.len() && (s[self.pos] == b'e' || s[self.pos] == b'E') {
+            let mut p = self.pos + 1;
+            if p < s.len() && (s[p] == b'+' || s[p] == b'-') {
+                p += 1;
+            }
+            if p < s.len() && s[p].is_ascii_digit() {
+                digits(&mut p);
+                self.pos = p;
+            }
+        }
+        let text = std::str::from_utf8(&s[start..self.pos]).unwrap_or("");
+        match text.parse::<f64>() {
+            Ok(v) => {
+                self.ops.push(Op::Const(v));
+                Ok(())
+            }
+            Err(_) => Err(ExprError { message: format!("bad number '{text}'"), offset: start }),
+        }
+    }
+
+    fn name(&mut self) -> Result<(), ExprError> {
+        let start = self.pos;
+        while self.pos < self.s.len()
+            && (self.s[self.pos].is_ascii_alphanumeric() || self.s[self.pos] == b'_')
+        {
+            self.pos += 1;
+        }
+        let name = std::str::from_utf8(&self.s[start..self.pos]).unwrap_or("");
+        let var = match name {
+            "x" => Some(0),
+            "y" => Some(1),
+            "z" => Some(2),
+            _ => None,
+        };
+        if let Some(k) = var {
+            self.ops.push(Op::Var(k));
+            return Ok(());
+        }
+        if name == "pi" {
+            self.ops.push(Op::Const(std::f64::consts::PI));
+            return Ok(());
+        }
+        let func = match name {
+            "sqrt" => Some(Func::Sqrt),
+            "abs" => Some(Func::Abs),
+            "exp" => Some(Func::Exp),
+            "ln" => Some(Func::Ln),
+            "sin" => Some(Func::Sin),
+            "cos" => Some(Func::Cos),
+            "tan" => Some(Func::Tan),
+            _ => None,
+        };
+        let variadic = matches!(name, "min" | "max");
+        if func.is_none() && !variadic {
+            return Err(ExprError {
+                message: format!(
+                    "unknown name '{name}' (variables: x y z; functions: sqrt abs exp ln sin cos tan min max)"
+                ),
+                offset: start,
+            });
+        }
+        self.expect(b'(')?;
+        let mut args = 1usize;
+        self.expr()?;
+        while self.peek() == Some(b',') {
+            self.pos += 1;
+            self.expr()?;
+            args += 1;
+        }
+        self.expect(b')')?;
+        match func {
+            Some(f) if args == 1 => self.ops.push(Op::Call(f)),
+            Some(_) => {
+                return Err(ExprError {
+                    message: format!("{name} takes one argument, {args} given"),
+                    offset: start,
+                })
+            }
+            None if args < 2 || args > 255 => {
+                return Err(ExprError {
+                    message: format!("{name} takes 2 or more arguments, {args} given"),
+                    offset: start,
+                })
+            }
+            None if name == "min" => self.ops.push(Op::Min(args as u8)),
+            None => self.ops.push(Op::Max(args as u8)),
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ev(s: &str, p: [f64; 3]) -> f64 {
+        Expr::parse(s).unwrap().eval(p)
+    }
+
+    #[test]
+    fn precedence_and_associativity() {
+        assert_eq!(ev("1 + 2 * 3", [0.0; 3]), 7.0);
+        assert_eq!(ev("2^3^2", [0.0; 3]), 512.0);
+        assert_eq!(ev("-2^2", [0.0; 3]), -4.0);
+        assert_eq!(ev("(1+2)*3 - 4/2", [0.0; 3]), 7.0);
+        assert_eq!(ev("2*-3", [0.0; 3]), -6.0);
+        assert_eq!(ev("1e-3 * 2E+2", [0.0; 3]), 0.2);
+    }
+
+    #[test]
+    fn variables_and_functions() {
+        let p = [3.0, 4.0, 12.0];
+        assert_eq!(ev("sqrt(x^2 + y^2)", p), 5.0);
+        assert_eq!(ev("min(10, x, y, z)", p), 3.0);
+        assert_eq!(ev("max(x, z)", p), 12.0);
+        assert!((ev("ln(exp(z))", p) - 12.0).abs() < 1e-12);
+        assert_eq!(ev("abs(x - z)", p), 9.0);
+        let e = Expr::parse("min(0.05, 0.004 + 0.2*sqrt((x-0.5)^2 + (y-0.5)^2))").unwrap();
+        assert!((e.eval([0.5, 0.5, 0.0]) - 0.004).abs() < 1e-15);
+        assert!(e.uses('x') && e.uses('y') && !e.uses('z'));
+    }
+
+    #[test]
+    fn constants_fold() {
+        let e = Expr::parse("2 * (3 + 4) - sqrt(16)").unwrap();
+        assert_eq!(e.constant(), Some(10.0));
+        let e = Expr::parse("x * (1 + 1)").unwrap();
+        assert_eq!(e.constant(), None);
+        assert_eq!(e.eval([2.0, 0.0, 0.0]), 4.0);
+    }
+
+    #[test]
+    fn errors_name_the_place() {
+        let e = Expr::parse("1 + foo(x)").unwrap_err();
+        assert!(e.message.starts_with("unknown name 'foo'"), "{e}");
+        assert_eq!(e.offset, 4);
+        assert_eq!(Expr::parse("1 +").unwrap_err().message, "unexpected end of expression");
+        assert_eq!(Expr::parse("(1 + 2").unwrap_err().message, "expected ')'");
+        assert_eq!(Expr::parse("1 2").unwrap_err().message, "unexpected '2'");
+        assert_eq!(Expr::parse("sqrt(1, 2)").unwrap_err().message, "sqrt takes one argument, 2 given");
+        assert_eq!(Expr::parse("min(1)").unwrap_err().message, "min takes 2 or more arguments, 1 given");
+    }
+
+    #[test]
+    fn nan_propagates_through_min() {
+        assert!(ev("min(1, sqrt(-1))", [0.0; 3]).is_nan());
+    }
+}
