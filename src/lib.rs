@@ -29,3 +29,121 @@ pub mod size;
 
 pub use error::{Error, Result};
 pub use mesh::{Mesh, Mesh2, Mesh3};
+
+use geometry::Domain2;
+use packing::{Bubbles, PackingParams, PackingReport};
+use size::SizeField;
+use std::time::Instant;
+
+/// A mesh and what making it took.
+#[derive(Clone, Debug)]
+pub struct MeshOutput<const D: usize> {
+    /// The mesh.
+    pub mesh: Mesh<D>,
+    /// The packing's report.
+    pub packing: PackingReport,
+    /// Seconds spent in the Delaunay step (and the domain filter).
+    pub seconds_triangulate: f64,
+}
+
+impl<const D: usize> MeshOutput<D> {
+    /// Seconds of computation in all: seeding, relaxation, triangulation.
+    pub fn seconds(&self) -> f64 {
+        self.packing.seconds_seed + self.packing.seconds_relax + self.seconds_triangulate
+    }
+}
+
+/// The 2D mesher: seed bubbles (corners, edges, interior), relax them with population control
+/// (the paper's Fig. 2), and join their centres by the constrained Delaunay triangulation with
+/// the boundary segments enforced; triangles outside the domain or in holes are dropped and each
+/// boundary edge carries its segment's marker. `progress` hears each phase by name.
+pub fn mesh_2d(
+    domain: &Domain2,
+    size: &SizeField,
+    params: &PackingParams,
+    mut progress: impl FnMut(&str),
+) -> Result<MeshOutput<2>> {
+    let t = Instant::now();
+    progress("seeding bubbles");
+    let mut bubbles = packing::seed(domain, size, params)?;
+    let mut report = PackingReport { seconds_seed: t.elapsed().as_secs_f64(), ..Default::default() };
+    packing::pack(&mut bubbles, domain, size, params, &mut report, &mut progress)?;
+    progress("triangulating");
+    let t = Instant::now();
+    let mesh = triangulate_bubbles(domain, &bubbles)?;
+    Ok(MeshOutput { mesh, packing: report, seconds_triangulate: t.elapsed().as_secs_f64() })
+}
+
+/// Joins bubble centres by the constrained Delaunay triangulation of the domain.
+pub fn triangulate_bubbles(domain: &Domain2, bubbles: &Bubbles<2>) -> Result<Mesh2> {
+    let chains = packing::segment_chains(domain, bubbles);
+    let mut constraints = Vec::new();
+    for c in &chains {
+        for w in c.windows(2) {
+            constraints.push([w[0], w[1]]);
+        }
+    }
+    let pts = &bubbles.pos;
+    let tris = delaunay::d2::constrained_delaunay(pts, &constraints)?;
+    let mut elements = Vec::with_capacity(tris.len() * 3);
+    let mut directed = std::collections::HashSet::new();
+    for t in tris {
+        let [a, b, c] = t.map(|v| pts[v as usize]);
+        let centroid = [(a[0] + b[0] + c[0]) / 3.0, (a[1] + b[1] + c[1]) / 3.0];
+        if !domain.contains(centroid) {
+            continue;
+        }
+        let t = if geometry::predicates::orient2d(a, b, c) > 0.0 { t } else { [t[0], t[2], t[1]] };
+        for k in 0..3 {
+            directed.insert((t[k], t[(k + 1) % 3]));
+        }
+        elements.extend_from_slice(&t);
+    }
+    let mut boundary = Vec::new();
+    let mut boundary_markers = Vec::new();
+    for (k, c) in chains.iter().enumerate() {
+        for w in c.windows(2) {
+            let (p, q) = if directed.contains(&(w[0], w[1])) { (w[0], w[1]) } else { (w[1], w[0]) };
+            if !directed.contains(&(p, q)) {
+                return Err(Error::internal(format!("boundary edge {p}-{q} of segment {k} is in no triangle")));
+            }
+            boundary.extend([p, q]);
+            boundary_markers.push(domain.segments[k].marker);
+        }
+    }
+    let n_el = elements.len() / 3;
+    let mut mesh = Mesh2 {
+        nodes: pts.clone(),
+        elements,
+        element_tags: vec![1; n_el],
+        boundary,
+        boundary_markers,
+    };
+    drop_unused_nodes(&mut mesh);
+    Ok(mesh)
+}
+
+/// Removes the nodes no element uses, renumbering the rest in order.
+fn drop_unused_nodes<const D: usize>(mesh: &mut Mesh<D>) {
+    let mut used = vec![false; mesh.nodes.len()];
+    for &v in &mesh.elements {
+        used[v as usize] = true;
+    }
+    if used.iter().all(|u| *u) {
+        return;
+    }
+    let mut map = vec![u32::MAX; used.len()];
+    let mut k = 0u32;
+    let mut nodes = Vec::with_capacity(used.len());
+    for (i, u) in used.iter().enumerate() {
+        if *u {
+            map[i] = k;
+            nodes.push(mesh.nodes[i]);
+            k += 1;
+        }
+    }
+    mesh.nodes = nodes;
+    for v in mesh.elements.iter_mut().chain(mesh.boundary.iter_mut()) {
+        *v = map[*v as usize];
+    }
+}

@@ -174,6 +174,21 @@ impl Domain2 {
         (best.1, best.2)
     }
 
+    /// The distance from `p` to the nearest boundary segment, or `limit` when that is farther;
+    /// only the segments of the bands within `limit` are looked at.
+    pub fn boundary_distance(&self, p: [f64; 2], limit: f64) -> f64 {
+        let mut best2 = limit * limit;
+        let b0 = self.bands.index(p[1] - limit);
+        let b1 = self.bands.index(p[1] + limit);
+        for band in &self.bands.lists[b0..=b1] {
+            for &s in band {
+                let s = &self.segments[s as usize];
+                best2 = best2.min(dist2(p, closest_on_segment(s.a, s.b, p)));
+            }
+        }
+        best2.sqrt()
+    }
+
     fn validate(&self, name: &dyn Fn(usize) -> String) -> Result<()> {
         let nl = self.n_loops();
         let loop_of_seg: Vec<usize> =
@@ -294,6 +309,15 @@ impl Bands {
             }
         }
         Bands { y0, dy, lists }
+    }
+
+    fn index(&self, y: f64) -> usize {
+        let b = (y - self.y0) / self.dy;
+        if b > 0.0 {
+            (b as usize).min(self.lists.len() - 1)
+        } else {
+            0
+        }
     }
 
     fn list(&self, y: f64) -> &[u32] {

@@ -1,0 +1,139 @@
+//! A static kd-tree over `[f64; D]` points for the fixed-radius neighbour queries of the packer
+//! (each query has its own radius, set by the bubble's size). Built in O(n log n) by median
+//! splits over an index permutation; queries visit only the boxes that meet the ball.
+//! Written here because it is 100 lines, allocation-free to query, and deterministic.
+
+/// Points of a leaf: small enough that scanning beats descending.
+const LEAF: usize = 12;
+
+/// The tree: a permutation of point indices, split recursively at medians.
+pub struct KdTree<const D: usize> {
+    pts: Vec<[f64; D]>,
+    idx: Vec<u32>,
+    nodes: Vec<Node>,
+}
+
+#[derive(Clone, Copy)]
+struct Node {
+    // leaf: [start, end) in idx; inner: split value, axis, children at nodes[left], nodes[left+1]
+    start: u32,
+    end: u32,
+    split: f64,
+    axis: u8,
+    left: u32,
+}
+
+impl<const D: usize> KdTree<D> {
+    /// Builds the tree over `pts` (copied).
+    pub fn new(pts: &[[f64; D]]) -> Self {
+        let mut t = KdTree { pts: pts.to_vec(), idx: (0..pts.len() as u32).collect(), nodes: Vec::new() };
+        t.nodes.push(Node { start: 0, end: pts.len() as u32, split: 0.0, axis: 0, left: 0 });
+        let mut stack = vec![0usize];
+        while let Some(n) = stack.pop() {
+            let Node { start, end, .. } = t.nodes[n];
+            let (s, e) = (start as usize, end as usize);
+            if e - s <= LEAF {
+                continue;
+            }
+            // split the widest extent at its median
+            let mut lo = [f64::INFINITY; D];
+            let mut hi = [f64::NEG_INFINITY; D];
+            for &i in &t.idx[s..e] {
+                let p = t.pts[i as usize];
+                for d in 0..D {
+                    lo[d] = lo[d].min(p[d]);
+                    hi[d] = hi[d].max(p[d]);
+                }
+            }
+            let axis = (0..D).max_by(|&a, &b| (hi[a] - lo[a]).total_cmp(&(hi[b] - lo[b]))).unwrap_or(0);
+            let mid = (s + e) / 2;
+            let pts = &t.pts;
+            t.idx[s..e].select_nth_unstable_by(mid - s, |&a, &b| {
+                pts[a as usize][axis].total_cmp(&pts[b as usize][axis]).then(a.cmp(&b))
+            });
+            let split = t.pts[t.idx[mid] as usize][axis];
+            let left = t.nodes.len() as u32;
+            t.nodes[n] = Node { start, end, split, axis: axis as u8, left };
+            t.nodes.push(Node { start, end: mid as u32, split: 0.0, axis: 0, left: 0 });
+            t.nodes.push(Node { start: mid as u32, end, split: 0.0, axis: 0, left: 0 });
+            stack.push(left as usize);
+            stack.push(left as usize + 1);
+        }
+        t
+    }
+
+    /// Number of points.
+    pub fn len(&self) -> usize {
+        self.pts.len()
+    }
+
+    /// True when the tree holds no point.
+    pub fn is_empty(&self) -> bool {
+        self.pts.is_empty()
+    }
+
+    /// Calls `f(j, d2)` for every point j with squared distance d2 < r^2 from `q`.
+    #[inline]
+    pub fn within(&self, q: &[f64; D], r: f64, mut f: impl FnMut(u32, f64)) {
+        if self.pts.is_empty() {
+            return;
+        }
+        let r2 = r * r;
+        let mut stack = [0u32; 64];
+        let mut top = 1usize;
+        while top > 0 {
+            top -= 1;
+            let n = self.nodes[stack[top] as usize];
+            if n.left == 0 {
+                for &i in &self.idx[n.start as usize..n.end as usize] {
+                    let p = &self.pts[i as usize];
+                    let mut d2 = 0.0;
+                    for d in 0..D {
+                        d2 += (p[d] - q[d]) * (p[d] - q[d]);
+                    }
+                    if d2 < r2 {
+                        f(i, d2);
+                    }
+                }
+                continue;
+            }
+            let diff = q[n.axis as usize] - n.split;
+            // the left child holds coordinates <= split, the right >= split
+            if diff <= r {
+                stack[top] = n.left;
+                top += 1;
+            }
+            if diff >= -r {
+                stack[top] = n.left + 1;
+                top += 1;
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn matches_brute_force() {
+        let mut s = 12345u64;
+        let mut rnd = || {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let pts: Vec<[f64; 2]> = (0..3000).map(|_| [rnd(), rnd()]).collect();
+        let t = KdTree::new(&pts);
+        for k in 0..50 {
+            let q = [rnd(), rnd()];
+            let r = 0.01 + 0.002 * k as f64;
+            let mut got = Vec::new();
+            t.within(&q, r, |j, _| got.push(j));
+            got.sort();
+            let want: Vec<u32> = (0..pts.len() as u32)
+                .filter(|&j| crate::geometry::dist2(pts[j as usize], q) < r * r)
+                .collect();
+            assert_eq!(got, want);
+        }
+    }
+}

@@ -1,0 +1,264 @@
+//! The initial bubbles in 2D (the paper's section 2.1): corners first, then the edges, placed
+//! in 1D by integrating 1/h along each edge so that their count and spacing follow the size
+//! field, then the interior from hexagonal lattices laid on the leaves of a quadtree that
+//! follows h, thinned greedily from the smallest h so that the start is near the target density.
+
+use super::{Bubbles, Constraint, PackingDomain, PackingParams};
+use crate::geometry::Domain2;
+use crate::packing::kdtree::KdTree;
+use crate::size::SizeField;
+use crate::{Error, Result};
+use rayon::prelude::*;
+
+impl PackingDomain<2> for Domain2 {
+    fn tangent(&self, c: Constraint, v: [f64; 2]) -> [f64; 2] {
+        match c {
+            Constraint::Fixed => [0.0; 2],
+            Constraint::Edge(k) => {
+                let s = &self.segments[k as usize];
+                let t = [s.b[0] - s.a[0], s.b[1] - s.a[1]];
+                let m = (v[0] * t[0] + v[1] * t[1]) / (t[0] * t[0] + t[1] * t[1]);
+                [m * t[0], m * t[1]]
+            }
+            _ => v,
+        }
+    }
+
+    fn admit(&self, c: Constraint, new: [f64; 2], old: [f64; 2]) -> [f64; 2] {
+        match c {
+            Constraint::Fixed => old,
+            Constraint::Edge(k) => {
+                // stay strictly between the segment's ends, which hold corner bubbles
+                let s = &self.segments[k as usize];
+                let t = [s.b[0] - s.a[0], s.b[1] - s.a[1]];
+                let l2 = t[0] * t[0] + t[1] * t[1];
+                let u = (((new[0] - s.a[0]) * t[0] + (new[1] - s.a[1]) * t[1]) / l2).clamp(1e-3, 1.0 - 1e-3);
+                [s.a[0] + u * t[0], s.a[1] + u * t[1]]
+            }
+            _ => {
+                if self.contains(new) {
+                    new
+                } else {
+                    old
+                }
+            }
+        }
+    }
+
+    fn contains(&self, p: [f64; 2]) -> bool {
+        Domain2::contains(self, p)
+    }
+
+    fn boundary_distance(&self, p: [f64; 2], limit: f64) -> f64 {
+        Domain2::boundary_distance(self, p, limit)
+    }
+}
+
+/// Where each segment's bubbles are: the bubble indices along segment k, from its start corner
+/// to its end corner.
+pub fn segment_chains(domain: &Domain2, b: &Bubbles<2>) -> Vec<Vec<u32>> {
+    let mut chains: Vec<Vec<(f64, u32)>> = vec![Vec::new(); domain.segments.len()];
+    for (i, c) in b.constraint.iter().enumerate() {
+        if let Constraint::Edge(k) = c {
+            let s = &domain.segments[*k as usize];
+            let p = b.pos[i];
+            let t = (p[0] - s.a[0]) * (s.b[0] - s.a[0]) + (p[1] - s.a[1]) * (s.b[1] - s.a[1]);
+            chains[*k as usize].push((t, i as u32));
+        }
+    }
+    chains
+        .into_iter()
+        .enumerate()
+        .map(|(k, mut c)| {
+            c.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+            let s = &domain.segments[k];
+            let mut out = vec![s.ends[0] as u32];
+            out.extend(c.into_iter().map(|a| a.1));
+            out.push(s.ends[1] as u32);
+            out
+        })
+        .collect()
+}
+
+/// Positions along a segment at equal steps of the integral of 1/h, so that the count and the
+/// spacing follow h (the paper's one-dimensional edge calculation). Returns the interior points.
+fn edge_points(a: [f64; 2], b: [f64; 2], size: &SizeField) -> Result<Vec<[f64; 2]>> {
+    let len = crate::geometry::dist2(a, b).sqrt();
+    let at = |t: f64| [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])];
+    // a table of (t, integral of 1/h) with steps of a quarter of the local h
+    let mut table = vec![(0.0, 0.0)];
+    let mut t = 0.0;
+    let mut inv = 1.0 / size.h_checked(&a)?;
+    let mut steps = 0usize;
+    while t < 1.0 {
+        let dt = (0.25 / (inv * len)).min(1.0 - t).max(1e-9);
+        let t2 = (t + dt).min(1.0);
+        let inv2 = 1.0 / size.h_checked(&at(t2))?;
+        let acc = table.last().unwrap().1 + 0.5 * (inv + inv2) * (t2 - t) * len;
+        table.push((t2, acc));
+        t = t2;
+        inv = inv2;
+        steps += 1;
+        if steps > 50_000_000 {
+            return Err(Error::input("size: h is too small along a boundary edge (over 10^7 bubbles on one edge)"));
+        }
+    }
+    let total = table.last().unwrap().1;
+    let n = total.round().max(1.0) as usize;
+    let mut out = Vec::with_capacity(n.saturating_sub(1));
+    let mut k = 0;
+    for m in 1..n {
+        let target = total * m as f64 / n as f64;
+        while table[k + 1].1 < target {
+            k += 1;
+        }
+        let (t0, s0) = table[k];
+        let (t1, s1) = table[k + 1];
+        let t = t0 + (t1 - t0) * (target - s0) / (s1 - s0);
+        out.push(at(t));
+    }
+    Ok(out)
+}
+
+/// A leaf of the seeding quadtree and its lattice spacing.
+struct Leaf {
+    origin: [f64; 2],
+    side: f64,
+    spacing: f64,
+}
+
+/// The leaves of a quadtree over the box, split until h varies by less than 10 % over a leaf
+/// (or the leaf is smaller than h), so that a lattice of one spacing fits each leaf.
+fn quadtree_leaves(domain: &Domain2, size: &SizeField) -> Result<Vec<Leaf>> {
+    let (lo, hi) = domain.bounding_box();
+    let side = (hi[0] - lo[0]).max(hi[1] - lo[1]);
+    let mut stack = vec![(lo, side, 0u32)];
+    let mut leaves = Vec::new();
+    while let Some((o, s, depth)) = stack.pop() {
+        // skip leaves that miss the domain's box
+        if o[0] > hi[0] || o[1] > hi[1] {
+            continue;
+        }
+        let mut hmin = f64::INFINITY;
+        let mut hmax: f64 = 0.0;
+        for k in 0..9 {
+            let p = [o[0] + s * 0.5 * (k % 3) as f64, o[1] + s * 0.5 * (k / 3) as f64];
+            // samples outside the domain may be outside where h is defined: skip bad ones there
+            let h = size.h(&p);
+            if !(h > 0.0 && h.is_finite()) {
+                if domain.contains(p) {
+                    size.h_checked(&p)?;
+                }
+                continue;
+            }
+            hmin = hmin.min(h);
+            hmax = hmax.max(h);
+        }
+        if !hmin.is_finite() {
+            hmin = size.h_checked(&[o[0] + 0.5 * s, o[1] + 0.5 * s]).unwrap_or(s);
+            hmax = hmin;
+        }
+        if s > hmin && hmax > 1.1 * hmin && depth < 40 {
+            let t = 0.5 * s;
+            for k in (0..4).rev() {
+                stack.push(([o[0] + t * (k % 2) as f64, o[1] + t * (k / 2) as f64], t, depth + 1));
+            }
+        } else {
+            let c = [o[0] + 0.5 * s, o[1] + 0.5 * s];
+            let hc = size.h(&c);
+            let spacing = if hc > 0.0 && hc.is_finite() { hc } else { hmin };
+            leaves.push(Leaf { origin: o, side: s, spacing });
+        }
+        if leaves.len() > 20_000_000 {
+            return Err(Error::input("size: h varies too fast to seed (over 2*10^7 quadtree cells)"));
+        }
+    }
+    Ok(leaves)
+}
+
+/// The initial bubbles: corners (fixed), edge bubbles, and interior bubbles.
+pub fn seed(domain: &Domain2, size: &SizeField, params: &PackingParams) -> Result<Bubbles<2>> {
+    let mut b = Bubbles::default();
+    for v in &domain.vertices {
+        b.push(*v, 0.5 * size.h_checked(v)?, Constraint::Fixed);
+    }
+    for (k, s) in domain.segments.iter().enumerate() {
+        for p in edge_points(s.a, s.b, size)? {
+            b.push(p, 0.5 * size.h_checked(&p)?, Constraint::Edge(k as u32));
+        }
+    }
+    // estimate the count before laying lattices: area / (sqrt(3)/2 h^2) per bubble
+    let leaves = quadtree_leaves(domain, size)?;
+    let estimate: f64 = leaves.iter().map(|l| l.side * l.side / (0.866 * l.spacing * l.spacing)).sum();
+    if estimate > params.max_bubbles as f64 * 2.0 {
+        return Err(Error::input(format!(
+            "size: h asks for about {estimate:.3e} bubbles, more than packing.max_bubbles = {}",
+            params.max_bubbles
+        )));
+    }
+    let (blo, _) = domain.bounding_box();
+    let row = 0.5 * 3f64.sqrt();
+    let cand_per_leaf: Vec<Vec<([f64; 2], f64)>> = leaves
+        .par_iter()
+        .map(|l| {
+            let s = l.spacing;
+            let dy = s * row;
+            let j0 = ((l.origin[1] - blo[1]) / dy).ceil() as i64;
+            let j1 = ((l.origin[1] + l.side - blo[1]) / dy).ceil() as i64;
+            let mut out = Vec::new();
+            for j in j0..j1 {
+                let y = blo[1] + j as f64 * dy;
+                let shift = if j.rem_euclid(2) == 1 { 0.5 } else { 0.0 };
+                let i0 = ((l.origin[0] - blo[0]) / s - shift).ceil() as i64;
+                let i1 = ((l.origin[0] + l.side - blo[0]) / s - shift).ceil() as i64;
+                for i in i0..i1 {
+                    let p = [blo[0] + (i as f64 + shift) * s, y];
+                    if domain.contains(p) {
+                        out.push((p, size.h(&p)));
+                    }
+                }
+            }
+            out
+        })
+        .collect();
+    let cand: Vec<([f64; 2], f64)> = cand_per_leaf.into_iter().flatten().collect();
+    if let Some((p, _)) = cand.iter().find(|(_, h)| !(*h > 0.0 && h.is_finite())) {
+        size.h_checked(p)?;
+    }
+    let pts: Vec<[f64; 2]> = cand.iter().map(|c| c.0).collect();
+    let tree = KdTree::new(&pts);
+    let mut alive = vec![true; cand.len()];
+    // keep interior bubbles clear of the boundary ones and of the segments
+    const GAMMA: f64 = 0.75;
+    for i in 0..b.len() {
+        let (p, hb) = (b.pos[i], 2.0 * b.radius[i]);
+        tree.within(&p, 2.0 * hb, |j, d2| {
+            let r = 0.8 * 0.5 * (hb + cand[j as usize].1);
+            if d2 < r * r {
+                alive[j as usize] = false;
+            }
+        });
+    }
+    let near_boundary: Vec<bool> =
+        cand.par_iter().map(|(p, h)| domain.boundary_distance(*p, 0.5 * h) < 0.5 * h).collect();
+    for (a, nb) in alive.iter_mut().zip(near_boundary) {
+        *a &= !nb;
+    }
+    let mut order: Vec<u32> = (0..cand.len() as u32).collect();
+    order.sort_by(|&i, &j| cand[i as usize].1.total_cmp(&cand[j as usize].1).then(i.cmp(&j)));
+    for &i in &order {
+        if !alive[i as usize] {
+            continue;
+        }
+        let (p, h) = cand[i as usize];
+        b.push(p, 0.5 * h, Constraint::Interior);
+        tree.within(&p, 2.0 * GAMMA * h, |j, d2| {
+            let r = GAMMA * 0.5 * (h + cand[j as usize].1);
+            if j != i && d2 < r * r {
+                alive[j as usize] = false;
+            }
+        });
+        alive[i as usize] = false;
+    }
+    Ok(b)
+}
