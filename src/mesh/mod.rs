@@ -63,7 +63,10 @@ impl<const D: usize> Mesh<D> {
 
     /// The coordinates of the nodes of element `e`.
     pub fn element_coords(&self, e: usize) -> Vec<[f64; D]> {
-        self.element(e).iter().map(|&v| self.nodes[v as usize]).collect()
+        self.element(e)
+            .iter()
+            .map(|&v| self.nodes[v as usize])
+            .collect()
     }
 }
 

@@ -1,0 +1,613 @@
+//! Gmsh `.msh` files, ASCII 4.1 (the default) and 2.2: domain elements with physical group =
+//! element tag, boundary edges / triangles with physical group = marker, `$NodeData` and
+//! `$ElementData` for the mesh data. Domain elements are numbered first (1..=n_elements).
+
+use std::collections::HashMap;
+use std::io::Write;
+use std::path::Path;
+
+use super::lines::{parse_one, Lines};
+use super::{distinct, read_text, write_atomic, xyz, DataArray, MeshData, RawCells, RawMesh};
+use crate::error::{Error, Result};
+use crate::mesh::Mesh;
+
+/// The `.msh` version to write.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum MshVersion {
+    /// MSH 4.1 ASCII, with an `$Entities` section (Gmsh's current format).
+    #[default]
+    V41,
+    /// MSH 2.2 ASCII, for older tools.
+    V22,
+}
+
+/// Gmsh element type codes.
+const GMSH_POINT: u32 = 15;
+const GMSH_LINE: u32 = 1;
+const GMSH_TRIANGLE: u32 = 2;
+const GMSH_TETRAHEDRON: u32 = 4;
+
+fn nodes_of_type(t: u32) -> Option<usize> {
+    match t {
+        GMSH_POINT => Some(1),
+        GMSH_LINE => Some(2),
+        GMSH_TRIANGLE => Some(3),
+        GMSH_TETRAHEDRON => Some(4),
+        _ => None,
+    }
+}
+
+/// One group of elements of one type and one physical tag: an entity of its own in 4.1.
+struct Group {
+    dim: usize,
+    entity: usize,
+    gmsh_type: u32,
+    physical: i32,
+    /// (element id, node indices) of the group's elements, in mesh order.
+    members: Vec<usize>,
+    boundary: bool,
+}
+
+fn groups<const D: usize>(mesh: &Mesh<D>) -> Vec<Group> {
+    let ne = mesh.n_elements();
+    let mut out = Vec::new();
+    let domain_tags = if mesh.element_tags.len() == ne {
+        mesh.element_tags.clone()
+    } else {
+        vec![1; ne]
+    };
+    let mut tags = distinct(&domain_tags);
+    if tags.is_empty() {
+        // Nodes must sit on some entity even in a mesh without elements.
+        tags.push(1);
+    }
+    for (k, &t) in tags.iter().enumerate() {
+        out.push(Group {
+            dim: D,
+            entity: k + 1,
+            gmsh_type: if D == 2 {
+                GMSH_TRIANGLE
+            } else {
+                GMSH_TETRAHEDRON
+            },
+            physical: t,
+            members: (0..ne).filter(|&e| domain_tags[e] == t).collect(),
+            boundary: false,
+        });
+    }
+    let nb = mesh.n_boundary();
+    let markers = if mesh.boundary_markers.len() == nb {
+        mesh.boundary_markers.clone()
+    } else {
+        vec![0; nb]
+    };
+    for (k, &m) in distinct(&markers).iter().enumerate() {
+        out.push(Group {
+            dim: D - 1,
+            entity: k + 1,
+            gmsh_type: if D == 2 { GMSH_LINE } else { GMSH_TRIANGLE },
+            physical: m,
+            members: (0..nb).filter(|&b| markers[b] == m).collect(),
+            boundary: true,
+        });
+    }
+    out
+}
+
+/// Writes `mesh` and its data as a Gmsh `.msh` file (atomically).
+pub fn write_msh<const D: usize>(
+    path: &Path,
+    mesh: &Mesh<D>,
+    data: &MeshData,
+    version: MshVersion,
+) -> Result<()> {
+    data.check(mesh)?;
+    write_atomic(path, |w| match version {
+        MshVersion::V41 => write_v41(w, mesh, data),
+        MshVersion::V22 => write_v22(w, mesh, data),
+    })
+}
+
+fn element_nodes<'a, const D: usize>(mesh: &'a Mesh<D>, g: &Group, i: usize) -> &'a [u32] {
+    if g.boundary {
+        mesh.boundary_element(i)
+    } else {
+        mesh.element(i)
+    }
+}
+
+fn element_id<const D: usize>(mesh: &Mesh<D>, g: &Group, i: usize) -> usize {
+    if g.boundary {
+        mesh.n_elements() + i + 1
+    } else {
+        i + 1
+    }
+}
+
+fn write_v41<const D: usize>(
+    w: &mut dyn Write,
+    mesh: &Mesh<D>,
+    data: &MeshData,
+) -> std::io::Result<()> {
+    writeln!(w, "$MeshFormat\n4.1 0 8\n$EndMeshFormat")?;
+    let groups = groups(mesh);
+    let (mut lo, mut hi) = ([0.0f64; 3], [0.0f64; 3]);
+    if let Some(p) = mesh.nodes.first() {
+        lo = xyz(p);
+        hi = lo;
+    }
+    for p in &mesh.nodes {
+        let p = xyz(p);
+        for k in 0..3 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    let count = |dim: usize| groups.iter().filter(|g| g.dim == dim).count();
+    writeln!(w, "$Entities\n0 {} {} {}", count(1), count(2), count(3))?;
+    for dim in 1..=3 {
+        for g in groups.iter().filter(|g| g.dim == dim) {
+            // Physical tag 0 would mean "no group" to Gmsh: such an entity has none.
+            let phys = if g.physical == 0 {
+                "0".to_string()
+            } else {
+                format!("1 {}", g.physical)
+            };
+            writeln!(
+                w,
+                "{} {} {} {} {} {} {} {phys} 0",
+                g.entity, lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]
+            )?;
+        }
+    }
+    writeln!(w, "$EndEntities")?;
+
+    let n = mesh.nodes.len();
+    writeln!(w, "$Nodes\n1 {n} {} {n}", n.min(1))?;
+    writeln!(w, "{D} 1 0 {n}")?;
+    for i in 1..=n {
+        writeln!(w, "{i}")?;
+    }
+    for p in &mesh.nodes {
+        let [x, y, z] = xyz(p);
+        writeln!(w, "{x} {y} {z}")?;
+    }
+    writeln!(w, "$EndNodes")?;
+
+    let total = mesh.n_elements() + mesh.n_boundary();
+    writeln!(
+        w,
+        "$Elements\n{} {total} {} {total}",
+        groups.len(),
+        total.min(1)
+    )?;
+    for g in &groups {
+        writeln!(
+            w,
+            "{} {} {} {}",
+            g.dim,
+            g.entity,
+            g.gmsh_type,
+            g.members.len()
+        )?;
+        for &i in &g.members {
+            write!(w, "{}", element_id(mesh, g, i))?;
+            for &v in element_nodes(mesh, g, i) {
+                write!(w, " {}", v + 1)?;
+            }
+            writeln!(w)?;
+        }
+    }
+    writeln!(w, "$EndElements")?;
+    write_data(w, mesh, data, &groups)
+}
+
+fn write_v22<const D: usize>(
+    w: &mut dyn Write,
+    mesh: &Mesh<D>,
+    data: &MeshData,
+) -> std::io::Result<()> {
+    writeln!(w, "$MeshFormat\n2.2 0 8\n$EndMeshFormat")?;
+    let n = mesh.nodes.len();
+    writeln!(w, "$Nodes\n{n}")?;
+    for (i, p) in mesh.nodes.iter().enumerate() {
+        let [x, y, z] = xyz(p);
+        writeln!(w, "{} {x} {y} {z}", i + 1)?;
+    }
+    writeln!(w, "$EndNodes")?;
+    let groups = groups(mesh);
+    writeln!(w, "$Elements\n{}", mesh.n_elements() + mesh.n_boundary())?;
+    for g in &groups {
+        for &i in &g.members {
+            write!(
+                w,
+                "{} {} 2 {} {}",
+                element_id(mesh, g, i),
+                g.gmsh_type,
+                g.physical,
+                g.entity
+            )?;
+            for &v in element_nodes(mesh, g, i) {
+                write!(w, " {}", v + 1)?;
+            }
+            writeln!(w)?;
+        }
+    }
+    writeln!(w, "$EndElements")?;
+    write_data(w, mesh, data, &groups)
+}
+
+fn write_data<const D: usize>(
+    w: &mut dyn Write,
+    mesh: &Mesh<D>,
+    data: &MeshData,
+    groups: &[Group],
+) -> std::io::Result<()> {
+    // Gmsh draws 3-component data as vectors; a 2D vector gets a zero z so it is one.
+    let width = |c: usize| if c == 2 { 3 } else { c };
+    let header = |w: &mut dyn Write, section: &str, a: &DataArray, n: usize| {
+        writeln!(
+            w,
+            "${section}\n1\n\"{}\"\n1\n0.0\n3\n0\n{}\n{n}",
+            a.name.replace('"', "'"),
+            width(a.components)
+        )
+    };
+    let row = |w: &mut dyn Write, id: usize, v: &[f64]| -> std::io::Result<()> {
+        write!(w, "{id}")?;
+        for x in v {
+            write!(w, " {x}")?;
+        }
+        if v.len() == 2 {
+            write!(w, " 0")?;
+        }
+        writeln!(w)
+    };
+    for a in &data.point_data {
+        header(w, "NodeData", a, mesh.nodes.len())?;
+        for i in 0..a.len() {
+            row(w, i + 1, a.item(i))?;
+        }
+        writeln!(w, "$EndNodeData")?;
+    }
+    for a in &data.cell_data {
+        header(w, "ElementData", a, mesh.n_elements())?;
+        // In block order, since meshio ignores the ids and takes the rows in file order.
+        for g in groups.iter().filter(|g| !g.boundary) {
+            for &e in &g.members {
+                row(w, e + 1, a.item(e))?;
+            }
+        }
+        writeln!(w, "$EndElementData")?;
+    }
+    Ok(())
+}
+
+/// Reads a Gmsh `.msh` file (ASCII 4.1 or 2.2).
+pub fn read_msh<const D: usize>(path: &Path) -> Result<(Mesh<D>, MeshData)> {
+    read_msh_raw(path)?.into_mesh::<D>(path)
+}
+
+pub(super) fn read_msh_raw(path: &Path) -> Result<RawMesh> {
+    let text = read_text(path)?;
+    parse_msh(&path.display().to_string(), &text)
+}
+
+struct MshReader<'a> {
+    lines: Lines<'a>,
+    version: Option<u32>,
+    /// Physical tags of (dim, entity tag), from `$Entities`.
+    physical: HashMap<(usize, i64), i32>,
+    node_index: HashMap<u64, u32>,
+    raw: RawMesh,
+    /// Cell blocks by nodes-per-cell and tag, merged as they come.
+    cell_ids: Vec<Vec<u64>>,
+}
+
+fn parse_msh(name: &str, text: &str) -> Result<RawMesh> {
+    let mut r = MshReader {
+        lines: Lines::new(name, text, false),
+        version: None,
+        physical: HashMap::new(),
+        node_index: HashMap::new(),
+        raw: RawMesh::default(),
+        cell_ids: Vec::new(),
+    };
+    let mut saw_nodes = false;
+    while let Some(l) = r.lines.next_line() {
+        let Some(section) = l.strip_prefix('$') else {
+            return Err(r
+                .lines
+                .err(format!("expected a section like $Nodes, found '{l}'")));
+        };
+        let section = section.to_string();
+        if r.version.is_none() && section != "MeshFormat" {
+            return Err(r.lines.err("the file must start with $MeshFormat"));
+        }
+        match section.as_str() {
+            "MeshFormat" => r.mesh_format()?,
+            "Entities" => r.entities()?,
+            "Nodes" => {
+                r.nodes()?;
+                saw_nodes = true;
+            }
+            "Elements" => {
+                if !saw_nodes {
+                    return Err(r.lines.err("$Elements before $Nodes"));
+                }
+                r.elements()?
+            }
+            "NodeData" => r.data(true)?,
+            "ElementData" => r.data(false)?,
+            _ => r.skip(&section)?,
+        }
+    }
+    if r.version.is_none() {
+        return Err(Error::input(format!(
+            "{name}: empty file, not a Gmsh .msh file"
+        )));
+    }
+    if !saw_nodes {
+        return Err(Error::input(format!("{name}: no $Nodes section")));
+    }
+    Ok(r.raw)
+}
+
+impl<'a> MshReader<'a> {
+    fn end(&mut self, section: &str) -> Result<()> {
+        let l = self.lines.expect(&format!("$End{section}"))?;
+        if l != format!("$End{section}") {
+            return Err(self
+                .lines
+                .err(format!("expected $End{section}, found '{l}'")));
+        }
+        Ok(())
+    }
+
+    fn skip(&mut self, section: &str) -> Result<()> {
+        let end = format!("$End{section}");
+        loop {
+            if self.lines.expect(&end)? == end {
+                return Ok(());
+            }
+        }
+    }
+
+    fn mesh_format(&mut self) -> Result<()> {
+        let l = self.lines.expect("the version line")?;
+        let t: Vec<&str> = l.split_whitespace().collect();
+        if t.len() != 3 {
+            return Err(self.lines.err(format!(
+                "expected 'version file-type data-size', found {} fields",
+                t.len()
+            )));
+        }
+        let version = match t[0] {
+            "4.1" => 41,
+            "2.2" | "2.1" | "2" | "2.0" => 22,
+            v => {
+                return Err(self.lines.err(format!(
+                    "MSH version {v} is not supported; write 4.1 or 2.2 ASCII"
+                )))
+            }
+        };
+        if t[1] != "0" {
+            return Err(self.lines.err(
+                "binary .msh files are not supported; save as ASCII (Gmsh: -save_all -format msh41)",
+            ));
+        }
+        self.version = Some(version);
+        self.end("MeshFormat")
+    }
+
+    fn entities(&mut self) -> Result<()> {
+        let c: Vec<usize> = self.lines.next_numbers(4, "the entity counts")?;
+        for (dim, &n) in c.iter().enumerate() {
+            for _ in 0..n {
+                let l = self.lines.expect("an entity")?;
+                let t: Vec<&str> = l.split_whitespace().collect();
+                // Points: tag x y z nphys ...; others: tag box(6) nphys ...
+                let at = if dim == 0 { 4 } else { 7 };
+                if t.len() <= at {
+                    return Err(self.lines.err(format!(
+                        "expected at least {} numbers, found {}",
+                        at + 1,
+                        t.len()
+                    )));
+                }
+                let tag: i64 = parse_one(&self.lines, t[0])?;
+                let nphys: usize = parse_one(&self.lines, t[at])?;
+                if nphys > 0 {
+                    let Some(p) = t.get(at + 1) else {
+                        return Err(self.lines.err("missing physical tag"));
+                    };
+                    let p: i32 = parse_one(&self.lines, p)?;
+                    self.physical.insert((dim, tag), p);
+                }
+            }
+        }
+        self.end("Entities")
+    }
+
+    fn add_node(&mut self, tag: u64, p: [f64; 3]) -> Result<()> {
+        let i = self.raw.points.len() as u32;
+        if self.node_index.insert(tag, i).is_some() {
+            return Err(self.lines.err(format!("node {tag} is defined twice")));
+        }
+        self.raw.points.push(p);
+        Ok(())
+    }
+
+    fn nodes(&mut self) -> Result<()> {
+        if self.version == Some(22) {
+            let n: usize = self.lines.next_numbers(1, "the node count")?[0];
+            for _ in 0..n {
+                let l = self.lines.expect("a node")?;
+                let v: Vec<f64> = self.lines.numbers(l, 4, false)?;
+                self.add_node(v[0] as u64, [v[1], v[2], v[3]])?;
+            }
+        } else {
+            let h: Vec<usize> = self.lines.next_numbers(4, "the $Nodes header")?;
+            for _ in 0..h[0] {
+                let b: Vec<i64> = self.lines.next_numbers(4, "a node block header")?;
+                let (parametric, count) = (b[2] != 0, b[3].max(0) as usize);
+                let mut tags = Vec::with_capacity(count);
+                for _ in 0..count {
+                    tags.push(self.lines.next_numbers::<u64>(1, "a node tag")?[0]);
+                }
+                for tag in tags {
+                    let l = self.lines.expect("node coordinates")?;
+                    let v: Vec<f64> = self.lines.numbers(l, 3, parametric)?;
+                    self.add_node(tag, [v[0], v[1], v[2]])?;
+                }
+            }
+            if self.raw.points.len() != h[1] {
+                return Err(self.lines.err(format!(
+                    "the $Nodes header announces {} nodes, the blocks hold {}",
+                    h[1],
+                    self.raw.points.len()
+                )));
+            }
+        }
+        self.end("Nodes")
+    }
+
+    fn node(&self, tag: u64) -> Result<u32> {
+        self.node_index.get(&tag).copied().ok_or_else(|| {
+            self.lines
+                .err(format!("element refers to undefined node {tag}"))
+        })
+    }
+
+    fn push_cell(&mut self, gmsh_type: u32, tag: i32, id: u64, nodes: &[u64]) -> Result<()> {
+        let Some(k) = nodes_of_type(gmsh_type) else {
+            return Ok(()); // other element types (quads, high order) are not ours: skipped
+        };
+        if nodes.len() != k {
+            return Err(self.lines.err(format!(
+                "element {id} of type {gmsh_type} needs {k} nodes, found {}",
+                nodes.len()
+            )));
+        }
+        let mut conn = [0u32; 4];
+        for (c, &t) in conn.iter_mut().zip(nodes) {
+            *c = self.node(t)?;
+        }
+        let pos = self.raw.cells.iter().position(|c| c.nodes_per == k);
+        let pos = pos.unwrap_or_else(|| {
+            self.raw.cells.push(RawCells {
+                nodes_per: k,
+                ..RawCells::default()
+            });
+            self.raw.cells.len() - 1
+        });
+        let block = &mut self.raw.cells[pos];
+        block.conn.extend_from_slice(&conn[..k]);
+        block.tags.push(tag);
+        block.ids.push(id);
+        Ok(())
+    }
+
+    fn elements(&mut self) -> Result<()> {
+        if self.version == Some(22) {
+            let n: usize = self.lines.next_numbers(1, "the element count")?[0];
+            for _ in 0..n {
+                let l = self.lines.expect("an element")?;
+                let v: Vec<i64> = self.lines.numbers(l, 3, true)?;
+                let ntags = v[2].max(0) as usize;
+                if v.len() < 3 + ntags {
+                    return Err(self.lines.err(format!(
+                        "element {} announces {ntags} tags, found {}",
+                        v[0],
+                        v.len() - 3
+                    )));
+                }
+                let phys = if ntags > 0 { v[3] as i32 } else { 0 };
+                let nodes: Vec<u64> = v[3 + ntags..].iter().map(|&x| x as u64).collect();
+                self.push_cell(v[1] as u32, phys, v[0] as u64, &nodes)?;
+            }
+        } else {
+            let h: Vec<usize> = self.lines.next_numbers(4, "the $Elements header")?;
+            for _ in 0..h[0] {
+                let b: Vec<i64> = self.lines.next_numbers(4, "an element block header")?;
+                let (dim, entity, gmsh_type) = (b[0] as usize, b[1], b[2] as u32);
+                // Without a physical group, the entity tag stands in (meshio's gmsh:geometrical).
+                let tag = self
+                    .physical
+                    .get(&(dim, entity))
+                    .copied()
+                    .unwrap_or(entity as i32);
+                let want = nodes_of_type(gmsh_type).map(|k| k + 1);
+                for _ in 0..b[3].max(0) {
+                    let l = self.lines.expect("an element")?;
+                    let v: Vec<u64> = match want {
+                        Some(k) => self.lines.numbers(l, k, false)?,
+                        None => continue,
+                    };
+                    self.push_cell(gmsh_type, tag, v[0], &v[1..])?;
+                }
+            }
+        }
+        self.end("Elements")
+    }
+
+    fn data(&mut self, nodal: bool) -> Result<()> {
+        let section = if nodal { "NodeData" } else { "ElementData" };
+        let ns: usize = self.lines.next_numbers(1, "the number of string tags")?[0];
+        let mut name = String::new();
+        for i in 0..ns {
+            let l = self.lines.expect("a string tag")?;
+            if i == 0 {
+                name = l.trim_matches('"').to_string();
+            }
+        }
+        let nr: usize = self.lines.next_numbers(1, "the number of real tags")?[0];
+        for _ in 0..nr {
+            self.lines.expect("a real tag")?;
+        }
+        let ni: usize = self.lines.next_numbers(1, "the number of integer tags")?[0];
+        let mut ints = Vec::new();
+        for _ in 0..ni {
+            ints.push(self.lines.next_numbers::<i64>(1, "an integer tag")?[0]);
+        }
+        if ints.len() < 3 || ints[1] < 1 || ints[2] < 0 {
+            return Err(self.lines.err(format!(
+                "${section} needs integer tags: time step, components, count"
+            )));
+        }
+        let (c, count) = (ints[1] as usize, ints[2] as usize);
+        let mut ids = Vec::with_capacity(count);
+        let mut rows = Vec::with_capacity(count * c);
+        for _ in 0..count {
+            let l = self.lines.expect("a data row")?;
+            let v: Vec<f64> = self.lines.numbers(l, c + 1, false)?;
+            ids.push(v[0] as u64);
+            rows.extend_from_slice(&v[1..]);
+        }
+        self.end(section)?;
+        if nodal {
+            let mut values = vec![f64::NAN; self.raw.points.len() * c];
+            for (i, id) in ids.iter().enumerate() {
+                let Some(&n) = self.node_index.get(id) else {
+                    return Err(self
+                        .lines
+                        .err(format!("${section} refers to undefined node {id}")));
+                };
+                let n = n as usize;
+                values[n * c..(n + 1) * c].copy_from_slice(&rows[i * c..(i + 1) * c]);
+            }
+            // A later step of the same field replaces the earlier one.
+            self.raw.point_data.retain(|a| a.name != name);
+            self.raw.point_data.push(DataArray::new(name, c, values));
+        } else {
+            if let Some(k) = self.raw.cell_data.iter().position(|a| a.name == name) {
+                self.raw.cell_data.remove(k);
+                self.cell_ids.remove(k);
+            }
+            self.raw.cell_data.push(DataArray::new(name, c, rows));
+            self.cell_ids.push(ids);
+            self.raw.cell_data_ids = Some(self.cell_ids.clone());
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,470 @@
+//! VTK XML UnstructuredGrid (`.vtu`), ASCII: the domain elements with point and cell data, for
+//! ParaView and meshio. The reader takes ASCII files (ours, meshio's `binary=False`, ParaView's
+//! ASCII) and says plainly when a file is binary or compressed.
+
+use std::io::Write;
+use std::path::Path;
+
+use super::{read_text, write_atomic, xyz, DataArray, MeshData, RawCells, RawMesh};
+use crate::error::{Error, Result};
+use crate::mesh::Mesh;
+
+const VTK_VERTEX: u8 = 1;
+const VTK_LINE: u8 = 3;
+const VTK_TRIANGLE: u8 = 5;
+const VTK_TETRA: u8 = 10;
+
+/// Writes the domain elements of `mesh` with its data as an ASCII `.vtu` file (atomically).
+pub fn write_vtu<const D: usize>(path: &Path, mesh: &Mesh<D>, data: &MeshData) -> Result<()> {
+    data.check(mesh)?;
+    write_atomic(path, |w| write_vtu_to(w, mesh, data))
+}
+
+fn xml_name(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('"', "&quot;")
+        .replace('<', "&lt;")
+}
+
+fn write_array(w: &mut dyn Write, a: &DataArray) -> std::io::Result<()> {
+    writeln!(
+        w,
+        "<DataArray type=\"Float64\" Name=\"{}\" NumberOfComponents=\"{}\" format=\"ascii\">",
+        xml_name(&a.name),
+        a.components
+    )?;
+    for i in 0..a.len() {
+        let mut sep = "";
+        for x in a.item(i) {
+            write!(w, "{sep}{x}")?;
+            sep = " ";
+        }
+        writeln!(w)?;
+    }
+    writeln!(w, "</DataArray>")
+}
+
+fn write_vtu_to<const D: usize>(
+    w: &mut dyn Write,
+    mesh: &Mesh<D>,
+    data: &MeshData,
+) -> std::io::Result<()> {
+    let (n, ne) = (mesh.nodes.len(), mesh.n_elements());
+    writeln!(w, "<?xml version=\"1.0\"?>")?;
+    writeln!(
+        w,
+        "<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\">"
+    )?;
+    writeln!(
+        w,
+        "<UnstructuredGrid>\n<Piece NumberOfPoints=\"{n}\" NumberOfCells=\"{ne}\">"
+    )?;
+    writeln!(w, "<Points>")?;
+    writeln!(
+        w,
+        "<DataArray type=\"Float64\" Name=\"Points\" NumberOfComponents=\"3\" format=\"ascii\">"
+    )?;
+    for p in &mesh.nodes {
+        let [x, y, z] = xyz(p);
+        writeln!(w, "{x} {y} {z}")?;
+    }
+    writeln!(w, "</DataArray>\n</Points>\n<Cells>")?;
+    writeln!(
+        w,
+        "<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">"
+    )?;
+    for el in mesh.elements() {
+        let mut sep = "";
+        for v in el {
+            write!(w, "{sep}{v}")?;
+            sep = " ";
+        }
+        writeln!(w)?;
+    }
+    writeln!(w, "</DataArray>")?;
+    writeln!(
+        w,
+        "<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">"
+    )?;
+    for e in 1..=ne {
+        writeln!(w, "{}", e * (D + 1))?;
+    }
+    writeln!(w, "</DataArray>")?;
+    writeln!(
+        w,
+        "<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">"
+    )?;
+    let t = if D == 2 { VTK_TRIANGLE } else { VTK_TETRA };
+    for _ in 0..ne {
+        writeln!(w, "{t}")?;
+    }
+    writeln!(w, "</DataArray>\n</Cells>")?;
+    if !data.point_data.is_empty() {
+        writeln!(w, "<PointData>")?;
+        for a in &data.point_data {
+            write_array(w, a)?;
+        }
+        writeln!(w, "</PointData>")?;
+    }
+    if !data.cell_data.is_empty() {
+        writeln!(w, "<CellData>")?;
+        for a in &data.cell_data {
+            write_array(w, a)?;
+        }
+        writeln!(w, "</CellData>")?;
+    }
+    writeln!(w, "</Piece>\n</UnstructuredGrid>\n</VTKFile>")
+}
+
+/// Reads an ASCII `.vtu` file: its triangles (2D) or tetrahedra (3D) and their data.
+pub fn read_vtu<const D: usize>(path: &Path) -> Result<(Mesh<D>, MeshData)> {
+    read_vtu_raw(path)?.into_mesh::<D>(path)
+}
+
+/// One XML tag: its name, attributes, whether it closes itself, and where it ends.
+struct Tag<'a> {
+    name: &'a str,
+    attrs: Vec<(&'a str, String)>,
+    closing: bool,
+    self_closing: bool,
+    /// Byte offsets of '<' and just after '>'.
+    start: usize,
+    end: usize,
+}
+
+impl Tag<'_> {
+    fn attr(&self, key: &str) -> Option<&str> {
+        self.attrs
+            .iter()
+            .find(|(k, _)| *k == key)
+            .map(|(_, v)| v.as_str())
+    }
+}
+
+struct Xml<'a> {
+    name: String,
+    text: &'a str,
+    pos: usize,
+}
+
+impl<'a> Xml<'a> {
+    fn line_of(&self, offset: usize) -> usize {
+        self.text[..offset.min(self.text.len())]
+            .matches('\n')
+            .count()
+            + 1
+    }
+
+    fn err(&self, offset: usize, msg: impl std::fmt::Display) -> Error {
+        Error::input(format!("{}:{}: {msg}", self.name, self.line_of(offset)))
+    }
+
+    /// The next element tag (declarations and comments skipped), or None at the end.
+    fn next_tag(&mut self) -> Result<Option<Tag<'a>>> {
+        loop {
+            let Some(rel) = self.text[self.pos..].find('<') else {
+                return Ok(None);
+            };
+            let start = self.pos + rel;
+            let rest = &self.text[start..];
+            if rest.starts_with("<!--") {
+                let Some(e) = rest.find("-->") else {
+                    return Err(self.err(start, "unterminated comment"));
+                };
+                self.pos = start + e + 3;
+                continue;
+            }
+            let Some(e) = rest.find('>') else {
+                return Err(self.err(start, "unterminated tag"));
+            };
+            self.pos = start + e + 1;
+            let inner = &rest[1..e];
+            if inner.starts_with('?') || inner.starts_with('!') {
+                continue;
+            }
+            let closing = inner.starts_with('/');
+            let self_closing = inner.ends_with('/');
+            let inner = inner.trim_start_matches('/').trim_end_matches('/');
+            let name_end = inner.find(char::is_whitespace).unwrap_or(inner.len());
+            let name = &inner[..name_end];
+            let mut attrs = Vec::new();
+            let mut s = &inner[name_end..];
+            loop {
+                s = s.trim_start();
+                if s.is_empty() {
+                    break;
+                }
+                let Some(eq) = s.find('=') else {
+                    return Err(self.err(start, format!("malformed attribute in <{name}>")));
+                };
+                let key = s[..eq].trim();
+                let after = s[eq + 1..].trim_start();
+                let Some(q) = after.chars().next().filter(|c| *c == '"' || *c == '\'') else {
+                    return Err(self.err(start, format!("unquoted attribute {key} in <{name}>")));
+                };
+                let Some(close) = after[1..].find(q) else {
+                    return Err(self.err(start, format!("unterminated attribute {key}")));
+                };
+                let value = after[1..1 + close]
+                    .replace("&quot;", "\"")
+                    .replace("&lt;", "<")
+                    .replace("&gt;", ">")
+                    .replace("&amp;", "&");
+                attrs.push((key, value));
+                s = &after[close + 2..];
+            }
+            return Ok(Some(Tag {
+                name,
+                attrs,
+                closing,
+                self_closing,
+                start,
+                end: self.pos,
+            }));
+        }
+    }
+}
+
+/// A `<DataArray>` with its section and its numbers.
+struct Array {
+    section: String,
+    name: String,
+    components: usize,
+    values: Vec<f64>,
+}
+
+pub(super) fn read_vtu_raw(path: &Path) -> Result<RawMesh> {
+    let text = read_text(path)?;
+    parse_vtu(&path.display().to_string(), &text)
+}
+
+fn parse_vtu(name: &str, text: &str) -> Result<RawMesh> {
+    let mut x = Xml {
+        name: name.to_string(),
+        text,
+        pos: 0,
+    };
+    let mut section = String::new();
+    let mut arrays = Vec::new();
+    let mut pieces = 0;
+    let mut grid = false;
+    let mut declared = (0usize, 0usize);
+    while let Some(tag) = x.next_tag()? {
+        match (tag.name, tag.closing) {
+            ("VTKFile", false) => {
+                if let Some(t) = tag.attr("type").filter(|t| *t != "UnstructuredGrid") {
+                    return Err(x.err(tag.start, format!("a {t} file, not an UnstructuredGrid")));
+                }
+                if tag.attr("compressor").is_some() {
+                    return Err(x.err(
+                        tag.start,
+                        "compressed .vtu files are not supported; write ASCII (meshio: binary=False)",
+                    ));
+                }
+            }
+            ("UnstructuredGrid", false) => grid = true,
+            ("Piece", false) => {
+                pieces += 1;
+                if pieces > 1 {
+                    return Err(x.err(tag.start, "several <Piece>s are not supported"));
+                }
+                let get = |k: &str| -> Result<usize> {
+                    tag.attr(k)
+                        .and_then(|v| v.trim().parse().ok())
+                        .ok_or_else(|| x.err(tag.start, format!("<Piece> without a valid {k}")))
+                };
+                declared = (get("NumberOfPoints")?, get("NumberOfCells")?);
+            }
+            ("AppendedData", false) => return Err(x.err(
+                tag.start,
+                "appended binary .vtu data is not supported; write ASCII (meshio: binary=False)",
+            )),
+            ("Points" | "Cells" | "PointData" | "CellData", false) if !tag.self_closing => {
+                section = tag.name.to_string()
+            }
+            ("Points" | "Cells" | "PointData" | "CellData", true) => section.clear(),
+            ("DataArray", false) => {
+                let format = tag.attr("format").unwrap_or("ascii");
+                if format != "ascii" {
+                    return Err(x.err(
+                        tag.start,
+                        format!(
+                            "DataArray format \"{format}\" is not supported; write ASCII (meshio: binary=False)"
+                        ),
+                    ));
+                }
+                let components = match tag.attr("NumberOfComponents") {
+                    None => 1,
+                    Some(c) => c
+                        .trim()
+                        .parse()
+                        .ok()
+                        .filter(|&c: &usize| c > 0)
+                        .ok_or_else(|| {
+                            x.err(
+                                tag.start,
+                                format!("NumberOfComponents=\"{c}\" is not a count"),
+                            )
+                        })?,
+                };
+                let name = tag.attr("Name").unwrap_or("").to_string();
+                let mut values = Vec::new();
+                if !tag.self_closing {
+                    let body_start = tag.end;
+                    let Some(close) = x.next_tag()? else {
+                        return Err(x.err(tag.start, "DataArray without </DataArray>"));
+                    };
+                    if close.name != "DataArray" || !close.closing {
+                        return Err(x.err(close.start, "expected </DataArray>"));
+                    }
+                    let body = &text[body_start..close.start];
+                    values.reserve(body.len() / 8);
+                    for tok in body.split_ascii_whitespace() {
+                        match tok.parse::<f64>() {
+                            Ok(v) => values.push(v),
+                            Err(_) => {
+                                // Find the token's line only on the error path.
+                                let off =
+                                    body_start + (tok.as_ptr() as usize - body.as_ptr() as usize);
+                                return Err(x.err(
+                                    off,
+                                    format!("'{tok}' is not a number in DataArray \"{name}\""),
+                                ));
+                            }
+                        }
+                    }
+                    if values.len() % components != 0 {
+                        return Err(x.err(
+                            tag.start,
+                            format!(
+                                "DataArray \"{name}\" has {} values, not a multiple of its {components} components",
+                                values.len()
+                            ),
+                        ));
+                    }
+                }
+                arrays.push((
+                    tag.start,
+                    Array {
+                        section: section.clone(),
+                        name,
+                        components,
+                        values,
+                    },
+                ));
+            }
+            _ => {}
+        }
+    }
+    if !grid || pieces == 0 {
+        return Err(Error::input(format!(
+            "{name}: no UnstructuredGrid <Piece> found"
+        )));
+    }
+    let (np, nc) = declared;
+    let mut raw = RawMesh::default();
+    let find = |sec: &str, key: &str| {
+        arrays
+            .iter()
+            .find(|(_, a)| a.section == sec && (key.is_empty() || a.name == key))
+    };
+    let Some((at, pts)) = find("Points", "") else {
+        return Err(Error::input(format!("{name}: no <Points> array")));
+    };
+    if pts.components != 3 || pts.values.len() != 3 * np {
+        return Err(x.err(
+            *at,
+            format!(
+                "<Points> has {} values of {} components, expected {np} points of 3",
+                pts.values.len(),
+                pts.components
+            ),
+        ));
+    }
+    raw.points = pts
+        .values
+        .chunks_exact(3)
+        .map(|c| [c[0], c[1], c[2]])
+        .collect();
+    let cell_array = |key: &str| {
+        find("Cells", key)
+            .ok_or_else(|| Error::input(format!("{name}: no <Cells> array \"{key}\"")))
+    };
+    let (_, conn) = cell_array("connectivity")?;
+    let (at_off, offsets) = cell_array("offsets")?;
+    let (at_types, types) = cell_array("types")?;
+    if offsets.values.len() != nc || types.values.len() != nc {
+        return Err(x.err(
+            *at_off.min(at_types),
+            format!(
+                "{nc} cells declared, but {} offsets and {} types",
+                offsets.values.len(),
+                types.values.len()
+            ),
+        ));
+    }
+    let mut by_size: Vec<RawCells> = Vec::new();
+    let mut prev = 0usize;
+    for (c, (&off, &t)) in offsets.values.iter().zip(&types.values).enumerate() {
+        let off = off as usize;
+        if off < prev || off > conn.values.len() {
+            return Err(x.err(
+                *at_off,
+                format!("cell {c}: offset {off} out of order or range"),
+            ));
+        }
+        let nodes = &conn.values[prev..off];
+        prev = off;
+        let k = match (t as u8, nodes.len()) {
+            (VTK_VERTEX, 1) | (VTK_LINE, 2) | (VTK_TRIANGLE, 3) | (VTK_TETRA, 4) => nodes.len(),
+            _ => 0, // another cell type: kept out of the mesh but still counted for cell data
+        };
+        let pos = match by_size.iter().position(|b| b.nodes_per == k) {
+            Some(p) => p,
+            None => {
+                by_size.push(RawCells {
+                    nodes_per: k,
+                    ..RawCells::default()
+                });
+                by_size.len() - 1
+            }
+        };
+        let block = &mut by_size[pos];
+        for &v in nodes.iter().take(if k == 0 { 0 } else { k }) {
+            if v < 0.0 || v as usize >= np {
+                return Err(x.err(
+                    *at_off,
+                    format!("cell {c} refers to node {v}, outside 0..{np}"),
+                ));
+            }
+            block.conn.push(v as u32);
+        }
+        // VTU has no tags: domain elements get the default 1.
+        block.tags.push(1);
+        block.ids.push(c as u64);
+    }
+    // Cell data are given per cell in file order; the ids carry that order to the mesh.
+    for (_, a) in arrays.iter().filter(|(_, a)| a.section == "PointData") {
+        if a.values.len() == np * a.components {
+            raw.point_data.push(DataArray::new(
+                a.name.clone(),
+                a.components,
+                a.values.clone(),
+            ));
+        }
+    }
+    let mut ids = Vec::new();
+    for (_, a) in arrays.iter().filter(|(_, a)| a.section == "CellData") {
+        if a.values.len() == nc * a.components {
+            raw.cell_data.push(DataArray::new(
+                a.name.clone(),
+                a.components,
+                a.values.clone(),
+            ));
+            ids.push((0..nc as u64).collect());
+        }
+    }
+    raw.cell_data_ids = Some(ids);
+    raw.cells = by_size.into_iter().filter(|b| b.nodes_per > 0).collect();
+    Ok(raw)
+}

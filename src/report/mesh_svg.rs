@@ -1,0 +1,392 @@
+//! A mesh drawn as SVG, each element filled by a scalar on the viridis scale with a colour bar:
+//! the 2D triangles, or the boundary surface of a 3D mesh from a fixed oblique view (back faces
+//! culled, the rest painted far to near). Shared by `io`'s `.svg` writer and the adaptive report.
+
+use std::collections::HashMap;
+use std::fmt::Write;
+
+use super::{colormap, esc, hex, px, svg_open, tick_label};
+use crate::mesh::quality::element_qs;
+use crate::mesh::Mesh;
+
+/// Colour levels of a picture: elements of one level share one `<path>` in 2D.
+const LEVELS: usize = 64;
+/// Width of the drawing area, px.
+const PLOT: f64 = 680.0;
+/// Elements whose mean edge on screen is above this (px) get dark outlines.
+const OUTLINE_PX: f64 = 5.0;
+
+/// How to draw a scalar on a mesh.
+#[derive(Clone, Debug, Default)]
+pub struct MeshPicture {
+    /// The line above the picture.
+    pub title: String,
+    /// The line below it (counts, statistics).
+    pub caption: String,
+    /// The name of the scalar, beside the colour bar.
+    pub label: String,
+    /// The values mapped to the two ends of the colour bar; the data's range when `None`.
+    pub range: Option<(f64, f64)>,
+    /// A logarithmic colour scale (non-positive values are drawn grey).
+    pub log_scale: bool,
+}
+
+/// The mesh with each element coloured by `values` (one per element), with a colour bar;
+/// `log_scale` for quantities that span decades such as the element error.
+pub fn svg_mesh_scalar<const D: usize>(
+    mesh: &Mesh<D>,
+    values: &[f64],
+    title: &str,
+    log_scale: bool,
+) -> String {
+    let finite: Vec<f64> = values
+        .iter()
+        .copied()
+        .filter(|v| v.is_finite() && (!log_scale || *v > 0.0))
+        .collect();
+    let (lo, hi) = finite
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+            (a.min(v), b.max(v))
+        });
+    let caption = format!(
+        "nodes {}   elements {}   min {}   max {}",
+        mesh.nodes.len(),
+        mesh.n_elements(),
+        tick_label(lo),
+        tick_label(hi)
+    );
+    let pic = MeshPicture {
+        title: title.to_string(),
+        caption,
+        label: String::new(),
+        range: None,
+        log_scale,
+    };
+    svg_mesh_with(mesh, values, &pic)
+}
+
+/// The mesh shaded by element quality q, captioned with nodes, elements, mean q and min q.
+pub fn svg_mesh_quality<const D: usize>(mesh: &Mesh<D>) -> String {
+    let q = element_qs(mesh);
+    let n = q.len().max(1) as f64;
+    let mean = q.iter().sum::<f64>() / n;
+    let min = q.iter().copied().fold(f64::INFINITY, f64::min);
+    // A fixed top and a rounded bottom keep pictures of different meshes comparable.
+    let bottom = if min.is_finite() {
+        (min * 10.0).floor() / 10.0
+    } else {
+        0.0
+    };
+    let pic = MeshPicture {
+        title: format!("{}D mesh shaded by element quality q", D),
+        caption: format!(
+            "nodes {}   elements {}   mean q {:.4}   min q {:.4}",
+            mesh.nodes.len(),
+            mesh.n_elements(),
+            if q.is_empty() { f64::NAN } else { mean },
+            min
+        ),
+        label: "q".into(),
+        range: Some((bottom.min(0.9), 1.0)),
+        log_scale: false,
+    };
+    svg_mesh_with(mesh, &q, &pic)
+}
+
+/// A flat triangle on screen with its colour level (None: no valid value) and shade.
+struct Face {
+    pts: [[f64; 2]; 3],
+    level: Option<usize>,
+    depth: f64,
+    shade: f64,
+}
+
+fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+fn normalize(a: [f64; 3]) -> [f64; 3] {
+    let l = dot(a, a).sqrt();
+    a.map(|x| x / l)
+}
+
+/// The faces of the tetrahedra that no other tetrahedron shares, each with its tetrahedron and
+/// its vertices ordered so that the normal points out of the mesh.
+fn boundary_faces(mesh: &Mesh<3>) -> Vec<([u32; 3], usize)> {
+    let mut seen: HashMap<[u32; 3], (usize, [u32; 3], u32)> = HashMap::new();
+    for (t, el) in mesh.elements().enumerate() {
+        for k in 0..4 {
+            let f = [el[(k + 1) % 4], el[(k + 2) % 4], el[(k + 3) % 4]];
+            let mut key = f;
+            key.sort_unstable();
+            if seen.remove(&key).is_none() {
+                seen.insert(key, (t, f, el[k]));
+            }
+        }
+    }
+    let p = |v: u32| mesh.nodes[v as usize];
+    let mut out: Vec<([u32; 3], usize)> = seen
+        .into_values()
+        .map(|(t, f, opp)| {
+            let n = cross(sub(p(f[1]), p(f[0])), sub(p(f[2]), p(f[0])));
+            let f = if dot(n, sub(p(opp), p(f[0]))) > 0.0 {
+                [f[0], f[2], f[1]]
+            } else {
+                f
+            };
+            (f, t)
+        })
+        .collect();
+    // The hash map's order is arbitrary: sort for the same bytes on every run.
+    out.sort_unstable();
+    out
+}
+
+/// Draws the mesh with `values` (one per element) as described by `pic`.
+pub fn svg_mesh_with<const D: usize>(mesh: &Mesh<D>, values: &[f64], pic: &MeshPicture) -> String {
+    let tf = |v: f64| -> Option<f64> {
+        if !v.is_finite() || (pic.log_scale && v <= 0.0) {
+            None
+        } else if pic.log_scale {
+            Some(v.log10())
+        } else {
+            Some(v)
+        }
+    };
+    let (lo, hi) = match pic.range {
+        Some((a, b)) => (tf(a).unwrap_or(0.0), tf(b).unwrap_or(1.0)),
+        None => values
+            .iter()
+            .filter_map(|&v| tf(v))
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                (a.min(v), b.max(v))
+            }),
+    };
+    let (lo, hi) = if lo.is_finite() && hi > lo {
+        (lo, hi)
+    } else if lo.is_finite() {
+        (lo - 0.5, lo + 0.5)
+    } else {
+        (0.0, 1.0)
+    };
+    let level = |e: usize| -> Option<usize> {
+        let v = tf(*values.get(e)?)?;
+        let t = ((v - lo) / (hi - lo)).clamp(0.0, 1.0);
+        Some(((t * LEVELS as f64) as usize).min(LEVELS - 1))
+    };
+
+    // Project everything to the plane, in world units, before fitting to the screen.
+    let mut faces: Vec<Face> = Vec::new();
+    if D == 2 {
+        for (e, el) in mesh.elements().enumerate() {
+            let pts = [0, 1, 2].map(|k| {
+                let p = &mesh.nodes[el[k] as usize];
+                [p[0], -p[1]]
+            });
+            faces.push(Face {
+                pts,
+                level: level(e),
+                depth: 0.0,
+                shade: 1.0,
+            });
+        }
+    } else {
+        let m3 = Mesh::<3> {
+            nodes: mesh.nodes.iter().map(|p| [p[0], p[1], p[2]]).collect(),
+            elements: mesh.elements.clone(),
+            ..Mesh::default()
+        };
+        let eye = normalize([-1.0, -1.7, 1.2]);
+        let right = normalize(cross([0.0, 0.0, 1.0], eye));
+        let up = cross(eye, right);
+        let light = normalize([-0.6, -1.2, 1.8]);
+        for (f, t) in boundary_faces(&m3) {
+            let v = f.map(|i| m3.nodes[i as usize]);
+            let n = normalize(cross(sub(v[1], v[0]), sub(v[2], v[0])));
+            if dot(n, eye) <= 0.0 {
+                continue; // a back face: hidden by the front of a closed surface
+            }
+            let pts = v.map(|p| [dot(p, right), -dot(p, up)]);
+            let depth = v.iter().map(|&p| dot(p, eye)).sum::<f64>() / 3.0;
+            faces.push(Face {
+                pts,
+                level: level(t),
+                depth,
+                shade: 0.55 + 0.45 * dot(n, light).abs(),
+            });
+        }
+        faces.sort_by(|a, b| a.depth.total_cmp(&b.depth));
+    }
+
+    let (mut x0, mut y0, mut x1, mut y1) = (
+        f64::INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::NEG_INFINITY,
+    );
+    for f in &faces {
+        for p in f.pts {
+            x0 = x0.min(p[0]);
+            x1 = x1.max(p[0]);
+            y0 = y0.min(p[1]);
+            y1 = y1.max(p[1]);
+        }
+    }
+    if !x0.is_finite() {
+        (x0, y0, x1, y1) = (0.0, 0.0, 1.0, 1.0);
+    }
+    let scale = PLOT / (x1 - x0).max(y1 - y0).max(f64::MIN_POSITIVE);
+    let (margin, top) = (20.0, 44.0);
+    let (pw, ph) = ((x1 - x0) * scale, (y1 - y0) * scale);
+    let width = margin + pw.max(200.0) + 110.0;
+    let height = top + ph.max(220.0) + 40.0;
+    let sx = |p: [f64; 2]| [margin + (p[0] - x0) * scale, top + (p[1] - y0) * scale];
+
+    let area: f64 = faces
+        .iter()
+        .map(|f| {
+            let [a, b, c] = f.pts;
+            0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])).abs()
+        })
+        .sum::<f64>()
+        * scale
+        * scale;
+    // Mean edge of an equilateral triangle with the mean area.
+    let mean_edge = (4.0 * area / faces.len().max(1) as f64 / 3f64.sqrt()).sqrt();
+    let outline = mean_edge > OUTLINE_PX;
+
+    let mut s = svg_open(width, height);
+    let _ = writeln!(
+        s,
+        "<text x=\"{margin}\" y=\"26\" font-size=\"16\">{}</text>",
+        esc(&pic.title)
+    );
+    let colour = |f: &Face| match f.level {
+        Some(l) => {
+            let c = colormap((l as f64 + 0.5) / LEVELS as f64);
+            hex(c.map(|x| (x as f64 * f.shade).round() as u8))
+        }
+        None => "#bbbbbb".into(),
+    };
+    let mut path = String::new();
+    let tri = |path: &mut String, f: &Face| {
+        for (k, p) in f.pts.iter().enumerate() {
+            let q = sx(*p);
+            path.push(if k == 0 { 'M' } else { 'L' });
+            px(path, q[0]);
+            path.push(' ');
+            px(path, q[1]);
+        }
+        path.push('Z');
+    };
+    if D == 2 {
+        // One path per colour level; a thin stroke of the fill colour hides the seams that
+        // anti-aliasing leaves between small neighbours.
+        let mut by_level: Vec<Vec<usize>> = vec![Vec::new(); LEVELS + 1];
+        for (i, f) in faces.iter().enumerate() {
+            by_level[f.level.unwrap_or(LEVELS)].push(i);
+        }
+        if outline {
+            let _ = writeln!(
+                s,
+                "<g stroke=\"#333\" stroke-width=\"0.5\" stroke-linejoin=\"round\">"
+            );
+        } else {
+            let _ = writeln!(s, "<g stroke-width=\"0.3\" stroke-linejoin=\"round\">");
+        }
+        for members in by_level.iter().filter(|m| !m.is_empty()) {
+            path.clear();
+            for &i in members {
+                tri(&mut path, &faces[i]);
+            }
+            let c = colour(&faces[members[0]]);
+            if outline {
+                let _ = writeln!(s, "<path fill=\"{c}\" d=\"{path}\"/>");
+            } else {
+                let _ = writeln!(s, "<path fill=\"{c}\" stroke=\"{c}\" d=\"{path}\"/>");
+            }
+        }
+    } else {
+        let stroke = if outline { "#222" } else { "none" };
+        let _ = writeln!(
+            s,
+            "<g stroke=\"{stroke}\" stroke-width=\"0.4\" stroke-linejoin=\"round\">"
+        );
+        for f in &faces {
+            path.clear();
+            tri(&mut path, f);
+            let _ = writeln!(s, "<path fill=\"{}\" d=\"{path}\"/>", colour(f));
+        }
+    }
+    let _ = writeln!(s, "</g>");
+
+    // The colour bar, with ticks in the data's own units.
+    let (bx, by, bw, bh) = (
+        margin + pw.max(200.0) + 24.0,
+        top + 10.0,
+        18.0,
+        (ph.max(220.0) - 20.0).min(360.0),
+    );
+    let _ = writeln!(
+        s,
+        "<defs><linearGradient id=\"bar\" x1=\"0\" y1=\"1\" x2=\"0\" y2=\"0\">"
+    );
+    for k in 0..=8 {
+        let t = k as f64 / 8.0;
+        let _ = writeln!(
+            s,
+            "<stop offset=\"{t}\" stop-color=\"{}\"/>",
+            hex(colormap(t))
+        );
+    }
+    let _ = writeln!(s, "</linearGradient></defs>");
+    let _ = writeln!(
+        s,
+        "<rect x=\"{bx:.1}\" y=\"{by:.1}\" width=\"{bw}\" height=\"{bh:.1}\" fill=\"url(#bar)\" stroke=\"#333\" stroke-width=\"0.5\"/>"
+    );
+    if !pic.label.is_empty() {
+        let _ = writeln!(
+            s,
+            "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"middle\">{}</text>",
+            bx + bw / 2.0,
+            by - 4.0,
+            esc(&pic.label)
+        );
+    }
+    for k in 0..=4 {
+        let t = k as f64 / 4.0;
+        let v = lo + t * (hi - lo);
+        let v = if pic.log_scale { 10f64.powf(v) } else { v };
+        let y = by + bh * (1.0 - t);
+        let _ = writeln!(
+            s,
+            "<line x1=\"{:.1}\" y1=\"{y:.1}\" x2=\"{:.1}\" y2=\"{y:.1}\" stroke=\"#333\"/><text x=\"{:.1}\" y=\"{:.1}\" font-size=\"11\">{}</text>",
+            bx + bw,
+            bx + bw + 4.0,
+            bx + bw + 6.0,
+            y + 4.0,
+            tick_label(v)
+        );
+    }
+    let _ = writeln!(
+        s,
+        "<text x=\"{margin}\" y=\"{:.1}\">{}</text>",
+        height - 14.0,
+        esc(&pic.caption)
+    );
+    s.push_str("</svg>\n");
+    s
+}
