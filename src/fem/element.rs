@@ -1,0 +1,133 @@
+//! The linear triangle (T3) kernels: constitutive matrix D, strain-displacement matrix B, element
+//! stiffness t·A·BᵀDB and the constant element stress σ = D B u (eq. 4-5 of the paper).
+//! Stress and strain are in Voigt order (xx, yy, xy) with engineering shear strain γxy.
+
+use super::{Material, PlaneModel};
+
+/// The 3×3 elasticity matrix D of the material (σ = D ε, ε = (εxx, εyy, γxy)).
+pub fn elasticity_matrix(m: &Material) -> [[f64; 3]; 3] {
+    let (e, nu) = (m.young, m.poisson);
+    match m.model {
+        PlaneModel::PlaneStress => {
+            let c = e / (1.0 - nu * nu);
+            [[c, c * nu, 0.0], [c * nu, c, 0.0], [0.0, 0.0, c * 0.5 * (1.0 - nu)]]
+        }
+        PlaneModel::PlaneStrain => {
+            let c = e / ((1.0 + nu) * (1.0 - 2.0 * nu));
+            [
+                [c * (1.0 - nu), c * nu, 0.0],
+                [c * nu, c * (1.0 - nu), 0.0],
+                [0.0, 0.0, c * 0.5 * (1.0 - 2.0 * nu)],
+            ]
+        }
+    }
+}
+
+/// The compliance D⁻¹ (ε = D⁻¹ σ), used for energy norms written in stresses (eq. 8-9).
+pub fn compliance_matrix(m: &Material) -> [[f64; 3]; 3] {
+    let d = elasticity_matrix(m);
+    // D has the block form [[a, b, 0], [b, a, 0], [0, 0, g]], so its inverse is explicit.
+    let (a, b, g) = (d[0][0], d[0][1], d[2][2]);
+    let det = a * a - b * b;
+    [[a / det, -b / det, 0.0], [-b / det, a / det, 0.0], [0.0, 0.0, 1.0 / g]]
+}
+
+/// σᵀ C σ for a symmetric 3×3 C (an energy density, up to the factor 1/2).
+pub fn quadratic_form(c: &[[f64; 3]; 3], s: &[f64; 3]) -> f64 {
+    let mut q = 0.0;
+    for i in 0..3 {
+        for j in 0..3 {
+            q += s[i] * c[i][j] * s[j];
+        }
+    }
+    q
+}
+
+/// Shape-function gradients of a triangle: `(area, [dN/dx; 3], [dN/dy; 3])`.
+/// The area is signed (positive when counter-clockwise).
+pub fn gradients(x: &[[f64; 2]; 3]) -> (f64, [f64; 3], [f64; 3]) {
+    let two_a = (x[1][0] - x[0][0]) * (x[2][1] - x[0][1]) - (x[2][0] - x[0][0]) * (x[1][1] - x[0][1]);
+    let mut bx = [0.0; 3];
+    let mut by = [0.0; 3];
+    for i in 0..3 {
+        let (j, k) = ((i + 1) % 3, (i + 2) % 3);
+        bx[i] = (x[j][1] - x[k][1]) / two_a;
+        by[i] = (x[k][0] - x[j][0]) / two_a;
+    }
+    (0.5 * two_a, bx, by)
+}
+
+/// The element stiffness matrix (6×6, dofs ordered u1x, u1y, u2x, ...) with thickness included.
+pub fn stiffness(x: &[[f64; 2]; 3], d: &[[f64; 3]; 3], thickness: f64) -> [[f64; 6]; 6] {
+    let (area, bx, by) = gradients(x);
+    // Columns of B for node a: (bx, 0, by) for ux and (0, by, bx) for uy; DB is formed once.
+    let mut b = [[0.0; 6]; 3];
+    for a in 0..3 {
+        b[0][2 * a] = bx[a];
+        b[1][2 * a + 1] = by[a];
+        b[2][2 * a] = by[a];
+        b[2][2 * a + 1] = bx[a];
+    }
+    let mut db = [[0.0; 6]; 3];
+    for i in 0..3 {
+        for j in 0..6 {
+            db[i][j] = d[i][0] * b[0][j] + d[i][1] * b[1][j] + d[i][2] * b[2][j];
+        }
+    }
+    let w = thickness * area;
+    let mut k = [[0.0; 6]; 6];
+    for i in 0..6 {
+        for j in 0..6 {
+            k[i][j] = w * (b[0][i] * db[0][j] + b[1][i] * db[1][j] + b[2][i] * db[2][j]);
+        }
+    }
+    k
+}
+
+/// The constant strain (εxx, εyy, γxy) of a triangle with nodal displacements `u`.
+pub fn strain(x: &[[f64; 2]; 3], u: &[[f64; 2]; 3]) -> [f64; 3] {
+    let (_, bx, by) = gradients(x);
+    let mut e = [0.0; 3];
+    for a in 0..3 {
+        e[0] += bx[a] * u[a][0];
+        e[1] += by[a] * u[a][1];
+        e[2] += by[a] * u[a][0] + bx[a] * u[a][1];
+    }
+    e
+}
+
+/// D·ε.
+pub fn apply(d: &[[f64; 3]; 3], e: &[f64; 3]) -> [f64; 3] {
+    [
+        d[0][0] * e[0] + d[0][1] * e[1] + d[0][2] * e[2],
+        d[1][0] * e[0] + d[1][1] * e[1] + d[1][2] * e[2],
+        d[2][0] * e[0] + d[2][1] * e[1] + d[2][2] * e[2],
+    ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stiffness_annihilates_rigid_motions() {
+        let m = Material { young: 210.0, poisson: 0.3, model: PlaneModel::PlaneStrain, thickness: 2.0 };
+        let x = [[0.1, 0.2], [1.3, -0.1], [0.4, 0.9]];
+        let k = stiffness(&x, &elasticity_matrix(&m), m.thickness);
+        for mode in [[1.0, 0.0], [0.0, 1.0]].iter().map(|t| x.map(|_| *t)).chain([x.map(|p| [-p[1], p[0]])]) {
+            let u: Vec<f64> = mode.iter().flatten().copied().collect();
+            for row in &k {
+                let r: f64 = row.iter().zip(&u).map(|(a, b)| a * b).sum();
+                assert!(r.abs() < 1e-12 * 210.0, "{r}");
+            }
+        }
+        let c = compliance_matrix(&m);
+        let d = elasticity_matrix(&m);
+        for i in 0..3 {
+            for j in 0..3 {
+                let p: f64 = (0..3).map(|l| d[i][l] * c[l][j]).sum();
+                assert!((p - if i == j { 1.0 } else { 0.0 }).abs() < 1e-14);
+            }
+        }
+    }
+}

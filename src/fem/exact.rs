@@ -1,0 +1,410 @@
+//! Closed-form elasticity solutions and the exact energy-norm error ‖u − u_h‖ of eq. 8 by
+//! quadrature, to measure convergence rates and estimator effectivities: a smooth manufactured
+//! field and the Szabo–Babuska L-shape (Williams mode I eigenfunction at a 270° re-entrant corner).
+
+use super::{element, BcKind, BoundaryCondition, Field, Material, PlaneModel, Problem2, Solution};
+use crate::mesh::Mesh;
+use rayon::prelude::*;
+use std::f64::consts::PI;
+use std::sync::Arc;
+
+/// An exact solution of plane elasticity.
+pub trait ExactSolution: Send + Sync {
+    /// Displacement at `x`.
+    fn displacement(&self, x: [f64; 2]) -> [f64; 2];
+    /// Stress (σxx, σyy, σxy) at `x`.
+    fn stress(&self, x: [f64; 2]) -> [f64; 3];
+    /// The body force that balances the stress: b = −div σ.
+    fn body_force(&self, _x: [f64; 2]) -> [f64; 2] {
+        [0.0, 0.0]
+    }
+    /// A point where the stress is singular (quadrature refines towards it).
+    fn singular_point(&self) -> Option<[f64; 2]> {
+        None
+    }
+}
+
+/// The traction σ n on a boundary piece of fixed outward normal `n`, as fields for `BcKind`.
+pub fn traction(exact: Arc<dyn ExactSolution>, n: [f64; 2]) -> [Field; 2] {
+    let e2 = exact.clone();
+    [
+        Arc::new(move |x| {
+            let s = exact.stress(x);
+            s[0] * n[0] + s[2] * n[1]
+        }),
+        Arc::new(move |x| {
+            let s = e2.stress(x);
+            s[2] * n[0] + s[1] * n[1]
+        }),
+    ]
+}
+
+/// Both displacement components of the exact solution, as a `BcKind::Displacement` value.
+pub fn displacement(exact: Arc<dyn ExactSolution>) -> [Option<Field>; 2] {
+    let e2 = exact.clone();
+    [Some(Arc::new(move |x| exact.displacement(x)[0])), Some(Arc::new(move |x| e2.displacement(x)[1]))]
+}
+
+/// The body force of the exact solution as fields.
+pub fn body_force(exact: Arc<dyn ExactSolution>) -> [Field; 2] {
+    let e2 = exact.clone();
+    [Arc::new(move |x| exact.body_force(x)[0]), Arc::new(move |x| e2.body_force(x)[1])]
+}
+
+/// A problem whose solution is `exact`: prescribed exact displacement on the markers in
+/// `supports`, exact tractions on the `(marker, outward normal)` pieces, and the body force.
+pub fn problem(
+    exact: Arc<dyn ExactSolution>,
+    material: Material,
+    supports: &[i32],
+    loaded: &[(i32, [f64; 2])],
+) -> Problem2 {
+    let mut bcs: Vec<BoundaryCondition> = supports
+        .iter()
+        .map(|&marker| BoundaryCondition { marker, kind: BcKind::Displacement(displacement(exact.clone())) })
+        .collect();
+    bcs.extend(
+        loaded
+            .iter()
+            .map(|&(marker, n)| BoundaryCondition { marker, kind: BcKind::Traction(traction(exact.clone(), n)) }),
+    );
+    Problem2 { material, bcs, body_force: Some(body_force(exact)) }
+}
+
+/// Exact errors of a finite-element solution.
+#[derive(Clone, Debug)]
+pub struct ExactError {
+    /// ‖u − u_h‖ per element (energy norm, thickness included).
+    pub element_errors: Vec<f64>,
+    /// ‖u − u_h‖ over the mesh.
+    pub error_norm: f64,
+    /// ‖u‖ of the exact solution over the mesh.
+    pub energy_norm: f64,
+}
+
+impl ExactError {
+    /// The relative error ‖u − u_h‖ / ‖u‖.
+    pub fn relative(&self) -> f64 {
+        self.error_norm / self.energy_norm
+    }
+}
+
+/// Dunavant's 7-point rule (degree 5): barycentric points and weights summing to 1.
+const RULE7: [([f64; 3], f64); 7] = {
+    const A1: f64 = 0.059_715_871_789_770;
+    const B1: f64 = 0.470_142_064_105_115;
+    const W1: f64 = 0.132_394_152_788_506;
+    const A2: f64 = 0.797_426_985_353_087;
+    const B2: f64 = 0.101_286_507_323_456;
+    const W2: f64 = 0.125_939_180_544_827;
+    [
+        ([1.0 / 3.0, 1.0 / 3.0, 1.0 / 3.0], 0.225),
+        ([A1, B1, B1], W1),
+        ([B1, A1, B1], W1),
+        ([B1, B1, A1], W1),
+        ([A2, B2, B2], W2),
+        ([B2, A2, B2], W2),
+        ([B2, B2, A2], W2),
+    ]
+};
+
+/// ∫ f over the triangle `x` by the 7-point rule, subdividing towards `singular` (down to
+/// `depth` levels) when the triangle touches it, so that r^(2λ−2) integrands converge.
+pub fn integrate(x: [[f64; 2]; 3], f: &dyn Fn([f64; 2]) -> f64, singular: Option<[f64; 2]>, depth: u32) -> f64 {
+    let area = 0.5 * ((x[1][0] - x[0][0]) * (x[2][1] - x[0][1]) - (x[2][0] - x[0][0]) * (x[1][1] - x[0][1]));
+    if let (Some(s), true) = (singular, depth > 0) {
+        if touches(&x, s) {
+            let m = |a: usize, b: usize| [0.5 * (x[a][0] + x[b][0]), 0.5 * (x[a][1] + x[b][1])];
+            let (m01, m12, m20) = (m(0, 1), m(1, 2), m(2, 0));
+            return [[x[0], m01, m20], [m01, x[1], m12], [m20, m12, x[2]], [m01, m12, m20]]
+                .into_iter()
+                .map(|c| integrate(c, f, singular, depth - 1))
+                .sum();
+        }
+    }
+    RULE7
+        .iter()
+        .map(|(l, w)| {
+            let p = [
+                l[0] * x[0][0] + l[1] * x[1][0] + l[2] * x[2][0],
+                l[0] * x[0][1] + l[1] * x[1][1] + l[2] * x[2][1],
+            ];
+            w * f(p)
+        })
+        .sum::<f64>()
+        * area
+}
+
+fn touches(x: &[[f64; 2]; 3], s: [f64; 2]) -> bool {
+    let size = (x[1][0] - x[0][0]).abs() + (x[1][1] - x[0][1]).abs() + (x[2][0] - x[0][0]).abs() + (x[2][1] - x[0][1]).abs();
+    let tol = -1e-9 * size * size;
+    (0..3).all(|i| {
+        let (a, b) = (x[i], x[(i + 1) % 3]);
+        (b[0] - a[0]) * (s[1] - a[1]) - (b[1] - a[1]) * (s[0] - a[0]) >= tol
+    })
+}
+
+/// The exact energy-norm error of `solution` (eq. 8) and the exact energy norm, element by
+/// element, by quadrature refined towards the solution's singular point.
+pub fn energy_error(mesh: &Mesh<2>, material: &Material, solution: &Solution, exact: &dyn ExactSolution) -> ExactError {
+    let c = element::compliance_matrix(material);
+    let t = material.thickness;
+    let sing = exact.singular_point();
+    let (errs, norms): (Vec<f64>, Vec<f64>) = (0..mesh.n_elements())
+        .into_par_iter()
+        .map(|e| {
+            let tri = mesh.element(e);
+            let x = [0, 1, 2].map(|a| mesh.nodes[tri[a] as usize]);
+            let sh = solution.stress[e];
+            let err = integrate(
+                x,
+                &|p| {
+                    let s = exact.stress(p);
+                    element::quadratic_form(&c, &[s[0] - sh[0], s[1] - sh[1], s[2] - sh[2]])
+                },
+                sing,
+                24,
+            );
+            let nrm = integrate(x, &|p| element::quadratic_form(&c, &exact.stress(p)), sing, 24);
+            ((t * err.max(0.0)).sqrt(), t * nrm)
+        })
+        .unzip();
+    ExactError {
+        error_norm: errs.iter().map(|e| e * e).sum::<f64>().sqrt(),
+        energy_norm: norms.iter().sum::<f64>().sqrt(),
+        element_errors: errs,
+    }
+}
+
+/// A smooth manufactured field u = (α sin(a₁x + b₁y), β cos(a₂x + b₂y)) with its body force.
+#[derive(Clone, Copy, Debug)]
+pub struct Manufactured {
+    d: [[f64; 3]; 3],
+    /// Amplitudes (α, β).
+    pub amplitude: [f64; 2],
+    /// Wave vectors (a₁, b₁) and (a₂, b₂).
+    pub wave: [[f64; 2]; 2],
+}
+
+impl Manufactured {
+    /// The field for `material` with a default choice of waves (about one wavelength on a unit square).
+    pub fn new(material: &Material) -> Self {
+        Manufactured {
+            d: element::elasticity_matrix(material),
+            amplitude: [1.0e-2, 0.7e-2],
+            wave: [[2.0, 1.0], [1.0, 3.0]],
+        }
+    }
+
+    // (φ_x, φ_y, ψ_x, ψ_y) and second derivatives (φ_xx, φ_xy, φ_yy, ψ_xx, ψ_xy, ψ_yy).
+    fn derivatives(&self, x: [f64; 2]) -> ([f64; 4], [f64; 6]) {
+        let ([a1, b1], [a2, b2]) = (self.wave[0], self.wave[1]);
+        let (al, be) = (self.amplitude[0], self.amplitude[1]);
+        let (s1, c1) = (a1 * x[0] + b1 * x[1]).sin_cos();
+        let (s2, c2) = (a2 * x[0] + b2 * x[1]).sin_cos();
+        (
+            [al * a1 * c1, al * b1 * c1, -be * a2 * s2, -be * b2 * s2],
+            [
+                -al * a1 * a1 * s1,
+                -al * a1 * b1 * s1,
+                -al * b1 * b1 * s1,
+                -be * a2 * a2 * c2,
+                -be * a2 * b2 * c2,
+                -be * b2 * b2 * c2,
+            ],
+        )
+    }
+}
+
+impl ExactSolution for Manufactured {
+    fn displacement(&self, x: [f64; 2]) -> [f64; 2] {
+        let ([a1, b1], [a2, b2]) = (self.wave[0], self.wave[1]);
+        [self.amplitude[0] * (a1 * x[0] + b1 * x[1]).sin(), self.amplitude[1] * (a2 * x[0] + b2 * x[1]).cos()]
+    }
+
+    fn stress(&self, x: [f64; 2]) -> [f64; 3] {
+        let (g, _) = self.derivatives(x);
+        element::apply(&self.d, &[g[0], g[3], g[1] + g[2]])
+    }
+
+    fn body_force(&self, x: [f64; 2]) -> [f64; 2] {
+        let (_, h) = self.derivatives(x);
+        let (d11, d12, d22, g) = (self.d[0][0], self.d[0][1], self.d[1][1], self.d[2][2]);
+        let [pxx, pxy, pyy, qxx, qxy, qyy] = h;
+        [
+            -(d11 * pxx + d12 * qxy + g * (pyy + qxy)),
+            -(g * (pxy + qxx) + d12 * pxy + d22 * qyy),
+        ]
+    }
+}
+
+/// The Williams mode I eigenfunction at a 270° re-entrant corner: the Szabo–Babuska L-shape
+/// benchmark, u ~ r^λ with λ = 0.544483737 (the root of sin(2λα) + λ sin(2α) = 0, α = 3π/4), so
+/// the energy error of uniform meshes falls like N^(−λ/2) ≈ N^(−0.272).
+#[derive(Clone, Copy, Debug)]
+pub struct LShapeMode1 {
+    /// The corner.
+    pub corner: [f64; 2],
+    /// Direction of the bisector of the material wedge (radians); the free faces lie at ±3π/4 from it.
+    pub bisector: f64,
+    /// Amplitude A₁ of the stresses.
+    pub amplitude: f64,
+    kappa: f64,
+    shear: f64,
+}
+
+impl LShapeMode1 {
+    /// The exponent λ of mode I.
+    pub const LAMBDA: f64 = 0.544_483_736_782_464;
+    /// Q₁ = −cos((λ−1)α) / cos((λ+1)α).
+    pub fn q() -> f64 {
+        let a = 0.75 * PI;
+        -((Self::LAMBDA - 1.0) * a).cos() / ((Self::LAMBDA + 1.0) * a).cos()
+    }
+
+    /// The solution for the L-shape of [`super::testmesh::lshape`] (corner at the origin, material
+    /// in 0 ≤ θ ≤ 3π/2), with A₁ = 1.
+    pub fn new(material: &Material) -> Self {
+        let nu = material.poisson;
+        let kappa = match material.model {
+            PlaneModel::PlaneStress => (3.0 - nu) / (1.0 + nu),
+            PlaneModel::PlaneStrain => 3.0 - 4.0 * nu,
+        };
+        LShapeMode1 {
+            corner: [0.0, 0.0],
+            bisector: 0.75 * PI,
+            amplitude: 1.0,
+            kappa,
+            shear: material.young / (2.0 * (1.0 + nu)),
+        }
+    }
+
+    // Local polar coordinates about the corner, angle measured from the bisector.
+    fn polar(&self, x: [f64; 2]) -> (f64, f64) {
+        let (dx, dy) = (x[0] - self.corner[0], x[1] - self.corner[1]);
+        let (s, c) = self.bisector.sin_cos();
+        let (xl, yl) = (c * dx + s * dy, -s * dx + c * dy);
+        (xl.hypot(yl), yl.atan2(xl))
+    }
+}
+
+impl ExactSolution for LShapeMode1 {
+    fn displacement(&self, x: [f64; 2]) -> [f64; 2] {
+        let (r, th) = self.polar(x);
+        let (l, q, k) = (Self::LAMBDA, Self::q(), self.kappa);
+        let f = self.amplitude / (2.0 * self.shear) * r.powf(l);
+        let ux = f * ((k - q * (l + 1.0)) * (l * th).cos() - l * ((l - 2.0) * th).cos());
+        let uy = f * ((k + q * (l + 1.0)) * (l * th).sin() + l * ((l - 2.0) * th).sin());
+        let (s, c) = self.bisector.sin_cos();
+        [c * ux - s * uy, s * ux + c * uy]
+    }
+
+    fn stress(&self, x: [f64; 2]) -> [f64; 3] {
+        let (r, th) = self.polar(x);
+        let (l, q) = (Self::LAMBDA, Self::q());
+        let f = self.amplitude * l * r.powf(l - 1.0);
+        let (c1, c3) = (((l - 1.0) * th).cos(), ((l - 3.0) * th).cos());
+        let sxx = f * ((2.0 - q * (l + 1.0)) * c1 - (l - 1.0) * c3);
+        let syy = f * ((2.0 + q * (l + 1.0)) * c1 + (l - 1.0) * c3);
+        let sxy = f * ((l - 1.0) * ((l - 3.0) * th).sin() + q * (l + 1.0) * ((l - 1.0) * th).sin());
+        // σ = R σ' Rᵀ.
+        let (s, c) = self.bisector.sin_cos();
+        [
+            c * c * sxx - 2.0 * s * c * sxy + s * s * syy,
+            s * s * sxx + 2.0 * s * c * sxy + c * c * syy,
+            s * c * (sxx - syy) + (c * c - s * s) * sxy,
+        ]
+    }
+
+    fn singular_point(&self) -> Option<[f64; 2]> {
+        Some(self.corner)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn check_consistency(exact: &dyn ExactSolution, m: &Material, points: &[[f64; 2]], tol: f64) {
+        let d = element::elasticity_matrix(m);
+        let h = 1e-5;
+        for &p in points {
+            let du = |k: usize, j: usize| {
+                let (mut a, mut b) = (p, p);
+                a[j] += h;
+                b[j] -= h;
+                (exact.displacement(a)[k] - exact.displacement(b)[k]) / (2.0 * h)
+            };
+            let s = element::apply(&d, &[du(0, 0), du(1, 1), du(0, 1) + du(1, 0)]);
+            let se = exact.stress(p);
+            let scale = se.iter().map(|v| v.abs()).fold(1e-12, f64::max);
+            for k in 0..3 {
+                assert!((s[k] - se[k]).abs() < tol * scale, "σ = Dε fails at {p:?}: {s:?} vs {se:?}");
+            }
+            // div σ + b = 0 by central differences of the exact stress.
+            let ds = |k: usize, j: usize| {
+                let (mut a, mut b) = (p, p);
+                a[j] += h;
+                b[j] -= h;
+                (exact.stress(a)[k] - exact.stress(b)[k]) / (2.0 * h)
+            };
+            let b = exact.body_force(p);
+            let r = [ds(0, 0) + ds(2, 1) + b[0], ds(2, 0) + ds(1, 1) + b[1]];
+            let rs = scale / p[0].hypot(p[1]).max(0.1);
+            assert!(r[0].abs() < tol * rs && r[1].abs() < tol * rs, "equilibrium fails at {p:?}: {r:?}");
+        }
+    }
+
+    #[test]
+    fn manufactured_is_consistent() {
+        for model in [PlaneModel::PlaneStress, PlaneModel::PlaneStrain] {
+            let m = Material { young: 3.0, poisson: 0.3, model, thickness: 1.0 };
+            let ex = Manufactured::new(&m);
+            check_consistency(&ex, &m, &[[0.1, 0.2], [0.7, 0.4], [0.5, 0.9]], 1e-6);
+        }
+    }
+
+    #[test]
+    fn lshape_mode1_satisfies_equilibrium_and_free_faces() {
+        let l = LShapeMode1::LAMBDA;
+        let a = 0.75 * PI;
+        assert!(((2.0 * l * a).sin() + l * (2.0 * a).sin()).abs() < 1e-12);
+        assert!((LShapeMode1::q() - 0.543_075_579).abs() < 1e-8);
+        for model in [PlaneModel::PlaneStress, PlaneModel::PlaneStrain] {
+            let m = Material { young: 1.0, poisson: 0.3, model, thickness: 1.0 };
+            let ex = LShapeMode1::new(&m);
+            let pts = [[-0.5, 0.3], [0.4, 0.6], [-0.2, -0.7], [0.9, 0.05], [0.05, -0.9], [-0.8, -0.8]];
+            check_consistency(&ex, &m, &pts, 1e-6);
+            // Free faces: y = 0, x > 0 (normal (0, −1)) and x = 0, y < 0 (normal (1, 0)).
+            for r in [0.01, 0.3, 1.0] {
+                let s = ex.stress([r, 0.0]);
+                assert!(s[2].abs() < 1e-12 * s[0].abs().max(1.0) && s[1].abs() < 1e-12 * s[0].abs().max(1.0), "{s:?}");
+                let s = ex.stress([0.0, -r]);
+                assert!(s[0].abs() < 1e-12 * s[1].abs().max(1.0) && s[2].abs() < 1e-12 * s[1].abs().max(1.0), "{s:?}");
+                let u = ex.displacement([-r, r]);
+                let v = ex.displacement([-r, -r]);
+                let _ = (u, v);
+            }
+            // Mode I is symmetric about the bisector: mirrored points have mirrored displacements.
+            let b = [-(0.5f64.sqrt()), 0.5f64.sqrt()];
+            let p = [-0.3, -0.1];
+            let dot = p[0] * b[0] + p[1] * b[1];
+            let pm = [2.0 * dot * b[0] - p[0], 2.0 * dot * b[1] - p[1]];
+            let (u, um) = (ex.displacement(p), ex.displacement(pm));
+            let ud = u[0] * b[0] + u[1] * b[1];
+            let ur = [2.0 * ud * b[0] - u[0], 2.0 * ud * b[1] - u[1]];
+            assert!((ur[0] - um[0]).abs() < 1e-12 && (ur[1] - um[1]).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn singular_quadrature_converges() {
+        // ∫ r^(2λ−2) over the triangle (0,0), (1,0), (0,1) is finite; refinement must find it.
+        let l = LShapeMode1::LAMBDA;
+        let f = |p: [f64; 2]| p[0].hypot(p[1]).powf(2.0 * l - 2.0);
+        let x = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]];
+        let a = integrate(x, &f, Some([0.0, 0.0]), 20);
+        let b = integrate(x, &f, Some([0.0, 0.0]), 28);
+        assert!((a - b).abs() < 1e-5 * b, "{a} {b}");
+    }
+}

@@ -1,0 +1,98 @@
+//! The sparse symmetric positive definite solve shared by the stiffness system (K u = f) and the
+//! consistent-mass projection of the estimator (eq. 11): triplets → CSC → AMD ordering →
+//! supernodal or simplicial Cholesky (faer 0.24), with each phase timed.
+
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::cholesky::llt::factor::LltRegularization;
+use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, SymmetricOrdering};
+use faer::sparse::{SparseColMat, Triplet};
+use faer::{Conj, MatMut, Par, Side};
+use std::time::Instant;
+
+/// Seconds spent in each phase of a sparse solve.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SolveTimings {
+    /// Building the compressed column matrix from triplets (sorting, summing duplicates).
+    pub matrix: f64,
+    /// Fill-reducing ordering (AMD) and symbolic factorization.
+    pub symbolic: f64,
+    /// Numeric Cholesky factorization.
+    pub numeric: f64,
+    /// Forward and back substitution.
+    pub solve: f64,
+    /// Non-zeros of the Cholesky factor.
+    pub factor_nnz: usize,
+}
+
+/// Why a sparse SPD solve failed.
+#[derive(Debug)]
+pub enum SpdError {
+    /// The matrix is singular or indefinite: pivot `index` (in the permuted order) was not positive.
+    NonPositivePivot(usize),
+    /// Out of memory or an inconsistent matrix: the message says which.
+    Other(String),
+}
+
+/// Solves A X = B in place for the SPD matrix given by its lower-triangle triplets (duplicates are
+/// summed) and the `k` right-hand sides stored column after column in `rhs` (length `n · k`).
+pub fn solve_spd(
+    n: usize,
+    lower: &[Triplet<u32, u32, f64>],
+    rhs: &mut [f64],
+    k: usize,
+) -> Result<SolveTimings, SpdError> {
+    let other = |e: &dyn std::fmt::Debug| SpdError::Other(format!("{e:?}"));
+    let mut t = SolveTimings::default();
+    assert_eq!(rhs.len(), n * k);
+    if n == 0 {
+        return Ok(t);
+    }
+    let clock = Instant::now();
+    let a = SparseColMat::<u32, f64>::try_new_from_triplets(n, n, lower).map_err(|e| other(&e))?;
+    t.matrix = clock.elapsed().as_secs_f64();
+
+    let clock = Instant::now();
+    let symbolic = factorize_symbolic_cholesky(
+        a.symbolic(),
+        Side::Lower,
+        SymmetricOrdering::Amd,
+        Default::default(),
+    )
+    .map_err(|e| other(&e))?;
+    t.symbolic = clock.elapsed().as_secs_f64();
+    t.factor_nnz = symbolic.len_val();
+
+    // faer's kernels split work across threads by blocks of the output, never by a reduction
+    // dimension, so the factor is the same for any thread count (tests/fem.rs checks it bitwise).
+    let par = Par::rayon(0);
+    let clock = Instant::now();
+    let mut values = vec![0.0f64; symbolic.len_val()];
+    let mut mem = MemBuffer::try_new(
+        symbolic
+            .factorize_numeric_llt_scratch::<f64>(par, Default::default())
+            .or(symbolic.solve_in_place_scratch::<f64>(k, par)),
+    )
+    .map_err(|e| other(&e))?;
+    let llt = symbolic
+        .factorize_numeric_llt(
+            &mut values,
+            a.as_ref(),
+            Side::Lower,
+            LltRegularization::default(),
+            par,
+            MemStack::new(&mut mem),
+            Default::default(),
+        )
+        .map_err(|e| match e {
+            faer::linalg::cholesky::llt::factor::LltError::NonPositivePivot { index } => {
+                SpdError::NonPositivePivot(index)
+            }
+        })?;
+    t.numeric = clock.elapsed().as_secs_f64();
+
+    let clock = Instant::now();
+    let b = MatMut::from_column_major_slice_mut(rhs, n, k);
+    llt.solve_in_place_with_conj(Conj::No, b, par, MemStack::new(&mut mem));
+    t.solve = clock.elapsed().as_secs_f64();
+    Ok(t)
+}

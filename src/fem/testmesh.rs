@@ -1,0 +1,116 @@
+//! Structured triangle meshes for tests, benchmarks and convergence studies while the bubble
+//! mesher is elsewhere: a (perturbed) rectangle grid and the Szabo–Babuska L-shape, both with the
+//! markers of INTERFACE.md (edge i of the outer loop carries marker i + 1).
+
+use crate::mesh::Mesh;
+use std::collections::HashMap;
+
+/// A grid of `nx × ny` cells on `[lo, hi]`, each cell cut into two counter-clockwise triangles.
+/// Interior nodes move by up to `perturb` times the cell size (a fixed-seed pseudo-random shift),
+/// for meshes without the superconvergence of a regular grid. Markers: 1 bottom, 2 right,
+/// 3 top, 4 left.
+pub fn rectangle(nx: usize, ny: usize, lo: [f64; 2], hi: [f64; 2], perturb: f64, seed: u64) -> Mesh<2> {
+    let (hx, hy) = ((hi[0] - lo[0]) / nx as f64, (hi[1] - lo[1]) / ny as f64);
+    let mut rng = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+    let mut next = move || {
+        rng = rng.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        ((rng >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+    };
+    let mut nodes = Vec::with_capacity((nx + 1) * (ny + 1));
+    for j in 0..=ny {
+        for i in 0..=nx {
+            let mut p = [lo[0] + i as f64 * hx, lo[1] + j as f64 * hy];
+            if perturb > 0.0 && i > 0 && i < nx && j > 0 && j < ny {
+                p[0] += perturb * hx * next();
+                p[1] += perturb * hy * next();
+            }
+            nodes.push(p);
+        }
+    }
+    let id = |i: usize, j: usize| (j * (nx + 1) + i) as u32;
+    let mut elements = Vec::with_capacity(6 * nx * ny);
+    for j in 0..ny {
+        for i in 0..nx {
+            let (a, b, c, d) = (id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1));
+            elements.extend_from_slice(&[a, b, c, a, c, d]);
+        }
+    }
+    let mut boundary = Vec::new();
+    let mut boundary_markers = Vec::new();
+    for i in 0..nx {
+        boundary.extend_from_slice(&[id(i, 0), id(i + 1, 0)]);
+        boundary_markers.push(1);
+    }
+    for j in 0..ny {
+        boundary.extend_from_slice(&[id(nx, j), id(nx, j + 1)]);
+        boundary_markers.push(2);
+    }
+    for i in (0..nx).rev() {
+        boundary.extend_from_slice(&[id(i + 1, ny), id(i, ny)]);
+        boundary_markers.push(3);
+    }
+    for j in (0..ny).rev() {
+        boundary.extend_from_slice(&[id(0, j + 1), id(0, j)]);
+        boundary_markers.push(4);
+    }
+    let n_el = elements.len() / 3;
+    Mesh { nodes, elements, element_tags: vec![1; n_el], boundary, boundary_markers }
+}
+
+/// The L-shape [−1, 1]² minus (0, 1) × (−1, 0), with `n` cells per unit length, re-entrant corner
+/// at the origin. The outer loop (−1,−1) → (0,−1) → (0,0) → (1,0) → (1,1) → (−1,1) gives markers
+/// 1 (y = −1), 2 (x = 0, a re-entrant face), 3 (y = 0, the other), 4 (x = 1), 5 (y = 1), 6 (x = −1).
+pub fn lshape(n: usize) -> Mesh<2> {
+    let full = rectangle(2 * n, 2 * n, [-1.0, -1.0], [1.0, 1.0], 0.0, 0);
+    let tol = 0.25 / n as f64;
+    let mut keep = Vec::new();
+    for t in full.elements.chunks_exact(3) {
+        let c = [0, 1].map(|k| t.iter().map(|&v| full.nodes[v as usize][k]).sum::<f64>() / 3.0);
+        if !(c[0] > 0.0 && c[1] < 0.0) {
+            keep.extend_from_slice(t);
+        }
+    }
+    let mut renumber: HashMap<u32, u32> = HashMap::new();
+    let mut nodes = Vec::new();
+    for v in keep.iter_mut() {
+        let next = renumber.len() as u32;
+        let new = *renumber.entry(*v).or_insert_with(|| {
+            nodes.push(full.nodes[*v as usize]);
+            next
+        });
+        *v = new;
+    }
+    // Boundary edges are the edges of one element only; classify each by its midpoint.
+    let mut count: HashMap<(u32, u32), (u32, u32, u32)> = HashMap::new();
+    for t in keep.chunks_exact(3) {
+        for i in 0..3 {
+            let (a, b) = (t[i], t[(i + 1) % 3]);
+            count.entry((a.min(b), a.max(b))).or_insert((a, b, 0)).2 += 1;
+        }
+    }
+    let mut edges: Vec<(u32, u32)> = count.values().filter(|c| c.2 == 1).map(|c| (c.0, c.1)).collect();
+    edges.sort_unstable();
+    let mut boundary = Vec::new();
+    let mut boundary_markers = Vec::new();
+    for (a, b) in edges {
+        let (p, q) = (nodes[a as usize], nodes[b as usize]);
+        let m = [0.5 * (p[0] + q[0]), 0.5 * (p[1] + q[1])];
+        let marker = if (m[1] + 1.0).abs() < tol {
+            1
+        } else if m[0].abs() < tol && m[1] < 0.0 {
+            2
+        } else if m[1].abs() < tol && m[0] > 0.0 {
+            3
+        } else if (m[0] - 1.0).abs() < tol {
+            4
+        } else if (m[1] - 1.0).abs() < tol {
+            5
+        } else {
+            6
+        };
+        boundary.extend_from_slice(&[a, b]);
+        boundary_markers.push(marker);
+    }
+    let n_el = keep.len() / 3;
+    Mesh { nodes, elements: keep, element_tags: vec![1; n_el], boundary, boundary_markers }
+}
