@@ -151,15 +151,20 @@ pub fn check_rigid_body(
             (if vals[i] < vals[a] { i } else { a }, if vals[i] > vals[b] { i } else { b })
         });
         if vals[imin] <= 1e-9 * vals[imax].max(1e-300) {
-            let m = [vecs[0][imin], vecs[1][imin], vecs[2][imin]];
+            let mut m = [vecs[0][imin], vecs[1][imin], vecs[2][imin]];
+            // The eigenvector's sign is arbitrary: fix it so that messages are reproducible.
+            let big = (0..3).fold(0, |b, i| if m[i].abs() > m[b].abs() + 1e-12 { i } else { b });
+            if m[big] < 0.0 {
+                m = m.map(|x| -x);
+            }
             let motion = if m[2].abs() > 1e-3 {
                 // u = (a − ω y, b + ω x) vanishes at x = −b/ω, y = a/ω.
                 let cx = centre[0] - m[1] / m[2] * scale;
                 let cy = centre[1] + m[0] / m[2] * scale;
-                format!("a rotation about ({cx:.6}, {cy:.6})")
+                format!("a rotation about ({:.6}, {:.6})", cx + 0.0, cy + 0.0)
             } else {
                 let l = m[0].hypot(m[1]);
-                format!("a translation along ({:.6}, {:.6})", m[0] / l, m[1] / l)
+                format!("a translation along ({:.6}, {:.6})", m[0] / l + 0.0, m[1] / l + 0.0)
             };
             let supports = if supported_markers.is_empty() {
                 "no supports".to_string()
@@ -231,6 +236,21 @@ mod tests {
         let d = p.reduce();
         assert_eq!(d.n_free, 0);
         assert!((d.u0[0] - 0.5).abs() < 1e-15 && (d.u0[1] + 0.25).abs() < 1e-15);
+    }
+
+    #[test]
+    fn one_held_point_leaves_rotation_free() {
+        let nodes = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]];
+        let held = NodeDofs { u0: [0.0; 2], dirs: [[0.0; 2]; 2], n_free: 0, first: 0 };
+        let free = NodeDofs { u0: [0.0; 2], dirs: [[1.0, 0.0], [0.0, 1.0]], n_free: 2, first: 0 };
+        let err = check_rigid_body(&nodes, &[0, 1, 2], &[held, free, free], &[true; 3], &[1]).unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "rigid-body motion is free: the supports on markers 1 leave a rotation about (0.000000, 0.000000) \
+             unconstrained; add supports"
+        );
+        // Two held points stop everything.
+        check_rigid_body(&nodes, &[0, 1, 2], &[held, held, free], &[true; 3], &[1]).unwrap();
     }
 
     #[test]

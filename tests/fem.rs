@@ -1,0 +1,218 @@
+//! The solver against exact solutions: the patch test (linear fields to round-off on irregular
+//! meshes, displacement, traction and skew-roller supports), convergence rates on a smooth
+//! manufactured field and on the Szabo–Babuska L-shape, determinism, and bad-input messages.
+
+use bubblemesh::fem::exact::{self, ExactSolution, LShapeMode1, Manufactured};
+use bubblemesh::fem::testmesh::{lshape, rectangle};
+use bubblemesh::fem::{constant, solve, BcKind, BoundaryCondition, Field, Material, PlaneModel, Problem2};
+use bubblemesh::Mesh;
+use std::sync::Arc;
+
+fn material(model: PlaneModel) -> Material {
+    Material { young: 200.0, poisson: 0.3, model, thickness: 0.5 }
+}
+
+/// u = (a0 + a1 x + a2 y, b0 + b1 x + b2 y): uniform strain and stress.
+struct Linear {
+    a: [f64; 3],
+    b: [f64; 3],
+    d: [[f64; 3]; 3],
+}
+
+impl ExactSolution for Linear {
+    fn displacement(&self, x: [f64; 2]) -> [f64; 2] {
+        [self.a[0] + self.a[1] * x[0] + self.a[2] * x[1], self.b[0] + self.b[1] * x[0] + self.b[2] * x[1]]
+    }
+    fn stress(&self, _: [f64; 2]) -> [f64; 3] {
+        let e = [self.a[1], self.b[2], self.a[2] + self.b[1]];
+        bubblemesh::fem::element::apply(&self.d, &e)
+    }
+}
+
+fn max_nodal_error(mesh: &Mesh<2>, u: &[[f64; 2]], ex: &dyn ExactSolution) -> f64 {
+    mesh.nodes
+        .iter()
+        .zip(u)
+        .map(|(&x, uh)| {
+            let ue = ex.displacement(x);
+            (uh[0] - ue[0]).abs().max((uh[1] - ue[1]).abs())
+        })
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn patch_test_displacement_and_traction() {
+    let mesh = rectangle(7, 5, [0.0, 0.0], [1.5, 1.0], 0.35, 3);
+    for model in [PlaneModel::PlaneStress, PlaneModel::PlaneStrain] {
+        let m = material(model);
+        let ex: Arc<dyn ExactSolution> = Arc::new(Linear {
+            a: [0.01, 0.002, -0.003],
+            b: [-0.02, 0.004, 0.001],
+            d: bubblemesh::fem::element::elasticity_matrix(&m),
+        });
+        // All edges prescribed, then one edge prescribed and tractions on the rest.
+        let all = exact::problem(ex.clone(), m, &[1, 2, 3, 4], &[]);
+        let mixed = exact::problem(ex.clone(), m, &[4], &[(1, [0.0, -1.0]), (2, [1.0, 0.0]), (3, [0.0, 1.0])]);
+        for p in [all, mixed] {
+            let p = Problem2 { body_force: None, ..p };
+            let sol = solve(&mesh, &p).unwrap();
+            let err = max_nodal_error(&mesh, &sol.displacement, ex.as_ref());
+            assert!(err < 1e-13, "{model:?}: nodal error {err:e}");
+            let s = ex.stress([0.0, 0.0]);
+            for se in &sol.stress {
+                for k in 0..3 {
+                    assert!((se[k] - s[k]).abs() < 1e-10 * 200.0 * 0.005, "{se:?} vs {s:?}");
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn patch_test_skew_rollers_and_pressure() {
+    // A rotated, perturbed rectangle in uniaxial tension along its own axis x': rollers on the
+    // edges x' = 0 and y' = 0 (neither along a global axis), pressure on x' = L pulling (p < 0).
+    let (s, c) = 0.5f64.sin_cos();
+    let mut mesh = rectangle(6, 4, [0.0, 0.0], [2.0, 1.0], 0.3, 11);
+    for p in &mut mesh.nodes {
+        *p = [c * p[0] - s * p[1] + 0.3, s * p[0] + c * p[1] - 0.2];
+    }
+    let m = material(PlaneModel::PlaneStress);
+    let sigma = 1.5;
+    let bcs = vec![
+        BoundaryCondition { marker: 1, kind: BcKind::Roller },
+        BoundaryCondition { marker: 4, kind: BcKind::Roller },
+        BoundaryCondition { marker: 2, kind: BcKind::Pressure(constant(-sigma)) },
+    ];
+    let sol = solve(&mesh, &Problem2 { material: m, bcs, body_force: None }).unwrap();
+    for (x, u) in mesh.nodes.iter().zip(&sol.displacement) {
+        let (xl, yl) = (c * (x[0] - 0.3) + s * (x[1] + 0.2), -s * (x[0] - 0.3) + c * (x[1] + 0.2));
+        let ul = [sigma / m.young * xl, -m.poisson * sigma / m.young * yl];
+        let ue = [c * ul[0] - s * ul[1], s * ul[0] + c * ul[1]];
+        assert!((u[0] - ue[0]).abs() < 1e-13 && (u[1] - ue[1]).abs() < 1e-13, "{u:?} vs {ue:?}");
+    }
+    // Thickness scales stiffness and load alike: the energy is that of the plate.
+    let area = mesh.measure();
+    let want = (m.thickness * area * sigma * sigma / m.young).sqrt();
+    assert!((sol.energy_norm - want).abs() < 1e-12 * want);
+}
+
+#[test]
+fn roller_corner_is_fixed_and_body_force_balances() {
+    // Rollers on all four sides hold the corners; gravity then gives a downward response.
+    let mesh = rectangle(6, 6, [0.0, 0.0], [1.0, 1.0], 0.2, 5);
+    let bcs = (1..=4).map(|marker| BoundaryCondition { marker, kind: BcKind::Roller }).collect();
+    let g: [Field; 2] = [constant(0.0), constant(-1.0)];
+    let sol = solve(&mesh, &Problem2 { material: material(PlaneModel::PlaneStrain), bcs, body_force: Some(g) }).unwrap();
+    assert_eq!(sol.displacement[0], [0.0, 0.0]);
+    assert!(sol.displacement.iter().any(|u| u[1] < 0.0));
+    assert_eq!(sol.dofs, 2 * 5 * 5 + 4 * 5);
+}
+
+fn manufactured_problem(m: Material) -> (Arc<dyn ExactSolution>, Problem2) {
+    let ex: Arc<dyn ExactSolution> = Arc::new(Manufactured::new(&m));
+    let p = exact::problem(ex.clone(), m, &[1, 4], &[(2, [1.0, 0.0]), (3, [0.0, 1.0])]);
+    (ex, p)
+}
+
+/// Slope of log(error) against log(dofs) over the last two meshes.
+fn rate(points: &[(usize, f64)]) -> f64 {
+    let (n1, e1) = points[points.len() - 2];
+    let (n2, e2) = points[points.len() - 1];
+    (e2 / e1).ln() / (n2 as f64 / n1 as f64).ln()
+}
+
+#[test]
+fn smooth_solution_converges_like_n_to_minus_half() {
+    for model in [PlaneModel::PlaneStress, PlaneModel::PlaneStrain] {
+        let m = material(model);
+        let (ex, p) = manufactured_problem(m);
+        let mut points = Vec::new();
+        for n in [8, 16, 32, 64] {
+            let mesh = rectangle(n, n, [0.0, 0.0], [1.0, 1.0], 0.25, 7);
+            let sol = solve(&mesh, &p).unwrap();
+            let err = exact::energy_error(&mesh, &m, &sol, ex.as_ref());
+            println!("{model:?} n={n} dofs={} rel.error={:.5e}", sol.dofs, err.relative());
+            points.push((sol.dofs, err.error_norm));
+        }
+        let r = rate(&points);
+        println!("{model:?}: rate {r:.4}");
+        assert!((r + 0.5).abs() < 0.1, "rate {r}");
+    }
+}
+
+#[test]
+fn lshape_converges_like_n_to_minus_lambda_over_two() {
+    let m = Material { young: 1.0, poisson: 0.3, model: PlaneModel::PlaneStrain, thickness: 1.0 };
+    let ex: Arc<dyn ExactSolution> = Arc::new(LShapeMode1::new(&m));
+    // Exact displacement on x = −1, exact tractions on the other outer edges, free re-entrant faces.
+    let p = exact::problem(ex.clone(), m, &[6], &[(1, [0.0, -1.0]), (4, [1.0, 0.0]), (5, [0.0, 1.0])]);
+    let mut points = Vec::new();
+    for n in [4, 8, 16, 32, 64] {
+        let mesh = lshape(n);
+        let sol = solve(&mesh, &p).unwrap();
+        let err = exact::energy_error(&mesh, &m, &sol, ex.as_ref());
+        println!("L-shape n={n} dofs={} rel.error={:.5e}", sol.dofs, err.relative());
+        points.push((sol.dofs, err.error_norm));
+    }
+    let r = rate(&points);
+    println!("L-shape: rate {r:.4} (theory {:.4})", -LShapeMode1::LAMBDA / 2.0);
+    assert!((r + LShapeMode1::LAMBDA / 2.0).abs() < 0.03, "rate {r}");
+}
+
+#[test]
+fn thread_count_never_changes_a_bit() {
+    let m = material(PlaneModel::PlaneStress);
+    let (_, p) = manufactured_problem(m);
+    let mesh = rectangle(60, 50, [0.0, 0.0], [1.0, 1.0], 0.25, 9);
+    let run = |threads| {
+        rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap().install(|| solve(&mesh, &p).unwrap())
+    };
+    let (a, b) = (run(1), run(2));
+    assert_eq!(a.displacement, b.displacement);
+    assert_eq!(a.stress, b.stress);
+    assert_eq!(a.energy_norm.to_bits(), b.energy_norm.to_bits());
+}
+
+#[test]
+fn free_rigid_body_motion_is_a_user_error() {
+    let mesh = rectangle(4, 4, [0.0, 0.0], [1.0, 1.0], 0.0, 0);
+    let m = material(PlaneModel::PlaneStress);
+    let load = BoundaryCondition { marker: 3, kind: BcKind::Traction([constant(0.0), constant(1.0)]) };
+    let roller = BoundaryCondition { marker: 1, kind: BcKind::Roller };
+    let err = solve(&mesh, &Problem2 { material: m, bcs: vec![roller, load.clone()], body_force: None }).unwrap_err();
+    assert!(err.is_input());
+    assert_eq!(
+        err.to_string(),
+        "rigid-body motion is free: the supports on markers 1 leave a translation along (1.000000, 0.000000) \
+         unconstrained; add supports"
+    );
+    let err = solve(&mesh, &Problem2 { material: m, bcs: vec![load.clone()], body_force: None }).unwrap_err();
+    assert!(err.to_string().starts_with("rigid-body motion is free: no supports leave"), "{err}");
+    // Only the x component held on the left edge: u_y translation remains.
+    let half = BoundaryCondition { marker: 4, kind: BcKind::Displacement([Some(constant(0.0)), None]) };
+    let err = solve(&mesh, &Problem2 { material: m, bcs: vec![half, load], body_force: None }).unwrap_err();
+    assert!(err.to_string().contains("a translation along (0.000000, 1.000000)"), "{err}");
+}
+
+#[test]
+fn unknown_marker_and_bad_material_are_user_errors() {
+    let mesh = rectangle(2, 2, [0.0, 0.0], [1.0, 1.0], 0.0, 0);
+    let bcs = vec![
+        BoundaryCondition { marker: 1, kind: BcKind::Fixed },
+        BoundaryCondition { marker: 7, kind: BcKind::Pressure(constant(1.0)) },
+    ];
+    let p = Problem2 { material: material(PlaneModel::PlaneStress), bcs, body_force: None };
+    let err = solve(&mesh, &p).unwrap_err();
+    assert!(err.is_input());
+    assert_eq!(err.to_string(), "[[bc]] marker 7: no boundary edge carries this marker");
+    let bad = Problem2 {
+        material: Material { poisson: 0.5, ..material(PlaneModel::PlaneStrain) },
+        bcs: vec![BoundaryCondition { marker: 1, kind: BcKind::Fixed }],
+        body_force: None,
+    };
+    assert_eq!(
+        solve(&mesh, &bad).unwrap_err().to_string(),
+        "[material] poisson = 0.5: must lie strictly between -1 and 0.5"
+    );
+}
