@@ -1,1 +1,198 @@
-//! (to be built)
+//! bubblemesh's own 3D Delaunay kernel: an exact, deterministic Bowyer-Watson tetrahedralization
+//! (HXT/geogram layout, symbolic perturbation for degenerate input), boundary recovery by
+//! Steiner points for a closed triangulated surface, and sliver removal by local flips.
+//!
+//! Conventions, fixed here for the whole module: a tet `[a, b, c, d]` is positive when
+//! det[b-a, c-a, d-a] > 0 (right-hand rule; see [`predicates::orient`]); output tets are all
+//! positive. Points are never moved; exact duplicates are merged into their first occurrence and
+//! reported in [`Tetrahedralization::duplicates`].
+//!
+//! Layout: [`tet_store`] (topology only), [`predicates`] (the only caller of `robust`),
+//! [`sort`] (BRIO/Hilbert order), [`insert`] (the kernel), [`recover`] (conforming boundary),
+//! [`sliver`] (dihedral angles and flips).
+
+pub mod insert;
+pub mod predicates;
+pub mod recover;
+pub mod sliver;
+pub mod sort;
+pub mod tet_store;
+
+pub use insert::{Delaunay3, Inserted};
+pub use recover::{conforming_tetrahedralization, Conforming, ConformingOptions};
+pub use sliver::{dihedral_angles, min_dihedral, sliver_counts, SliverCounts};
+
+use predicates::{collinear, orient};
+
+/// Why a tetrahedralization could not be built.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum D3Error {
+    /// Fewer than four points.
+    #[error("need at least 4 points, got {0}")]
+    TooFewPoints(usize),
+    /// More points than `u32` indices allow.
+    #[error("too many points ({0}); at most 4294967293")]
+    TooManyPoints(usize),
+    /// A coordinate is NaN or infinite.
+    #[error("point {index} has a non-finite coordinate")]
+    NonFinite {
+        /// Index of the point.
+        index: usize,
+    },
+    /// All points lie in one plane (or on one line, or coincide): there is no tet.
+    #[error("all points are coplanar: no tetrahedron can be formed")]
+    AllCoplanar,
+    /// A surface triangle names a point that does not exist.
+    #[error("surface triangle {triangle} refers to point {vertex}, but there are {points} points")]
+    BadSurfaceIndex {
+        /// The triangle.
+        triangle: usize,
+        /// The vertex index it names.
+        vertex: u32,
+        /// Number of points.
+        points: usize,
+    },
+    /// A surface triangle has a repeated vertex (possibly after merging duplicate points).
+    #[error("surface triangle {0} is degenerate (two of its vertices coincide)")]
+    DegenerateTriangle(usize),
+    /// Markers and triangles differ in number.
+    #[error("{markers} markers for {triangles} surface triangles")]
+    MarkerCount {
+        /// Number of markers given.
+        markers: usize,
+        /// Number of triangles.
+        triangles: usize,
+    },
+    /// The surface has an edge used by an odd number of triangles.
+    #[error("surface is not closed: edge ({a}, {b}) belongs to {count} triangle(s)")]
+    OpenSurface {
+        /// First vertex of the edge.
+        a: u32,
+        /// Second vertex.
+        b: u32,
+        /// Number of triangles using it.
+        count: usize,
+    },
+}
+
+impl From<D3Error> for crate::Error {
+    fn from(e: D3Error) -> Self {
+        crate::Error::input(e.to_string())
+    }
+}
+
+/// A Delaunay tetrahedralization of a point set over its convex hull.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Tetrahedralization {
+    /// The input points, unchanged (duplicates included, but unused by any tet).
+    pub points: Vec<[f64; 3]>,
+    /// The finite tets, positively oriented, as indices into `points`.
+    pub tets: Vec<[u32; 4]>,
+    /// `[duplicate, kept]` for each input point equal to an earlier-kept one, in input order of
+    /// insertion; the duplicate is merged into `kept` and appears in no tet.
+    pub duplicates: Vec<[u32; 2]>,
+}
+
+/// The seed of the BRIO shuffle: fixed, so the same input gives the same output bytes.
+const BRIO_SEED: u64 = 0xB0BB_1E5;
+
+/// A kernel built over `points` with everything inserted, plus the map from its internal
+/// (insertion-ordered) vertex indices back to input indices.
+pub struct Built {
+    /// The kernel; its points are the input points in insertion order.
+    pub kernel: Delaunay3,
+    /// `input[i]` is the input index of internal vertex `i`.
+    pub input: Vec<u32>,
+    /// `[duplicate, kept]` pairs, as input indices.
+    pub duplicates: Vec<[u32; 2]>,
+    /// `kept[i]`: the internal vertex that input point `i` became (itself, or the vertex it
+    /// duplicates).
+    pub vertex_of_input: Vec<u32>,
+}
+
+/// Validate `points` and build the kernel in BRIO order.
+///
+/// # Runtime
+/// Expected O(n log n); about a second per million random points on one core.
+pub fn build(points: &[[f64; 3]]) -> Result<Built, D3Error> {
+    let n = points.len();
+    if n < 4 {
+        return Err(D3Error::TooFewPoints(n));
+    }
+    if n > (u32::MAX - 2) as usize {
+        return Err(D3Error::TooManyPoints(n));
+    }
+    if let Some(index) = points
+        .iter()
+        .position(|p| !p.iter().all(|c| c.is_finite()))
+    {
+        return Err(D3Error::NonFinite { index });
+    }
+    let order = sort::brio_order(points, BRIO_SEED);
+    let pts: Vec<[f64; 3]> = order.iter().map(|&i| points[i as usize]).collect();
+    let first = first_tet(&pts).ok_or(D3Error::AllCoplanar)?;
+    let mut kernel = Delaunay3::new(pts, first);
+    let mut vertex_of_input = vec![u32::MAX; n];
+    for &v in &first {
+        vertex_of_input[order[v as usize] as usize] = v;
+    }
+    let mut duplicates = Vec::new();
+    for i in 0..n as u32 {
+        if first.contains(&i) {
+            continue;
+        }
+        let kept = match kernel.insert(i) {
+            Inserted::New => i,
+            Inserted::Duplicate(v) => {
+                duplicates.push([order[i as usize], order[v as usize]]);
+                v
+            }
+        };
+        vertex_of_input[order[i as usize] as usize] = kept;
+    }
+    duplicates.sort_unstable();
+    Ok(Built {
+        kernel,
+        input: order,
+        duplicates,
+        vertex_of_input,
+    })
+}
+
+/// The first four affinely independent points, in order: the seed tet.
+fn first_tet(p: &[[f64; 3]]) -> Option<[u32; 4]> {
+    let i1 = (1..p.len()).find(|&i| p[i] != p[0])?;
+    let i2 = (i1 + 1..p.len()).find(|&i| !collinear(&p[0], &p[i1], &p[i]))?;
+    let i3 = (i2 + 1..p.len()).find(|&i| orient(&p[0], &p[i1], &p[i2], &p[i]) != 0)?;
+    Some([0, i1 as u32, i2 as u32, i3 as u32])
+}
+
+/// The Delaunay tetrahedralization of `points` over their convex hull, like `tetgen` on a
+/// `.node` file. Exact for any input (grids, cospherical points): ties are broken by symbolic
+/// perturbation. Duplicate points are merged and reported, not an error.
+///
+/// ```
+/// use bubblemesh::delaunay::d3::tetrahedralize;
+/// let cube: Vec<[f64; 3]> = (0..8)
+///     .map(|i| [(i & 1) as f64, ((i >> 1) & 1) as f64, ((i >> 2) & 1) as f64])
+///     .collect();
+/// let t = tetrahedralize(&cube).unwrap();
+/// assert!(t.tets.len() == 5 || t.tets.len() == 6);
+/// ```
+///
+/// # Runtime
+/// Expected O(n log n): the spatial sort, then O(1) expected work per point.
+pub fn tetrahedralize(points: &[[f64; 3]]) -> Result<Tetrahedralization, D3Error> {
+    let b = build(points)?;
+    let tets = b
+        .kernel
+        .finite_tets()
+        .into_iter()
+        .map(|w| w.map(|v| b.input[v as usize]))
+        .collect();
+    Ok(Tetrahedralization {
+        points: points.to_vec(),
+        tets,
+        duplicates: b.duplicates,
+    })
+}

@@ -1,0 +1,516 @@
+//! The kernel: Bowyer-Watson insertion (Bowyer 1981, Watson 1981) on a [`TetStore`], laid out
+//! after HXT (Marot, Pellerin and Remacle 2019) and geogram's `Delaunay3d`: locate by a
+//! remembering stochastic walk from the last created tet, grow the cavity by a depth-first
+//! search over neighbours with the perturbed in-sphere test, and star the cavity boundary from
+//! the new point, gluing the new tets to each other through a small hash table on edges.
+
+use super::predicates::{insphere_sos, orient};
+use super::sort::SplitMix;
+use super::tet_store::{TetStore, FACE, INF};
+
+/// What an insertion did.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Inserted {
+    /// The point became a vertex.
+    New,
+    /// The point equals vertex `.0` exactly and was not inserted.
+    Duplicate(u32),
+}
+
+#[derive(Clone, Copy)]
+struct BoundaryFace {
+    w: [u32; 4],
+    f: u8,
+    adj: u32,
+}
+
+/// Open-addressing table from an (unordered) edge to the encoded face that waits for its mate.
+/// Entries carry the insertion's stamp, so the table is never cleared.
+#[derive(Default)]
+struct EdgeTable {
+    keys: Vec<u64>,
+    vals: Vec<u32>,
+    stamps: Vec<u32>,
+    stamp: u32,
+}
+
+impl EdgeTable {
+    fn reset(&mut self, entries: usize) {
+        let cap = (4 * entries).next_power_of_two().max(64);
+        if self.keys.len() < cap {
+            self.keys = vec![0; cap];
+            self.vals = vec![0; cap];
+            self.stamps = vec![0; cap];
+            self.stamp = 0;
+        }
+        self.stamp = self.stamp.wrapping_add(1);
+        if self.stamp == 0 {
+            self.stamps.iter_mut().for_each(|s| *s = 0);
+            self.stamp = 1;
+        }
+    }
+
+    /// Returns the waiting face of `key`, or stores `val` as waiting.
+    #[inline]
+    fn mate(&mut self, key: u64, val: u32) -> Option<u32> {
+        let mask = self.keys.len() - 1;
+        let mut h = (key.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 32) as usize & mask;
+        loop {
+            if self.stamps[h] != self.stamp {
+                self.stamps[h] = self.stamp;
+                self.keys[h] = key;
+                self.vals[h] = val;
+                return None;
+            }
+            if self.keys[h] == key {
+                // Each edge of a cavity boundary is shared by exactly two faces: spend the slot.
+                self.keys[h] = u64::MAX;
+                return Some(self.vals[h]);
+            }
+            h = (h + 1) & mask;
+        }
+    }
+}
+
+/// An incremental Delaunay tetrahedralization of points given once, inserted in any order.
+///
+/// Vertex indices are indices into [`Delaunay3::points`]; the symbolic perturbation ranks
+/// points by these indices, so the result is a function of the point list alone.
+pub struct Delaunay3 {
+    pts: Vec<[f64; 3]>,
+    /// The tets, ghost tets included.
+    pub(crate) st: TetStore,
+    last: u32,
+    mark: Vec<u32>,
+    stamp: u32,
+    stack: Vec<u32>,
+    cavity: Vec<u32>,
+    bnd: Vec<BoundaryFace>,
+    table: EdgeTable,
+    rng: SplitMix,
+    inserted: usize,
+}
+
+impl Delaunay3 {
+    /// A kernel over `points`, with the first tet `(a, b, c, d)` (any orientation, not flat).
+    ///
+    /// # Panics
+    /// If `a, b, c, d` are coplanar.
+    pub fn new(points: Vec<[f64; 3]>, first: [u32; 4]) -> Self {
+        let mut w = first;
+        let p = |i: u32| &points[i as usize];
+        let o = orient(p(w[0]), p(w[1]), p(w[2]), p(w[3]));
+        assert!(o != 0, "Delaunay3::new: first tet is flat");
+        if o < 0 {
+            w.swap(0, 1);
+        }
+        let mut st = TetStore::default();
+        let t0 = st.alloc(w);
+        for f in 0..4 {
+            // The ghost on face f: its finite face seen from outside, with INF in slot f.
+            let mut g = w;
+            g[f] = INF;
+            let (i, j) = if f == 0 { (1, 2) } else { (0, if f == 1 { 2 } else { 1 }) };
+            g.swap(i, j);
+            let tg = st.alloc(g);
+            st.link(4 * t0 + f as u32, 4 * tg + f as u32);
+        }
+        // Ghosts meet along the hull edges: match their faces through INF by vertex sets.
+        let ghosts: Vec<u32> = (1..5).collect();
+        for &a in &ghosts {
+            for fa in 0..4 {
+                if st.tet(a)[fa] == INF {
+                    continue;
+                }
+                let ka = face_key(&st.tet(a), fa);
+                for &b in &ghosts {
+                    if b == a {
+                        continue;
+                    }
+                    for fb in 0..4 {
+                        if st.tet(b)[fb] != INF && face_key(&st.tet(b), fb) == ka {
+                            st.n[4 * a as usize + fa] = 4 * b + fb as u32;
+                        }
+                    }
+                }
+            }
+        }
+        let n = points.len();
+        Delaunay3 {
+            pts: points,
+            st,
+            last: t0,
+            mark: vec![0; 64],
+            stamp: 0,
+            stack: Vec::new(),
+            cavity: Vec::new(),
+            bnd: Vec::new(),
+            table: EdgeTable::default(),
+            rng: SplitMix(0x5EED ^ n as u64),
+            inserted: 4,
+        }
+    }
+
+    /// The points, inserted or not.
+    pub fn points(&self) -> &[[f64; 3]] {
+        &self.pts
+    }
+
+    /// Number of vertices inserted so far.
+    pub fn num_vertices(&self) -> usize {
+        self.inserted
+    }
+
+    /// Append a point (not yet inserted) and return its index.
+    pub fn push_point(&mut self, p: [f64; 3]) -> u32 {
+        self.pts.push(p);
+        (self.pts.len() - 1) as u32
+    }
+
+    /// The live tets, ghosts included, as `(index, vertices)`.
+    pub fn tets(&self) -> impl Iterator<Item = (u32, [u32; 4])> + '_ {
+        self.st.live().map(move |t| (t, self.st.tet(t)))
+    }
+
+    /// The finite tets, positively oriented, in slot order.
+    pub fn finite_tets(&self) -> Vec<[u32; 4]> {
+        self.st
+            .live()
+            .map(|t| self.st.tet(t))
+            .filter(|w| !w.contains(&INF))
+            .collect()
+    }
+
+    #[inline(always)]
+    fn p(&self, i: u32) -> &[f64; 3] {
+        &self.pts[i as usize]
+    }
+
+    /// Walk from the last tet towards `q`: a finite tet containing it (possibly on its
+    /// boundary), or a ghost tet whose hull face `q` sees strictly.
+    fn locate(&mut self, q: &[f64; 3]) -> u32 {
+        let mut t = self.last;
+        if self.st.is_dead(t) {
+            t = self.st.live().next().expect("empty store");
+        }
+        if let Some(k) = self.st.inf_pos(t) {
+            t = self.st.adj(t, k) >> 2;
+        }
+        let mut prev = u32::MAX;
+        'walk: loop {
+            let w = self.st.tet(t);
+            let r = (self.rng.next_u64() >> 40) as usize;
+            for k in 0..4 {
+                let f = (r + k) & 3;
+                let nb = self.st.adj(t, f) >> 2;
+                if nb == prev {
+                    continue;
+                }
+                let mut c = [self.p(w[0]), self.p(w[1]), self.p(w[2]), self.p(w[3])];
+                c[f] = q;
+                if orient(c[0], c[1], c[2], c[3]) < 0 {
+                    prev = t;
+                    t = nb;
+                    if self.st.inf_pos(t).is_some() {
+                        return t;
+                    }
+                    continue 'walk;
+                }
+            }
+            return t;
+        }
+    }
+
+    /// Is vertex `qi` in conflict with tet `t` (inside its perturbed circumsphere)?
+    ///
+    /// A ghost tet conflicts when `q` sees its hull face strictly; when `q` is on the plane of
+    /// that face, exactly when the finite tet behind the face conflicts (geogram's rule: the
+    /// limit of the circumsphere as its centre goes to infinity).
+    #[inline]
+    fn conflict(&self, t: u32, qi: u32) -> bool {
+        let w = self.st.tet(t);
+        let q = self.p(qi);
+        match self.st.inf_pos(t) {
+            None => insphere_sos(
+                [self.p(w[0]), self.p(w[1]), self.p(w[2]), self.p(w[3]), q],
+                [w[0], w[1], w[2], w[3], qi],
+            ),
+            Some(k) => {
+                let mut c = [q; 4];
+                for i in 0..4 {
+                    if i != k {
+                        c[i] = self.p(w[i]);
+                    }
+                }
+                match orient(c[0], c[1], c[2], c[3]) {
+                    1 => true,
+                    -1 => false,
+                    _ => {
+                        let t2 = self.st.adj(t, k) >> 2;
+                        let u = self.st.tet(t2);
+                        insphere_sos(
+                            [self.p(u[0]), self.p(u[1]), self.p(u[2]), self.p(u[3]), q],
+                            [u[0], u[1], u[2], u[3], qi],
+                        )
+                    }
+                }
+            }
+        }
+    }
+
+    /// Insert point `qi` (an index into [`Delaunay3::points`]).
+    pub fn insert(&mut self, qi: u32) -> Inserted {
+        let q = self.pts[qi as usize];
+        let t0 = self.locate(&q);
+        if self.st.inf_pos(t0).is_none() {
+            for &v in &self.st.tet(t0) {
+                if self.pts[v as usize] == q {
+                    return Inserted::Duplicate(v);
+                }
+            }
+        }
+        if self.mark.len() < self.st.slots() {
+            let m = (2 * self.st.slots()).max(64);
+            self.mark.resize(m, 0);
+        }
+        if self.stamp >= u32::MAX - 4 {
+            self.mark.iter_mut().for_each(|m| *m = 0);
+            self.stamp = 0;
+        }
+        self.stamp += 2;
+        let (inside, outside) = (self.stamp, self.stamp + 1);
+
+        self.cavity.clear();
+        self.bnd.clear();
+        self.stack.clear();
+        self.mark[t0 as usize] = inside;
+        self.cavity.push(t0);
+        self.stack.push(t0);
+        while let Some(t) = self.stack.pop() {
+            for f in 0..4 {
+                let adj = self.st.adj(t, f);
+                let nt = adj >> 2;
+                let m = self.mark[nt as usize];
+                if m == inside {
+                    continue;
+                }
+                if m != outside {
+                    if self.conflict(nt, qi) {
+                        self.mark[nt as usize] = inside;
+                        self.cavity.push(nt);
+                        self.stack.push(nt);
+                        continue;
+                    }
+                    self.mark[nt as usize] = outside;
+                }
+                let mut w = self.st.tet(t);
+                w[f] = qi;
+                self.bnd.push(BoundaryFace { w, f: f as u8, adj });
+            }
+        }
+
+        let nb = self.bnd.len();
+        self.table.reset(3 * nb / 2);
+        let mut first_finite = u32::MAX;
+        for i in 0..nb {
+            let BoundaryFace { w, f, adj } = self.bnd[i];
+            let t = if i < self.cavity.len() {
+                let t = self.cavity[i];
+                self.st.set(t, w);
+                t
+            } else {
+                let t = self.st.alloc(w);
+                if self.mark.len() <= t as usize {
+                    self.mark.resize(2 * t as usize + 2, 0);
+                }
+                self.mark[t as usize] = inside;
+                t
+            };
+            if first_finite == u32::MAX && !w.contains(&INF) {
+                first_finite = t;
+            }
+            let f = f as usize;
+            self.st.link(4 * t + f as u32, adj);
+            for k in 0..4 {
+                if k == f {
+                    continue;
+                }
+                // The face opposite slot k contains q and the edge of the other two vertices.
+                let (a, b) = other_two(f, k);
+                let (x, y) = (w[a], w[b]);
+                let key = if x < y {
+                    (u64::from(x) << 32) | u64::from(y)
+                } else {
+                    (u64::from(y) << 32) | u64::from(x)
+                };
+                if let Some(m) = self.table.mate(key, 4 * t + k as u32) {
+                    self.st.link(4 * t + k as u32, m);
+                }
+            }
+        }
+        // A cavity may hold more tets than it has boundary faces (3D tet counts are not fixed
+        // by the vertex count): the slots left over go to the free list.
+        for i in nb..self.cavity.len() {
+            self.st.kill(self.cavity[i]);
+        }
+        self.last = if first_finite != u32::MAX {
+            first_finite
+        } else {
+            self.cavity[0]
+        };
+        self.inserted += 1;
+        Inserted::New
+    }
+
+    /// Checks every topological identity: neighbour symmetry and shared vertex sets, positive
+    /// orientation of finite tets, one vertex at infinity per ghost, a convex hull, and Euler's
+    /// formula V - E + F - T = 1 for the finite complex (a ball).
+    pub fn sanity_check(&self) -> Result<(), String> {
+        let st = &self.st;
+        let mut used = vec![false; self.pts.len()];
+        let mut edges = Vec::new();
+        let mut faces = Vec::new();
+        let mut nt = 0usize;
+        for t in st.live() {
+            let w = st.tet(t);
+            for f in 0..4 {
+                let a = st.adj(t, f);
+                if a as usize >= st.n.len() || st.is_dead(a >> 2) {
+                    return Err(format!("tet {t} face {f}: neighbour {a} invalid"));
+                }
+                if st.n[a as usize] != 4 * t + f as u32 {
+                    return Err(format!("tet {t} face {f}: neighbour not symmetric"));
+                }
+                if face_key(&w, f) != face_key(&st.tet(a >> 2), (a & 3) as usize) {
+                    return Err(format!("tet {t} face {f}: shared face differs"));
+                }
+            }
+            let infs = w.iter().filter(|&&v| v == INF).count();
+            match infs {
+                0 => {
+                    if orient(self.p(w[0]), self.p(w[1]), self.p(w[2]), self.p(w[3])) <= 0 {
+                        return Err(format!("tet {t} {w:?} not positive"));
+                    }
+                    nt += 1;
+                    for &v in &w {
+                        used[v as usize] = true;
+                    }
+                    for i in 0..4 {
+                        for j in i + 1..4 {
+                            edges.push((w[i].min(w[j]), w[i].max(w[j])));
+                        }
+                        faces.push(face_key(&w, i));
+                    }
+                }
+                1 => {
+                    // Hull convexity: across each hull edge, the other ghost's finite vertex
+                    // must not see this ghost's hull face.
+                    let k = st.inf_pos(t).unwrap();
+                    for f in 0..4 {
+                        if f == k {
+                            continue;
+                        }
+                        let a = st.adj(t, f);
+                        let u = st.tet(a >> 2);
+                        let d = u[(a & 3) as usize];
+                        let mut c = [self.p(d); 4];
+                        for i in 0..4 {
+                            if i != k {
+                                c[i] = self.p(w[i]);
+                            }
+                        }
+                        if orient(c[0], c[1], c[2], c[3]) > 0 {
+                            return Err(format!("hull not convex at ghost {t}"));
+                        }
+                    }
+                }
+                _ => return Err(format!("tet {t} has {infs} infinite vertices")),
+            }
+        }
+        edges.sort_unstable();
+        edges.dedup();
+        faces.sort_unstable();
+        faces.dedup();
+        let nv = used.iter().filter(|&&u| u).count();
+        let euler = nv as i64 - edges.len() as i64 + faces.len() as i64 - nt as i64;
+        if euler != 1 {
+            return Err(format!(
+                "Euler V-E+F-T = {nv}-{}+{}-{nt} = {euler}, not 1",
+                edges.len(),
+                faces.len()
+            ));
+        }
+        if nv != self.inserted {
+            return Err(format!("{nv} vertices used, {} inserted", self.inserted));
+        }
+        Ok(())
+    }
+
+    /// The exact, perturbed empty-sphere check: for every finite tet and every finite neighbour,
+    /// the opposite vertex is not inside the perturbed circumsphere. This local condition is
+    /// equivalent to the Delaunay property (Delaunay's lemma). Returns the first failure.
+    pub fn check_delaunay(&self) -> Result<(), String> {
+        for t in self.st.live() {
+            let w = self.st.tet(t);
+            if w.contains(&INF) {
+                continue;
+            }
+            for f in 0..4 {
+                let a = self.st.adj(t, f);
+                let u = self.st.tet(a >> 2);
+                let d = u[(a & 3) as usize];
+                if d == INF {
+                    continue;
+                }
+                let p = [self.p(w[0]), self.p(w[1]), self.p(w[2]), self.p(w[3]), self.p(d)];
+                if insphere_sos(p, [w[0], w[1], w[2], w[3], d]) {
+                    return Err(format!("vertex {d} inside the sphere of tet {t} {w:?}"));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The two slots other than `f` and `k`, in increasing order.
+#[inline(always)]
+fn other_two(f: usize, k: usize) -> (usize, usize) {
+    let mut o = [0usize; 2];
+    let mut j = 0;
+    for i in 0..4 {
+        if i != f && i != k {
+            o[j] = i;
+            j += 1;
+        }
+    }
+    (o[0], o[1])
+}
+
+/// The sorted vertex triple of face `f` of `w`.
+#[inline]
+pub(crate) fn face_key(w: &[u32; 4], f: usize) -> [u32; 3] {
+    let mut k = [w[FACE[f][0]], w[FACE[f][1]], w[FACE[f][2]]];
+    k.sort_unstable();
+    k
+}
+
+#[cfg(test)]
+mod debug_tests {
+    use super::*;
+    #[test]
+    fn step_by_step() {
+        let mut s = 0u64;
+        let mut r = || {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let pts: Vec<[f64; 3]> = (0..300).map(|_| [r(), r(), r()]).collect();
+        let mut d = Delaunay3::new(pts, [0, 1, 2, 3]);
+        for i in 4..300 {
+            d.insert(i);
+            if let Err(e) = d.sanity_check() {
+                panic!("after {i}: {e}, cavity {} bnd {}", d.cavity.len(), d.bnd.len());
+            }
+        }
+    }
+}

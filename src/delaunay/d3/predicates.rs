@@ -1,0 +1,172 @@
+//! The only place in `d3` that calls `robust`, and the one place that fixes the orientation
+//! convention: `orient(a, b, c, d) > 0` means positive volume by the right-hand rule,
+//! det[b-a, c-a, d-a] > 0 (Shewchuk's `orient3d` has the opposite sign, so it is negated here).
+//!
+//! Each predicate runs in three stages, as in HXT (`hxt_tetDelaunay.c`) and CGAL's static
+//! filters: a semi-static floating-point filter (error bounds of Meyer and Pion's FPG, the
+//! constants CGAL and TetGen use), then Shewchuk's adaptive exact predicate, then, for `insphere`
+//! only, symbolic perturbation on vertex indices (Devillers and Teillaud, "Perturbations for
+//! Delaunay and weighted Delaunay 3D triangulations", 2011, the scheme of CGAL's
+//! `side_of_oriented_sphere` with `perturb = true`), so that no exactly cospherical configuration
+//! is ever left undecided.
+
+use robust::Coord3D;
+
+#[inline(always)]
+fn c3(p: &[f64; 3]) -> Coord3D<f64> {
+    Coord3D {
+        x: p[0],
+        y: p[1],
+        z: p[2],
+    }
+}
+
+/// Sign of the volume of `(a, b, c, d)`: 1 positive (right-hand rule), -1 negative, 0 flat. Exact.
+#[inline]
+pub fn orient(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> i32 {
+    let (bx, by, bz) = (b[0] - a[0], b[1] - a[1], b[2] - a[2]);
+    let (cx, cy, cz) = (c[0] - a[0], c[1] - a[1], c[2] - a[2]);
+    let (dx, dy, dz) = (d[0] - a[0], d[1] - a[1], d[2] - a[2]);
+    let det = bx * (cy * dz - cz * dy) - by * (cx * dz - cz * dx) + bz * (cx * dy - cy * dx);
+    let mx = bx.abs().max(cx.abs()).max(dx.abs());
+    let my = by.abs().max(cy.abs()).max(dy.abs());
+    let mz = bz.abs().max(cz.abs()).max(dz.abs());
+    let lo = mx.min(my).min(mz);
+    let hi = mx.max(my).max(mz);
+    // Outside this range the bound itself could underflow or the determinant overflow.
+    if lo > 1e-97 && hi < 1e102 {
+        let eps = 5.110_712_782_997_33e-15 * mx * my * mz;
+        if det > eps {
+            return 1;
+        }
+        if det < -eps {
+            return -1;
+        }
+    }
+    let s = -robust::orient3d(c3(a), c3(b), c3(c), c3(d));
+    (s > 0.0) as i32 - (s < 0.0) as i32
+}
+
+/// Sign of the in-sphere determinant for a positively oriented `(a, b, c, d)`: 1 if `e` is
+/// strictly inside the circumsphere, -1 strictly outside, 0 on it. Exact, unperturbed.
+#[inline]
+pub fn insphere(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3], e: &[f64; 3]) -> i32 {
+    let r = |p: &[f64; 3]| {
+        let (x, y, z) = (p[0] - e[0], p[1] - e[1], p[2] - e[2]);
+        [x, y, z, x * x + y * y + z * z]
+    };
+    let (pa, pb, pc, pd) = (r(a), r(b), r(c), r(d));
+    let mx = pa[0].abs().max(pb[0].abs()).max(pc[0].abs()).max(pd[0].abs());
+    let my = pa[1].abs().max(pb[1].abs()).max(pc[1].abs()).max(pd[1].abs());
+    let mz = pa[2].abs().max(pb[2].abs()).max(pc[2].abs()).max(pd[2].abs());
+    let lo = mx.min(my).min(mz);
+    let hi = mx.max(my).max(mz);
+    if lo > 1e-58 && hi < 1e61 {
+        // Laplace expansion along the xyz columns: 3x3 minors times the lifted column.
+        let m3 = |p: &[f64; 4], q: &[f64; 4], s: &[f64; 4]| {
+            p[0] * (q[1] * s[2] - q[2] * s[1]) - p[1] * (q[0] * s[2] - q[2] * s[0])
+                + p[2] * (q[0] * s[1] - q[1] * s[0])
+        };
+        let det = -pa[3] * m3(&pb, &pc, &pd) + pb[3] * m3(&pa, &pc, &pd)
+            - pc[3] * m3(&pa, &pb, &pd)
+            + pd[3] * m3(&pa, &pb, &pc);
+        let eps = 1.246_613_653_102_729_8e-13 * mx * my * mz * hi * hi;
+        // det > 0 here means e is outside for a positive tet (the lifted points below the plane).
+        if det > eps {
+            return -1;
+        }
+        if det < -eps {
+            return 1;
+        }
+    }
+    let s = -robust::insphere(c3(a), c3(b), c3(c), c3(d), c3(e));
+    (s > 0.0) as i32 - (s < 0.0) as i32
+}
+
+/// Is `e` inside the circumsphere of the positive tet `(a, b, c, d)` after symbolic perturbation?
+/// `ix` are the vertex indices that order the perturbation (larger index, larger perturbation);
+/// they must be distinct and the points pairwise distinct. Never undecided.
+#[inline]
+pub fn insphere_sos(p: [&[f64; 3]; 5], ix: [u32; 5]) -> bool {
+    let s = insphere(p[0], p[1], p[2], p[3], p[4]);
+    if s != 0 {
+        return s > 0;
+    }
+    insphere_perturbed(p, ix)
+}
+
+#[cold]
+fn insphere_perturbed(p: [&[f64; 3]; 5], ix: [u32; 5]) -> bool {
+    let mut order = [0usize, 1, 2, 3, 4];
+    order.sort_unstable_by_key(|&k| std::cmp::Reverse(ix[k]));
+    // The leading monomials of the perturbed determinant, from the most perturbed point down;
+    // three coplanarities in a row would put e on three face planes, i.e. on a vertex.
+    for &k in order.iter().take(4) {
+        if k == 4 {
+            return false;
+        }
+        let mut q = [p[0], p[1], p[2], p[3]];
+        q[k] = p[4];
+        let o = orient(q[0], q[1], q[2], q[3]);
+        if o != 0 {
+            return o > 0;
+        }
+    }
+    debug_assert!(false, "insphere_sos: duplicate points");
+    false
+}
+
+/// Are `a`, `b`, `c` exactly collinear (all three coordinate projections degenerate)?
+pub fn collinear(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3]) -> bool {
+    let proj = |i: usize, j: usize| {
+        robust::orient2d(
+            robust::Coord { x: a[i], y: a[j] },
+            robust::Coord { x: b[i], y: b[j] },
+            robust::Coord { x: c[i], y: c[j] },
+        ) == 0.0
+    };
+    proj(0, 1) && proj(1, 2) && proj(0, 2)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn lcg(s: &mut u64) -> f64 {
+        *s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (*s >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    #[test]
+    fn conventions() {
+        let o = [0.0, 0.0, 0.0];
+        let x = [1.0, 0.0, 0.0];
+        let y = [0.0, 1.0, 0.0];
+        let z = [0.0, 0.0, 1.0];
+        assert_eq!(orient(&o, &x, &y, &z), 1);
+        assert_eq!(orient(&o, &y, &x, &z), -1);
+        assert_eq!(insphere(&o, &x, &y, &z, &[0.2, 0.2, 0.2]), 1);
+        assert_eq!(insphere(&o, &x, &y, &z, &[2.0, 2.0, 2.0]), -1);
+        assert_eq!(insphere(&o, &x, &y, &z, &[1.0, 1.0, 1.0]), 0);
+    }
+
+    #[test]
+    fn filter_agrees_with_exact() {
+        let mut s = 7u64;
+        for _ in 0..20000 {
+            let mut p = [[0.0; 3]; 5];
+            for q in p.iter_mut() {
+                for c in q.iter_mut() {
+                    *c = lcg(&mut s);
+                }
+            }
+            let o = orient(&p[0], &p[1], &p[2], &p[3]);
+            let oe = -robust::orient3d(c3(&p[0]), c3(&p[1]), c3(&p[2]), c3(&p[3]));
+            assert_eq!(o as f64, oe.signum());
+            let (a, b) = if o > 0 { (0, 1) } else { (1, 0) };
+            let i = insphere(&p[a], &p[b], &p[2], &p[3], &p[4]);
+            let ie = -robust::insphere(c3(&p[a]), c3(&p[b]), c3(&p[2]), c3(&p[3]), c3(&p[4]));
+            assert_eq!(i as f64, ie.signum());
+        }
+    }
+}

@@ -1,0 +1,156 @@
+//! Insertion order: a biased randomized insertion order (BRIO, Amenta, Choi and Rote 2003) whose
+//! rounds are each sorted along a 3D Hilbert curve, as CGAL's `spatial_sort` and geogram do.
+//! Randomness between rounds bounds the expected cavity sizes; the curve inside a round keeps
+//! consecutive points close, so the walk from the last tet is short and the memory stays warm.
+
+use rayon::prelude::*;
+
+/// Bits per coordinate of the Hilbert key (3 * 21 = 63 bits).
+const BITS: u32 = 21;
+
+/// The first BRIO round is at most this large; each later round doubles the points inserted.
+const FIRST_ROUND: usize = 4096;
+
+/// splitmix64: a tiny seeded generator, so the order is a function of the input alone.
+pub(crate) struct SplitMix(pub u64);
+
+impl SplitMix {
+    pub(crate) fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+}
+
+/// Skilling's transform ("Programming the Hilbert curve", 2004) from axes to the curve index.
+fn hilbert_key(mut x: [u32; 3]) -> u64 {
+    let m = 1u32 << (BITS - 1);
+    let mut q = m;
+    while q > 1 {
+        let p = q - 1;
+        for i in 0..3 {
+            if x[i] & q != 0 {
+                x[0] ^= p;
+            } else {
+                let t = (x[0] ^ x[i]) & p;
+                x[0] ^= t;
+                x[i] ^= t;
+            }
+        }
+        q >>= 1;
+    }
+    for i in 1..3 {
+        x[i] ^= x[i - 1];
+    }
+    let mut t = 0;
+    let mut q = m;
+    while q > 1 {
+        if x[2] & q != 0 {
+            t ^= q - 1;
+        }
+        q >>= 1;
+    }
+    for v in x.iter_mut() {
+        *v ^= t;
+    }
+    let mut key = 0u64;
+    for b in (0..BITS).rev() {
+        for v in &x {
+            key = (key << 1) | u64::from((v >> b) & 1);
+        }
+    }
+    key
+}
+
+/// Hilbert keys of all points, quantized in their common bounding box.
+fn keys(points: &[[f64; 3]]) -> Vec<u64> {
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for p in points {
+        for k in 0..3 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    // One scale for all axes keeps the curve's cells cubic.
+    let ext = (0..3).map(|k| hi[k] - lo[k]).fold(0.0f64, f64::max);
+    let scale = if ext > 0.0 {
+        ((1u64 << BITS) - 1) as f64 / ext
+    } else {
+        0.0
+    };
+    points
+        .par_iter()
+        .map(|p| {
+            let q = |k: usize| ((p[k] - lo[k]) * scale) as u32;
+            hilbert_key([q(0), q(1), q(2)])
+        })
+        .collect()
+}
+
+/// Indices of `points` in Hilbert order (ties by index, so the order is deterministic).
+pub fn hilbert_order(points: &[[f64; 3]]) -> Vec<u32> {
+    let keys = keys(points);
+    let mut idx: Vec<u32> = (0..points.len() as u32).collect();
+    idx.par_sort_unstable_by_key(|&i| (keys[i as usize], i));
+    idx
+}
+
+/// Indices of `points` in BRIO order: a seeded shuffle cut into rounds of doubling size (the
+/// last round holds half the points), each round sorted along the Hilbert curve.
+pub fn brio_order(points: &[[f64; 3]], seed: u64) -> Vec<u32> {
+    let n = points.len();
+    let keys = keys(points);
+    let mut idx: Vec<u32> = (0..n as u32).collect();
+    let mut rng = SplitMix(seed);
+    for i in (1..n).rev() {
+        let j = (rng.next_u64() % (i as u64 + 1)) as usize;
+        idx.swap(i, j);
+    }
+    let mut ends = vec![n];
+    let mut m = n;
+    while m > FIRST_ROUND {
+        m /= 2;
+        ends.push(m);
+    }
+    ends.push(0);
+    ends.reverse();
+    for w in ends.windows(2) {
+        idx[w[0]..w[1]].par_sort_unstable_by_key(|&i| (keys[i as usize], i));
+    }
+    idx
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hilbert_is_a_curve() {
+        // Consecutive cells of a 4x4x4 grid along the curve are face neighbours.
+        let mut cells = Vec::new();
+        for x in 0..4u32 {
+            for y in 0..4u32 {
+                for z in 0..4u32 {
+                    let s = 1 << (BITS - 2);
+                    cells.push((hilbert_key([x * s, y * s, z * s]), [x, y, z]));
+                }
+            }
+        }
+        cells.sort();
+        for w in cells.windows(2) {
+            let d: u32 = (0..3).map(|k| w[0].1[k].abs_diff(w[1].1[k])).sum();
+            assert_eq!(d, 1, "{:?} -> {:?}", w[0].1, w[1].1);
+        }
+    }
+
+    #[test]
+    fn brio_is_a_permutation() {
+        let pts: Vec<[f64; 3]> = (0..10000).map(|i| [i as f64, (i * 7 % 13) as f64, 0.5]).collect();
+        let mut o = brio_order(&pts, 1);
+        o.sort();
+        assert!(o.iter().enumerate().all(|(i, &v)| i as u32 == v));
+    }
+}
