@@ -350,7 +350,7 @@ pub fn relax<const D: usize, G: PackingDomain<D>>(
             .enumerate()
             .map(|(i, ((x, v), r))| {
                 if cons[i] == Constraint::Fixed {
-                    return Ok(0.0);
+                    return Ok::<f64, Error>(0.0);
                 }
                 let old = *x;
                 let mut nx = [0.0; D];
