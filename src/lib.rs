@@ -17,6 +17,7 @@
 
 pub mod adapt;
 pub mod delaunay;
+pub mod demos;
 pub mod error;
 pub mod estimate;
 pub mod fem;
@@ -146,4 +147,95 @@ fn drop_unused_nodes<const D: usize>(mesh: &mut Mesh<D>) {
     for v in mesh.elements.iter_mut().chain(mesh.boundary.iter_mut()) {
         *v = map[*v as usize];
     }
+}
+
+/// The fields of a solved mesh for `.vtu` and `.msh` output: displacement, stress, von Mises
+/// stress, the element error and (when given) the target size at the nodes.
+pub fn solution_data(
+    mesh: &Mesh2,
+    problem: &fem::Problem2,
+    sol: &fem::Solution,
+    est: &estimate::ErrorEstimate,
+    size: Option<&[f64]>,
+) -> io::MeshData {
+    use io::DataArray;
+    let nu = problem.material.poisson;
+    let strain = problem.material.model == fem::PlaneModel::PlaneStrain;
+    let vm: Vec<f64> = sol
+        .stress
+        .iter()
+        .map(|s| {
+            let szz = if strain { nu * (s[0] + s[1]) } else { 0.0 };
+            let (a, b, c) = (s[0] - s[1], s[1] - szz, szz - s[0]);
+            (0.5 * (a * a + b * b + c * c) + 3.0 * s[2] * s[2]).sqrt()
+        })
+        .collect();
+    let mut point_data = vec![DataArray::new(
+        "displacement",
+        2,
+        sol.displacement.iter().flat_map(|u| [u[0], u[1]]).collect(),
+    )];
+    if let Some(h) = size {
+        point_data.push(DataArray::scalar("size", h.to_vec()));
+    }
+    let _ = mesh;
+    io::MeshData {
+        point_data,
+        cell_data: vec![
+            DataArray::new("stress", 3, sol.stress.iter().flatten().copied().collect()),
+            DataArray::scalar("von_mises", vm),
+            DataArray::scalar("error", est.element_errors.clone()),
+        ],
+    }
+}
+
+/// `bubblemesh adapt`: the adaptive loop on a 2D problem, writing `step_K.msh`, `step_K.vtu` and
+/// `step_K_error.svg` as each step ends (so nothing is lost if a later step fails), then
+/// `report.json`, `errors.svg` (the element error distribution per step) and `convergence.svg`.
+pub fn adapt_to_dir(
+    problem: &io::problem::Problem,
+    out_dir: &std::path::Path,
+    recovery: estimate::Recovery,
+    mut progress: impl FnMut(&str),
+) -> Result<adapt::adaptive::AdaptReport> {
+    use adapt::adaptive::{adapt_2d, AdaptSettings};
+    std::fs::create_dir_all(out_dir).map_err(|e| Error::io(out_dir, e))?;
+    let settings = AdaptSettings {
+        target_error: problem.adapt.target_error,
+        max_steps: problem.adapt.max_steps,
+        sizes: adapt::SizeParams { order: problem.adapt.order as f64, ..Default::default() },
+        grading: problem.grading,
+        recovery,
+    };
+    let mut distributions: Vec<(String, Vec<f64>)> = Vec::new();
+    let report = adapt_2d(
+        problem.domain2(),
+        problem.size.clone(),
+        &problem.packing,
+        &problem.elasticity,
+        &settings,
+        &mut progress,
+        |step| {
+            let k = step.report.step;
+            let data = solution_data(step.mesh, &problem.elasticity, step.solution, step.estimate, Some(step.target_size));
+            io::write_mesh(&out_dir.join(format!("step_{k}.msh")), step.mesh, &data)?;
+            io::write_mesh(&out_dir.join(format!("step_{k}.vtu")), step.mesh, &data)?;
+            let title = format!("step {k}: element error, eta = {:.2} %", 100.0 * step.report.eta);
+            let svg = report::svg_mesh_scalar(step.mesh, &step.estimate.element_errors, &title, true);
+            io::write_atomic(&out_dir.join(format!("step_{k}_error.svg")), |w| w.write_all(svg.as_bytes()))?;
+            distributions.push((format!("step {k} ({} elements)", step.report.elements), step.estimate.element_errors.clone()));
+            Ok(())
+        },
+    )?;
+    let json = serde_json::to_string_pretty(&report).map_err(|e| Error::internal(e.to_string()))?;
+    io::write_atomic(&out_dir.join("report.json"), |w| w.write_all(json.as_bytes()))?;
+    let svg = report::svg_error_distribution(&distributions);
+    io::write_atomic(&out_dir.join("errors.svg"), |w| w.write_all(svg.as_bytes()))?;
+    let series = vec![(
+        "estimated eta".to_string(),
+        report.steps.iter().map(|s| (s.dofs as f64, s.eta)).collect::<Vec<_>>(),
+    )];
+    let svg = report::svg_convergence(&series, Some(-0.5));
+    io::write_atomic(&out_dir.join("convergence.svg"), |w| w.write_all(svg.as_bytes()))?;
+    Ok(report)
 }

@@ -2,6 +2,7 @@
 //! size field. `sizes` holds the pure functions (refinement index eq. 15, new sizes eq. 16,
 //! nodal sizes for a background field).
 
+pub mod adaptive;
 pub mod sizes;
 
 pub use sizes::{

@@ -384,3 +384,6 @@ fn distinct(tags: &[i32]) -> Vec<i32> {
     v.dedup();
     v
 }
+
+/// The problem file.
+pub mod problem;

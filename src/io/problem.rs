@@ -1,0 +1,511 @@
+//! The problem file (INTERFACE.md): a TOML document with the domain, the size field, the
+//! packing parameters, the material, boundary conditions, loads and the adaptive target.
+//! Unknown keys are errors that name the key and its line; relative paths are taken from the
+//! problem file's folder.
+
+use crate::fem::{self, BcKind, BoundaryCondition, Field, Material, PlaneModel};
+use crate::geometry::Domain2;
+use crate::packing::PackingParams;
+use crate::size::{Background, Expr, SizeField, DEFAULT_GRADING};
+use crate::{Error, Result};
+use serde::Deserialize;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Raw {
+    dimension: i64,
+    geometry: RawGeometry,
+    #[serde(default)]
+    size: Option<RawSize>,
+    #[serde(default)]
+    packing: Option<RawPacking>,
+    #[serde(default)]
+    material: Option<RawMaterial>,
+    #[serde(default)]
+    bc: Vec<RawBc>,
+    #[serde(default)]
+    load: Option<RawLoad>,
+    #[serde(default)]
+    adapt: Option<RawAdapt>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawGeometry {
+    outer: Option<Vec<[f64; 2]>>,
+    markers: Option<Vec<i32>>,
+    holes: Option<Vec<Vec<[f64; 2]>>>,
+    hole_markers: Option<Vec<Vec<i32>>>,
+    file: Option<String>,
+    #[serde(rename = "box")]
+    bbox: Option<toml::Value>,
+    extrude: Option<toml::Value>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSize {
+    h: Option<f64>,
+    expr: Option<String>,
+    background: Option<String>,
+    grading: Option<f64>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawPacking {
+    damping_ratio: Option<f64>,
+    population_controls: Option<usize>,
+    iterations: Option<usize>,
+    neighbors_2d: Option<[usize; 2]>,
+    neighbors_3d: Option<[usize; 2]>,
+    seed: Option<u64>,
+    time_step: Option<f64>,
+    tolerance: Option<f64>,
+    max_bubbles: Option<usize>,
+    smoothing: Option<usize>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawMaterial {
+    young: Option<f64>,
+    poisson: Option<f64>,
+    model: Option<String>,
+    thickness: Option<f64>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawBc {
+    marker: i32,
+    kind: String,
+    value: Option<toml::Value>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawLoad {
+    body_force: Option<Vec<toml::Value>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawAdapt {
+    target_error: Option<f64>,
+    max_steps: Option<usize>,
+    order: Option<u32>,
+}
+
+/// The adaptive loop's target (`[adapt]`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct AdaptParams {
+    /// eta-bar, the allowed relative error in energy norm (0.05 = 5 %).
+    pub target_error: f64,
+    /// Most remeshing steps.
+    pub max_steps: usize,
+    /// p in h_new = h / xi^(1/p).
+    pub order: u32,
+}
+
+impl Default for AdaptParams {
+    fn default() -> Self {
+        AdaptParams { target_error: 0.05, max_steps: 8, order: 1 }
+    }
+}
+
+/// The domain of a problem.
+#[derive(Clone, Debug)]
+pub enum Domain {
+    /// A polygon with holes.
+    D2(Domain2),
+}
+
+/// A problem file, read and checked.
+#[derive(Clone, Debug)]
+pub struct Problem {
+    /// The file it came from.
+    pub path: PathBuf,
+    /// 2 or 3.
+    pub dimension: usize,
+    /// The domain.
+    pub domain: Domain,
+    /// The target edge length, graded.
+    pub size: SizeField,
+    /// The grading limit on |grad h|.
+    pub grading: f64,
+    /// Packing parameters.
+    pub packing: PackingParams,
+    /// The elasticity problem (material, supports, loads).
+    pub elasticity: fem::Problem2,
+    /// True when the file has a `[material]` table or `[[bc]]` entries.
+    pub has_elasticity: bool,
+    /// The adaptive target.
+    pub adapt: AdaptParams,
+}
+
+fn line_of(text: &str, offset: usize) -> usize {
+    text[..offset.min(text.len())].bytes().filter(|&b| b == b'\n').count() + 1
+}
+
+impl Problem {
+    /// Reads and checks a problem file.
+    pub fn read(path: &Path) -> Result<Problem> {
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        Problem::parse(&text, path)
+    }
+
+    /// Parses a problem from its text; `path` names it in errors and anchors relative paths.
+    pub fn parse(text: &str, path: &Path) -> Result<Problem> {
+        let file = path.display().to_string();
+        let raw: Raw = toml::from_str(text).map_err(|e| {
+            let msg = e.message().trim().replace('\n', " ");
+            match e.span() {
+                Some(s) => Error::input(format!("{file}:{}: {msg}", line_of(text, s.start))),
+                None => Error::input(format!("{file}: {msg}")),
+            }
+        })?;
+        let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        Problem::build(raw, &base).map_err(|e| e.context(&file))
+    }
+
+    fn build(raw: Raw, base: &Path) -> Result<Problem> {
+        let dimension = match raw.dimension {
+            2 => 2,
+            3 => return Err(Error::input("dimension = 3: the 3D mesher is not built yet (the 3D Delaunay kernel is: `bubblemesh delaunay`)")),
+            d => return Err(Error::input(format!("dimension = {d}: must be 2 or 3"))),
+        };
+        let g = raw.geometry;
+        if g.bbox.is_some() || g.extrude.is_some() {
+            return Err(Error::input("geometry.box and geometry.extrude are 3D forms; dimension is 2"));
+        }
+        let domain = match (g.outer, g.file) {
+            (Some(_), Some(_)) => return Err(Error::input("geometry: give either outer or file, not both")),
+            (None, None) => return Err(Error::input("geometry: missing outer (or file)")),
+            (Some(outer), None) => {
+                let n = outer.len();
+                let markers = g.markers.unwrap_or_else(|| (1..=n as i32).collect());
+                if markers.len() != n {
+                    return Err(Error::input(format!("geometry.markers: {} markers for {n} edges", markers.len())));
+                }
+                let holes = g.holes.unwrap_or_default();
+                let hm = g.hole_markers.unwrap_or_default();
+                if hm.len() > holes.len() {
+                    return Err(Error::input(format!(
+                        "geometry.hole_markers: {} lists for {} holes",
+                        hm.len(),
+                        holes.len()
+                    )));
+                }
+                let mut names = vec!["geometry.outer".to_string()];
+                let mut loops = vec![outer];
+                let mut marks = vec![markers];
+                for (k, h) in holes.into_iter().enumerate() {
+                    let m = hm.get(k).cloned().unwrap_or_else(|| vec![0; h.len()]);
+                    if m.len() != h.len() {
+                        return Err(Error::input(format!(
+                            "geometry.hole_markers[{k}]: {} markers for {} edges",
+                            m.len(),
+                            h.len()
+                        )));
+                    }
+                    names.push(format!("geometry.holes[{k}]"));
+                    loops.push(h);
+                    marks.push(m);
+                }
+                Domain2::from_named_loops(loops, marks, &names)?
+            }
+            (None, Some(f)) => {
+                if g.markers.is_some() || g.holes.is_some() || g.hole_markers.is_some() {
+                    return Err(Error::input("geometry: markers and holes come from the file with geometry.file"));
+                }
+                let p = base.join(&f);
+                let ext = p.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+                if ext != "poly" {
+                    return Err(Error::input(format!("geometry.file = \"{f}\": 2D domains are read from .poly files")));
+                }
+                domain_from_poly(&crate::io::read_poly(&p)?, &p.display().to_string())?
+            }
+        };
+        let (lo, hi) = domain.bounding_box();
+        let s = raw.size.unwrap_or(RawSize { h: None, expr: None, background: None, grading: None });
+        let grading = s.grading.unwrap_or(DEFAULT_GRADING);
+        if !(grading > 0.0 && grading.is_finite()) {
+            return Err(Error::input(format!("size.grading = {grading}: must be positive")));
+        }
+        let size = match (s.h, s.expr, s.background) {
+            (Some(h), None, None) => SizeField::uniform(h)?,
+            (None, Some(e), None) => {
+                SizeField::expr(Expr::parse(&e).map_err(|err| Error::input(format!("size.expr: {err}")))?)
+            }
+            (None, None, Some(b)) => read_background(&base.join(&b), &b)?,
+            (None, None, None) => return Err(Error::input("size: give one of h, expr or background")),
+            _ => return Err(Error::input("size: give only one of h, expr and background")),
+        };
+        let size = size.graded_2d(lo, hi, grading)?;
+        let mut packing = PackingParams::default();
+        if let Some(p) = raw.packing {
+            let pos = |v: Option<f64>, name: &str, d: f64| -> Result<f64> {
+                match v {
+                    None => Ok(d),
+                    Some(x) if x > 0.0 && x.is_finite() => Ok(x),
+                    Some(x) => Err(Error::input(format!("packing.{name} = {x}: must be positive"))),
+                }
+            };
+            packing.damping_ratio = pos(p.damping_ratio, "damping_ratio", packing.damping_ratio)?;
+            packing.time_step = pos(p.time_step, "time_step", packing.time_step)?;
+            packing.tolerance = pos(p.tolerance, "tolerance", packing.tolerance)?;
+            packing.population_controls = p.population_controls.unwrap_or(packing.population_controls);
+            packing.iterations = p.iterations.unwrap_or(packing.iterations);
+            packing.seed = p.seed.unwrap_or(packing.seed);
+            packing.max_bubbles = p.max_bubbles.unwrap_or(packing.max_bubbles);
+            packing.smoothing = p.smoothing.unwrap_or(packing.smoothing);
+            if let Some(n) = p.neighbors_2d {
+                if n[0] > n[1] || n[1] == 0 {
+                    return Err(Error::input(format!("packing.neighbors_2d = {n:?}: need lower <= upper")));
+                }
+                packing.neighbors = n;
+            }
+            let _ = p.neighbors_3d;
+        }
+        let has_elasticity = raw.material.is_some() || !raw.bc.is_empty();
+        let mut material = Material::default();
+        if let Some(m) = raw.material {
+            material.young = m.young.unwrap_or(material.young);
+            material.poisson = m.poisson.unwrap_or(material.poisson);
+            material.thickness = m.thickness.unwrap_or(material.thickness);
+            material.model = match m.model.as_deref() {
+                None | Some("plane_stress") => PlaneModel::PlaneStress,
+                Some("plane_strain") => PlaneModel::PlaneStrain,
+                Some(o) => {
+                    return Err(Error::input(format!(
+                        "material.model = \"{o}\": must be plane_stress or plane_strain"
+                    )))
+                }
+            };
+            material.validate()?;
+        }
+        let mut bcs = Vec::new();
+        for (k, b) in raw.bc.into_iter().enumerate() {
+            let at = format!("bc[{k}] (marker {})", b.marker);
+            let kind = match b.kind.as_str() {
+                "fixed" | "roller" => {
+                    if b.value.is_some() {
+                        return Err(Error::input(format!("{at}: kind = \"{}\" takes no value", b.kind)));
+                    }
+                    if b.kind == "fixed" {
+                        BcKind::Fixed
+                    } else {
+                        BcKind::Roller
+                    }
+                }
+                "traction" => BcKind::Traction(vector(b.value.as_ref(), &at)?),
+                "pressure" => BcKind::Pressure(match &b.value {
+                    Some(v) => field(v, &format!("{at}: value"))?,
+                    None => return Err(Error::input(format!("{at}: pressure needs a value"))),
+                }),
+                "displacement" => {
+                    let [u, v] = vector(b.value.as_ref(), &at)?;
+                    BcKind::Displacement([Some(u), Some(v)])
+                }
+                o => {
+                    return Err(Error::input(format!(
+                        "{at}: kind = \"{o}\": must be fixed, roller, traction, pressure or displacement"
+                    )))
+                }
+            };
+            bcs.push(BoundaryCondition { marker: b.marker, kind });
+        }
+        let body_force = match raw.load.and_then(|l| l.body_force) {
+            None => None,
+            Some(v) => Some(vector(Some(&toml::Value::Array(v)), "load.body_force")?),
+        };
+        let mut adapt = AdaptParams::default();
+        if let Some(a) = raw.adapt {
+            adapt.target_error = a.target_error.unwrap_or(adapt.target_error);
+            if !(adapt.target_error > 0.0 && adapt.target_error < 1.0) {
+                return Err(Error::input(format!(
+                    "adapt.target_error = {}: must lie in (0, 1) (0.05 means 5 %)",
+                    adapt.target_error
+                )));
+            }
+            adapt.max_steps = a.max_steps.unwrap_or(adapt.max_steps);
+            adapt.order = a.order.unwrap_or(adapt.order);
+            if adapt.order == 0 {
+                return Err(Error::input("adapt.order = 0: must be at least 1"));
+            }
+        }
+        Ok(Problem {
+            path: PathBuf::new(),
+            dimension,
+            domain: Domain::D2(domain),
+            size,
+            grading,
+            packing,
+            elasticity: fem::Problem2 { material, bcs, body_force },
+            has_elasticity,
+            adapt,
+        })
+    }
+
+    /// The 2D domain.
+    pub fn domain2(&self) -> &Domain2 {
+        match &self.domain {
+            Domain::D2(d) => d,
+        }
+    }
+}
+
+fn field(v: &toml::Value, at: &str) -> Result<Field> {
+    match v {
+        toml::Value::Float(x) => Ok(fem::constant(*x)),
+        toml::Value::Integer(i) => Ok(fem::constant(*i as f64)),
+        toml::Value::String(s) => {
+            let e = Expr::parse(s).map_err(|err| Error::input(format!("{at}: \"{s}\": {err}")))?;
+            if e.uses('z') {
+                return Err(Error::input(format!("{at}: \"{s}\" uses z in a 2D problem")));
+            }
+            Ok(Arc::new(move |p: [f64; 2]| e.eval([p[0], p[1], 0.0])))
+        }
+        o => Err(Error::input(format!("{at}: {o} is neither a number nor an expression string"))),
+    }
+}
+
+fn vector(v: Option<&toml::Value>, at: &str) -> Result<[Field; 2]> {
+    match v {
+        Some(toml::Value::Array(a)) if a.len() == 2 => {
+            Ok([field(&a[0], &format!("{at}: value[0]"))?, field(&a[1], &format!("{at}: value[1]"))?])
+        }
+        Some(toml::Value::Array(a)) => Err(Error::input(format!("{at}: value has {} components; 2D needs 2", a.len()))),
+        Some(o) => Err(Error::input(format!("{at}: value = {o}: expected [vx, vy]"))),
+        None => Err(Error::input(format!("{at}: missing value = [vx, vy]"))),
+    }
+}
+
+/// A 2D background size field from a mesh file with a nodal `size` array.
+pub fn read_background(path: &Path, shown: &str) -> Result<SizeField> {
+    let (mesh, data) = crate::io::read_mesh::<2>(path)?;
+    let origin = format!("size.background = \"{shown}\"");
+    let sizes = data
+        .point("size")
+        .ok_or_else(|| Error::input(format!("{origin}: the mesh has no nodal data named \"size\"")))?;
+    if sizes.components != 1 {
+        return Err(Error::input(format!("{origin}: \"size\" has {} components, expected 1", sizes.components)));
+    }
+    let bg = Background::new(mesh.nodes, mesh.elements, sizes.values.clone(), &origin)?;
+    Ok(SizeField::background2(bg, origin))
+}
+
+/// A domain from a Triangle .poly file: its segments must form closed loops; the loop that
+/// encloses the others is the outer boundary, and every other loop must hold a hole point.
+pub fn domain_from_poly(poly: &crate::io::PolyFile, file: &str) -> Result<Domain2> {
+    let nv = poly.vertices.len();
+    let mut degree = vec![0usize; nv];
+    for s in &poly.segments {
+        degree[s[0]] += 1;
+        degree[s[1]] += 1;
+    }
+    if let Some(v) = (0..nv).find(|&v| degree[v] != 0 && degree[v] != 2) {
+        return Err(Error::input(format!(
+            "{file}: vertex {v} ends {} segments; the segments must form closed loops",
+            degree[v]
+        )));
+    }
+    // segments may be given in either direction: orient each loop by walking undirected links
+    let mut adj = vec![Vec::new(); nv];
+    for (k, s) in poly.segments.iter().enumerate() {
+        adj[s[0]].push((s[1], k));
+        adj[s[1]].push((s[0], k));
+    }
+    let mut used = vec![false; poly.segments.len()];
+    let mut loops: Vec<(Vec<[f64; 2]>, Vec<i32>, usize)> = Vec::new();
+    for start in 0..nv {
+        if degree[start] == 0 || adj[start].iter().all(|&(_, k)| used[k]) {
+            continue;
+        }
+        let mut pts = Vec::new();
+        let mut mk = Vec::new();
+        let mut v = start;
+        loop {
+            let Some(&(w, k)) = adj[v].iter().find(|&&(_, k)| !used[k]) else { break };
+            used[k] = true;
+            pts.push(poly.vertices[v]);
+            mk.push(poly.segment_markers.get(k).copied().unwrap_or(0));
+            v = w;
+            if v == start {
+                break;
+            }
+        }
+        loops.push((pts, mk, start));
+    }
+    if loops.is_empty() {
+        return Err(Error::input(format!("{file}: no segments")));
+    }
+    // the outer loop is the one with the largest area
+    let outer = (0..loops.len())
+        .max_by(|&a, &b| {
+            crate::geometry::signed_area(&loops[a].0).abs().total_cmp(&crate::geometry::signed_area(&loops[b].0).abs())
+        })
+        .unwrap();
+    let mut order = vec![outer];
+    order.extend((0..loops.len()).filter(|&k| k != outer));
+    let mut names = Vec::new();
+    let mut pts = Vec::new();
+    let mut marks = Vec::new();
+    for (rank, &k) in order.iter().enumerate() {
+        let (p, m, start) = &loops[k];
+        if rank > 0 && !poly.holes.iter().any(|h| crate::geometry::point_in_loop(*h, p)) {
+            return Err(Error::input(format!(
+                "{file}: the loop through vertex {start} lies inside the outer boundary but holds no hole point; internal boundaries are not supported"
+            )));
+        }
+        names.push(format!("{file}: loop through vertex {start}"));
+        pts.push(p.clone());
+        marks.push(m.clone());
+    }
+    Domain2::from_named_loops(pts, marks, &names)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn err(text: &str) -> String {
+        Problem::parse(text, Path::new("p.toml")).unwrap_err().to_string()
+    }
+
+    const SQ: &str = "dimension = 2\n[geometry]\nouter = [[0,0],[1,0],[1,1],[0,1]]\n";
+
+    #[test]
+    fn reads_the_contracts_example() {
+        let p = Problem::parse(&format!("{SQ}[size]\nh = 0.1\n"), Path::new("p.toml")).unwrap();
+        assert_eq!(p.domain2().segments.len(), 4);
+        assert_eq!(p.domain2().segments[2].marker, 3);
+        assert_eq!(p.size.as_uniform(), Some(0.1));
+        assert_eq!(p.packing, PackingParams::default());
+        assert_eq!(p.adapt, AdaptParams::default());
+    }
+
+    #[test]
+    fn errors_name_key_and_line() {
+        assert_eq!(
+            err(&format!("{SQ}[size]\nh = 0.1\nhh = 2\n")),
+            "p.toml:6: unknown field `hh`, expected one of `h`, `expr`, `background`, `grading`"
+        );
+        assert_eq!(err(&format!("{SQ}[size]\nh = -1\n")), "p.toml: size.h: -1 is not a positive finite length");
+        assert_eq!(err(&format!("{SQ}[size]\nh = 0.1\nexpr = \"x\"\n")), "p.toml: size: give only one of h, expr and background");
+        assert!(err(&format!("{SQ}[size]\nexpr = \"x +\"\n")).starts_with("p.toml: size.expr: unexpected end of expression"));
+        assert_eq!(err("dimension = 4\n[geometry]\nouter = [[0,0],[1,0],[1,1]]\n[size]\nh=1\n"), "p.toml: dimension = 4: must be 2 or 3");
+        assert!(err("dimension = 2\n").contains("missing field `geometry`"));
+        assert_eq!(
+            err(&format!("{SQ}[size]\nh = 0.1\n[[bc]]\nmarker = 1\nkind = \"glued\"\n")),
+            "p.toml: bc[0] (marker 1): kind = \"glued\": must be fixed, roller, traction, pressure or displacement"
+        );
+        assert_eq!(
+            err(&format!("{SQ}[size]\nh = 0.1\n[material]\nmodel = \"3d\"\n")),
+            "p.toml: material.model = \"3d\": must be plane_stress or plane_strain"
+        );
+    }
+}
