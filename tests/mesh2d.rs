@@ -1,0 +1,177 @@
+//! The 2D mesher against the properties that matter: the area, every boundary segment covered
+//! by mesh edges with its marker, no inverted or duplicate triangle, the constrained Delaunay
+//! property, determinism, and exact errors for bad input.
+
+use bubblemesh::geometry::predicates::orient2d;
+use bubblemesh::geometry::Domain2;
+use bubblemesh::io::problem::Problem;
+use bubblemesh::packing::PackingParams;
+use bubblemesh::Mesh2;
+use std::collections::{HashMap, HashSet};
+use std::path::Path;
+use std::process::Command;
+
+fn problem(text: &str) -> Problem {
+    Problem::parse(text, Path::new("test.toml")).unwrap()
+}
+
+fn mesh(text: &str) -> Mesh2 {
+    let p = problem(text);
+    bubblemesh::mesh_2d(p.domain2(), &p.size, &p.packing, |_| {}).unwrap().mesh
+}
+
+const CASES: &[&str] = &[
+    "dimension = 2\n[geometry]\nouter = [[0,0],[1,0],[1,1],[0,1]]\n[size]\nh = 0.05\n",
+    "dimension = 2\n[geometry]\nouter = [[0.0, 0.0], [1.0, 0.0], [1.0, 0.5], [0.5, 0.5], [0.5, 1.0], [0.0, 1.0]]\n[size]\nexpr = \"min(0.05, 0.004 + 0.2*sqrt((x-0.5)^2 + (y-0.5)^2))\"\n",
+    // a plate with two holes of either orientation, graded
+    "dimension = 2\n[geometry]\nouter = [[0,0],[4,0],[4,2],[0,2]]\nholes = [[[1,0.5],[1.5,0.5],[1.5,1.5],[1,1.5]], [[3,1],[2.6,0.6],[2.6,1.4]]]\nhole_markers = [[7,7,7,7],[8,8,8]]\n[size]\nexpr = \"0.04 + 0.05*abs(x-2)\"\n",
+    // a non-convex comb with a sharp 20 degree spike and a steep size jump to be graded
+    "dimension = 2\n[geometry]\nouter = [[0,0],[3,0],[3,1],[2.5,1],[2.5,0.3],[2.0,1.8],[1.5,0.3],[1.5,1],[0,1]]\n[size]\nexpr = \"0.02 + 0.2*max(0, min(1, 50*(x-1.5)))\"\n",
+];
+
+fn segment_set(d: &Domain2) -> Vec<([f64; 2], [f64; 2], i32)> {
+    d.segments.iter().map(|s| (s.a, s.b, s.marker)).collect()
+}
+
+#[test]
+fn area_boundary_orientation_and_delaunay() {
+    for text in CASES {
+        let p = problem(text);
+        let d = p.domain2();
+        let m = mesh(text);
+        // area to 1e-9 relative
+        let area = m.measure();
+        assert!(((area - d.area()) / d.area()).abs() < 1e-9, "area {area} vs {}", d.area());
+        // orientation, no duplicate triangle, every node inside or on the boundary
+        let mut seen = HashSet::new();
+        for e in 0..m.n_elements() {
+            assert!(m.signed_area(e) > 0.0, "element {e} not counter-clockwise");
+            let mut t = m.element(e).to_vec();
+            t.sort();
+            assert!(seen.insert(t), "duplicate element {e}");
+        }
+        // every edge is in one or two triangles; the ones in one are exactly the boundary
+        let mut count: HashMap<(u32, u32), usize> = HashMap::new();
+        for t in m.elements() {
+            for k in 0..3 {
+                let (a, b) = (t[k], t[(k + 1) % 3]);
+                *count.entry((a.min(b), a.max(b))).or_default() += 1;
+            }
+        }
+        assert!(count.values().all(|&c| c <= 2));
+        let open: HashSet<(u32, u32)> = count.iter().filter(|(_, &c)| c == 1).map(|(k, _)| *k).collect();
+        let bnd: HashSet<(u32, u32)> = m.boundary_elements().map(|b| (b[0].min(b[1]), b[0].max(b[1]))).collect();
+        assert_eq!(open, bnd, "boundary elements are the open edges");
+        // every input segment is covered exactly by boundary edges on it, with its marker
+        for (a, b, marker) in segment_set(d) {
+            let mut covered = 0.0;
+            for (k, e) in m.boundary_elements().enumerate() {
+                let (p, q) = (m.nodes[e[0] as usize], m.nodes[e[1] as usize]);
+                // on the segment's line up to the rounding of the interpolated edge bubbles
+                let len = ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt();
+                let off = |x: [f64; 2]| orient2d(a, b, x).abs() / len;
+                if off(p) < 1e-12 * len && off(q) < 1e-12 * len {
+                    let on = |x: [f64; 2]| {
+                        let t = ((x[0] - a[0]) * (b[0] - a[0]) + (x[1] - a[1]) * (b[1] - a[1]))
+                            / ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2));
+                        (-1e-12..=1.0 + 1e-12).contains(&t)
+                    };
+                    if on(p) && on(q) {
+                        assert_eq!(m.boundary_markers[k], marker);
+                        covered += ((p[0] - q[0]).powi(2) + (p[1] - q[1]).powi(2)).sqrt();
+                    }
+                }
+            }
+            let len = ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt();
+            assert!((covered - len).abs() < 1e-9 * len, "segment {a:?}-{b:?} covered {covered} of {len}");
+        }
+        // constrained Delaunay: across every interior edge the opposite vertex is not strictly
+        // inside the circumcircle (no interior edge is a constraint in these domains)
+        let mut opposite: HashMap<(u32, u32), Vec<u32>> = HashMap::new();
+        for t in m.elements() {
+            for k in 0..3 {
+                let (a, b, c) = (t[k], t[(k + 1) % 3], t[(k + 2) % 3]);
+                opposite.entry((a.min(b), a.max(b))).or_default().push(c);
+            }
+        }
+        for ((a, b), opp) in &opposite {
+            if opp.len() == 2 {
+                let [pa, pb, pc, pd] = [*a, *b, opp[0], opp[1]].map(|v| m.nodes[v as usize]);
+                let (pa, pb) = if orient2d(pa, pb, pc) > 0.0 { (pa, pb) } else { (pb, pa) };
+                let inc = robust::incircle(
+                    robust::Coord { x: pa[0], y: pa[1] },
+                    robust::Coord { x: pb[0], y: pb[1] },
+                    robust::Coord { x: pc[0], y: pc[1] },
+                    robust::Coord { x: pd[0], y: pd[1] },
+                );
+                assert!(inc <= 0.0, "edge {a}-{b} is not locally Delaunay");
+            }
+        }
+        for v in &m.nodes {
+            assert!(d.contains(*v) || d.boundary_distance(*v, 1e-9) < 1e-9, "node {v:?} outside");
+        }
+    }
+}
+
+#[test]
+fn relaxation_beats_the_baseline() {
+    use bubblemesh::mesh::quality::element_qs;
+    let p = problem(CASES[1]);
+    let relaxed = bubblemesh::mesh_2d(p.domain2(), &p.size, &p.packing, |_| {}).unwrap().mesh;
+    let base = PackingParams { relax: false, ..p.packing.clone() };
+    let raw = bubblemesh::mesh_2d(p.domain2(), &p.size, &base, |_| {}).unwrap().mesh;
+    let mean = |m: &Mesh2| element_qs(m).iter().sum::<f64>() / m.n_elements() as f64;
+    assert!(mean(&relaxed) > mean(&raw) + 0.02, "{} vs {}", mean(&relaxed), mean(&raw));
+    assert!(mean(&relaxed) > 0.97);
+}
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_bubblemesh"))
+}
+
+#[test]
+fn same_bytes_for_any_thread_count() {
+    let dir = tempfile::tempdir().unwrap();
+    let prob = dir.path().join("p.toml");
+    std::fs::write(&prob, CASES[2]).unwrap();
+    let mut outs = Vec::new();
+    for (k, threads) in ["1", "2", "2"].iter().enumerate() {
+        let out = dir.path().join(format!("m{k}.msh"));
+        let st = bin().args(["mesh", prob.to_str().unwrap(), "-o", out.to_str().unwrap(), "--quiet", "--threads", threads]).status().unwrap();
+        assert!(st.success());
+        outs.push(std::fs::read(out).unwrap());
+    }
+    assert_eq!(outs[0], outs[1]);
+    assert_eq!(outs[1], outs[2]);
+}
+
+#[test]
+fn bad_input_exits_2_with_one_line_and_no_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases: &[(&str, &str)] = &[
+        ("dimension = 2\n[geometry]\nouter = [[0,0],[1,0]]\n[size]\nh = 0.1\n", "p.toml: geometry.outer: 2 vertices; a loop needs at least 3"),
+        ("dimension = 2\n[geometry]\nouter = [[0,0],[1,1],[1,0],[0,1]]\n[size]\nh = 0.1\n", "p.toml: geometry.outer: self-intersecting: edge 0 crosses edge 2 (near (1, 0))"),
+        ("dimension = 2\n[geometry]\nouter = [[0,0],[1,0],[1,0],[0,1]]\n[size]\nh = 0.1\n", "p.toml: geometry.outer: edge 1 (vertex 1 -> 2) has zero length at (1, 0)"),
+        ("dimension = 2\n[geometry]\nouter = [[0,0],[1,0],[1,1],[0,1]]\nholes = [[[2,2],[3,2],[3,3]]]\n[size]\nh = 0.1\n", "p.toml: geometry.holes[0] lies outside geometry.outer"),
+        ("dimension = 2\n[geometry]\nouter = [[0,0],[1,0],[1,1],[0,1]]\nholes = [[[0.5,0.5],[1.5,0.5],[1.5,0.7]]]\n[size]\nh = 0.1\n", "p.toml: geometry.holes[0] edge 0 crosses geometry.outer edge 1 (near (0.5, 0.5))"),
+        ("dimension = 2\n[geometry]\nouter = [[0,0],[1,0],[1,1],[0,1]]\n[size]\nh = 0\n", "p.toml: size.h: 0 is not a positive finite length"),
+        ("dimension = 2\n[geometry]\nouter = [[0,0],[1,0],[1,1],[0,1]]\n[size]\nh = nan\n", "p.toml: size.h: NaN is not a positive finite length"),
+        ("dimension = 2\n[geometry]\nouter = [[0,0],[1,0],[1,1],[0,1]]\n[size]\nexpr = \"0.1 - x\"\n", "p.toml: size.expr: h = -0.9 at (1, 0); sizes must be positive and finite"),
+        ("dimension = 2\n[geometry]\nouter = [[0,0],[1,0],[1,1],[0,1]]\ncolour = 3\n[size]\nh = 0.1\n", "p.toml:4: unknown field `colour`"),
+        ("dimension = 2\n[geometry]\nouter = [[0,0],[1,0],[1,1],[0,1]]\n[size]\nh = 1e-7\n", "p.toml: size: h asks for about"),
+        ("dimension = 2\n[geometry\n", "p.toml:2:"),
+    ];
+    for (text, want) in cases {
+        let prob = dir.path().join("p.toml");
+        std::fs::write(&prob, text).unwrap();
+        let out = dir.path().join("out.msh");
+        let o = bin().current_dir(dir.path()).args(["mesh", "p.toml", "-o", "out.msh"]).output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{text}: {err}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(err.starts_with(&format!("bubblemesh: {want}")), "got: {err}\nwant: {want}");
+        assert!(!out.exists());
+        let leftovers: Vec<_> = std::fs::read_dir(dir.path()).unwrap().filter_map(|e| e.ok()).filter(|e| e.file_name() != "p.toml").collect();
+        assert!(leftovers.is_empty(), "{leftovers:?}");
+    }
+}
