@@ -67,12 +67,26 @@ pub fn mesh_2d(
     let t = Instant::now();
     progress("seeding bubbles");
     let mut bubbles = packing::seed(domain, size, params)?;
-    let mut report = PackingReport { seconds_seed: t.elapsed().as_secs_f64(), ..Default::default() };
-    packing::pack(&mut bubbles, domain, size, params, &mut report, &mut progress)?;
+    let mut report = PackingReport {
+        seconds_seed: t.elapsed().as_secs_f64(),
+        ..Default::default()
+    };
+    packing::pack(
+        &mut bubbles,
+        domain,
+        size,
+        params,
+        &mut report,
+        &mut progress,
+    )?;
     progress("triangulating");
     let t = Instant::now();
     let mesh = triangulate_bubbles(domain, &bubbles)?;
-    Ok(MeshOutput { mesh, packing: report, seconds_triangulate: t.elapsed().as_secs_f64() })
+    Ok(MeshOutput {
+        mesh,
+        packing: report,
+        seconds_triangulate: t.elapsed().as_secs_f64(),
+    })
 }
 
 /// Joins bubble centres by the constrained Delaunay triangulation of the domain.
@@ -94,7 +108,11 @@ pub fn triangulate_bubbles(domain: &Domain2, bubbles: &Bubbles<2>) -> Result<Mes
         if !domain.contains(centroid) {
             continue;
         }
-        let t = if geometry::predicates::orient2d(a, b, c) > 0.0 { t } else { [t[0], t[2], t[1]] };
+        let t = if geometry::predicates::orient2d(a, b, c) > 0.0 {
+            t
+        } else {
+            [t[0], t[2], t[1]]
+        };
         for k in 0..3 {
             directed.insert((t[k], t[(k + 1) % 3]));
         }
@@ -104,9 +122,15 @@ pub fn triangulate_bubbles(domain: &Domain2, bubbles: &Bubbles<2>) -> Result<Mes
     let mut boundary_markers = Vec::new();
     for (k, c) in chains.iter().enumerate() {
         for w in c.windows(2) {
-            let (p, q) = if directed.contains(&(w[0], w[1])) { (w[0], w[1]) } else { (w[1], w[0]) };
+            let (p, q) = if directed.contains(&(w[0], w[1])) {
+                (w[0], w[1])
+            } else {
+                (w[1], w[0])
+            };
             if !directed.contains(&(p, q)) {
-                return Err(Error::internal(format!("boundary edge {p}-{q} of segment {k} is in no triangle")));
+                return Err(Error::internal(format!(
+                    "boundary edge {p}-{q} of segment {k} is in no triangle"
+                )));
             }
             boundary.extend([p, q]);
             boundary_markers.push(domain.segments[k].marker);
@@ -203,7 +227,10 @@ pub fn adapt_to_dir(
     let settings = AdaptSettings {
         target_error: problem.adapt.target_error,
         max_steps: problem.adapt.max_steps,
-        sizes: adapt::SizeParams { order: problem.adapt.order as f64, ..Default::default() },
+        sizes: adapt::SizeParams {
+            order: problem.adapt.order as f64,
+            ..Default::default()
+        },
         grading: problem.grading,
         recovery,
     };
@@ -217,25 +244,48 @@ pub fn adapt_to_dir(
         &mut progress,
         |step| {
             let k = step.report.step;
-            let data = solution_data(step.mesh, &problem.elasticity, step.solution, step.estimate, Some(step.target_size));
+            let data = solution_data(
+                step.mesh,
+                &problem.elasticity,
+                step.solution,
+                step.estimate,
+                Some(step.target_size),
+            );
             io::write_mesh(&out_dir.join(format!("step_{k}.msh")), step.mesh, &data)?;
             io::write_mesh(&out_dir.join(format!("step_{k}.vtu")), step.mesh, &data)?;
-            let title = format!("step {k}: element error, eta = {:.2} %", 100.0 * step.report.eta);
-            let svg = report::svg_mesh_scalar(step.mesh, &step.estimate.element_errors, &title, true);
-            io::write_atomic(&out_dir.join(format!("step_{k}_error.svg")), |w| w.write_all(svg.as_bytes()))?;
-            distributions.push((format!("step {k} ({} elements)", step.report.elements), step.estimate.element_errors.clone()));
+            let title = format!(
+                "step {k}: element error, eta = {:.2} %",
+                100.0 * step.report.eta
+            );
+            let svg =
+                report::svg_mesh_scalar(step.mesh, &step.estimate.element_errors, &title, true);
+            io::write_atomic(&out_dir.join(format!("step_{k}_error.svg")), |w| {
+                w.write_all(svg.as_bytes())
+            })?;
+            distributions.push((
+                format!("step {k} ({} elements)", step.report.elements),
+                step.estimate.element_errors.clone(),
+            ));
             Ok(())
         },
     )?;
     let json = serde_json::to_string_pretty(&report).map_err(|e| Error::internal(e.to_string()))?;
-    io::write_atomic(&out_dir.join("report.json"), |w| w.write_all(json.as_bytes()))?;
+    io::write_atomic(&out_dir.join("report.json"), |w| {
+        w.write_all(json.as_bytes())
+    })?;
     let svg = report::svg_error_distribution(&distributions);
     io::write_atomic(&out_dir.join("errors.svg"), |w| w.write_all(svg.as_bytes()))?;
     let series = vec![(
         "estimated eta".to_string(),
-        report.steps.iter().map(|s| (s.dofs as f64, s.eta)).collect::<Vec<_>>(),
+        report
+            .steps
+            .iter()
+            .map(|s| (s.dofs as f64, s.eta))
+            .collect::<Vec<_>>(),
     )];
     let svg = report::svg_convergence(&series, Some(-0.5));
-    io::write_atomic(&out_dir.join("convergence.svg"), |w| w.write_all(svg.as_bytes()))?;
+    io::write_atomic(&out_dir.join("convergence.svg"), |w| {
+        w.write_all(svg.as_bytes())
+    })?;
     Ok(report)
 }

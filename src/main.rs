@@ -12,7 +12,11 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 #[derive(Parser)]
-#[command(name = "bubblemesh", version, about = "Adaptive finite-element meshes by bubble packing")]
+#[command(
+    name = "bubblemesh",
+    version,
+    about = "Adaptive finite-element meshes by bubble packing"
+)]
 struct Cli {
     #[command(subcommand)]
     cmd: Cmd,
@@ -151,13 +155,19 @@ fn recovery(s: &str) -> Result<estimate::Recovery> {
 
 fn read_problem(path: &Path, common: &Common) -> Result<Problem> {
     let mut p = Problem::read(path)?;
+    p.path = path.to_path_buf();
     if let Some(s) = common.seed {
         p.packing.seed = s;
     }
     Ok(p)
 }
 
-fn write_all<const D: usize>(outs: &[PathBuf], mesh: &Mesh<D>, data: &MeshData, opts: WriteOptions) -> Result<()> {
+fn write_all<const D: usize>(
+    outs: &[PathBuf],
+    mesh: &Mesh<D>,
+    data: &MeshData,
+    opts: WriteOptions,
+) -> Result<()> {
     for o in outs {
         io::write_mesh_with(o, mesh, data, opts)?;
     }
@@ -170,16 +180,32 @@ fn run(cli: Cli) -> Result<()> {
         if n == 0 {
             return Err(Error::input("--threads 0: need at least 1"));
         }
-        rayon::ThreadPoolBuilder::new().num_threads(n).build_global().map_err(|e| Error::internal(e.to_string()))?;
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global()
+            .map_err(|e| Error::internal(e.to_string()))?;
     }
     let progress = Progress::new(common.quiet);
     match cli.cmd {
-        Cmd::Mesh { problem, output, no_relax, msh22, json } => {
+        Cmd::Mesh {
+            problem,
+            output,
+            no_relax,
+            msh22,
+            json,
+        } => {
             let mut p = read_problem(&problem, &common)?;
             p.packing.relax = !no_relax;
-            let out = bubblemesh::mesh_2d(p.domain2(), &p.size, &p.packing, |m| progress.say(m))?;
+            let out = bubblemesh::mesh_2d(p.domain2(), &p.size, &p.packing, |m| progress.say(m))
+                .map_err(|e| e.context(problem.display()))?;
             progress.done();
-            let opts = WriteOptions { msh_version: if msh22 { MshVersion::V22 } else { MshVersion::V41 } };
+            let opts = WriteOptions {
+                msh_version: if msh22 {
+                    MshVersion::V22
+                } else {
+                    MshVersion::V41
+                },
+            };
             write_all(&output, &out.mesh, &MeshData::none(), opts)?;
             let (n, e, s) = (out.mesh.nodes.len(), out.mesh.n_elements(), out.seconds());
             if json {
@@ -203,12 +229,20 @@ fn run(cli: Cli) -> Result<()> {
             let (m, _) = io::read_mesh_any(&mesh)?;
             let rep = match &m {
                 AnyMesh::Two(m) => {
-                    let f = expr.as_ref().map(|e| move |p: &[f64; 2]| e.eval([p[0], p[1], 0.0]));
-                    QualityReport::new(m, f.as_ref().map(|f| f as &(dyn Fn(&[f64; 2]) -> f64 + Sync)))
+                    let f = expr
+                        .as_ref()
+                        .map(|e| move |p: &[f64; 2]| e.eval([p[0], p[1], 0.0]));
+                    QualityReport::new(
+                        m,
+                        f.as_ref().map(|f| f as &(dyn Fn(&[f64; 2]) -> f64 + Sync)),
+                    )
                 }
                 AnyMesh::Three(m) => {
                     let f = expr.as_ref().map(|e| move |p: &[f64; 3]| e.eval(*p));
-                    QualityReport::new(m, f.as_ref().map(|f| f as &(dyn Fn(&[f64; 3]) -> f64 + Sync)))
+                    QualityReport::new(
+                        m,
+                        f.as_ref().map(|f| f as &(dyn Fn(&[f64; 3]) -> f64 + Sync)),
+                    )
                 }
             };
             if json {
@@ -217,12 +251,17 @@ fn run(cli: Cli) -> Result<()> {
                 print!("{rep}");
             }
         }
-        Cmd::Delaunay { points, output, json } => {
+        Cmd::Delaunay {
+            points,
+            output,
+            json,
+        } => {
             let pts = io::read_node(&points)?;
             let t = Instant::now();
             let (nn, ne, s) = if pts.dim == 2 {
                 let p = pts.points::<2>().unwrap_or_default();
-                let tris = bubblemesh::delaunay::d2::delaunay(&p).map_err(|e| e.context(points.display()))?;
+                let tris = bubblemesh::delaunay::d2::delaunay(&p)
+                    .map_err(|e| e.context(points.display()))?;
                 let mesh = bubblemesh::Mesh2 {
                     element_tags: vec![1; tris.len()],
                     elements: tris.iter().flatten().copied().collect(),
@@ -247,12 +286,21 @@ fn run(cli: Cli) -> Result<()> {
                 (mesh.nodes.len(), mesh.n_elements(), s)
             };
             if json {
-                println!("{}", serde_json::json!({"nodes": nn, "elements": ne, "seconds": s}));
+                println!(
+                    "{}",
+                    serde_json::json!({"nodes": nn, "elements": ne, "seconds": s})
+                );
             } else if !common.quiet {
                 println!("{nn} nodes, {ne} elements in {s:.3} s");
             }
         }
-        Cmd::Solve { problem, mesh, output, recovery: rec, json } => {
+        Cmd::Solve {
+            problem,
+            mesh,
+            output,
+            recovery: rec,
+            json,
+        } => {
             let rec = recovery(&rec)?;
             let p = read_problem(&problem, &common)?;
             let (m, _) = io::read_mesh::<2>(&mesh)?;
@@ -269,14 +317,29 @@ fn run(cli: Cli) -> Result<()> {
                         "eta": est.eta, "dofs": sol.dofs, "energy_norm": est.energy_norm, "error_norm": est.error_norm})
                 );
             } else if !common.quiet {
-                println!("eta = {:.3} % ({} nodes, {} elements, {} dofs, {s:.3} s)", 100.0 * est.eta, m.nodes.len(), m.n_elements(), sol.dofs);
+                println!(
+                    "eta = {:.3} % ({} nodes, {} elements, {} dofs, {s:.3} s)",
+                    100.0 * est.eta,
+                    m.nodes.len(),
+                    m.n_elements(),
+                    sol.dofs
+                );
             }
         }
-        Cmd::Adapt { problem, out_dir, recovery: rec } => {
+        Cmd::Adapt {
+            problem,
+            out_dir,
+            recovery: rec,
+        } => {
             let p = read_problem(&problem, &common)?;
             adapt(&p, &out_dir, recovery(&rec)?, &progress, common.quiet)?;
         }
-        Cmd::Demo { name, out_dir, list, print } => {
+        Cmd::Demo {
+            name,
+            out_dir,
+            list,
+            print,
+        } => {
             if list || name.is_none() {
                 for (n, what, _) in bubblemesh::demos::DEMOS {
                     println!("{n:10} {what}");
@@ -285,13 +348,16 @@ fn run(cli: Cli) -> Result<()> {
             }
             let name = name.unwrap_or_default();
             let text = bubblemesh::demos::demo(&name).ok_or_else(|| {
-                Error::input(format!("demo {name}: unknown; try `bubblemesh demo --list`"))
+                Error::input(format!(
+                    "demo {name}: unknown; try `bubblemesh demo --list`"
+                ))
             })?;
             if print {
                 print!("{text}");
                 return Ok(());
             }
             let mut p = Problem::parse(text, Path::new(&format!("demo {name}")))?;
+            p.path = PathBuf::from(format!("demo {name}"));
             if let Some(s) = common.seed {
                 p.packing.seed = s;
             }
@@ -302,21 +368,41 @@ fn run(cli: Cli) -> Result<()> {
     Ok(())
 }
 
-fn adapt(p: &Problem, dir: &Path, rec: estimate::Recovery, progress: &Progress, quiet: bool) -> Result<()> {
-    let report = bubblemesh::adapt_to_dir(p, dir, rec, |m| progress.say(m))?;
+fn adapt(
+    p: &Problem,
+    dir: &Path,
+    rec: estimate::Recovery,
+    progress: &Progress,
+    quiet: bool,
+) -> Result<()> {
+    let report = bubblemesh::adapt_to_dir(p, dir, rec, |m| progress.say(m))
+        .map_err(|e| e.context(p.path.display()))?;
     progress.done();
     if !quiet {
-        println!("{:>4} {:>9} {:>9} {:>9} {:>9} {:>7} {:>8}", "step", "nodes", "elements", "dofs", "eta %", "q_mean", "seconds");
+        println!(
+            "{:>4} {:>9} {:>9} {:>9} {:>9} {:>7} {:>8}",
+            "step", "nodes", "elements", "dofs", "eta %", "q_mean", "seconds"
+        );
         for s in &report.steps {
             let t = s.seconds.pack + s.seconds.triangulate + s.seconds.solve + s.seconds.estimate;
             println!(
                 "{:>4} {:>9} {:>9} {:>9} {:>9.3} {:>7.4} {:>8.3}",
-                s.step, s.nodes, s.elements, s.dofs, 100.0 * s.eta, s.quality.q_mean, t
+                s.step,
+                s.nodes,
+                s.elements,
+                s.dofs,
+                100.0 * s.eta,
+                s.quality.q_mean,
+                t
             );
         }
         println!(
             "{} (target {:.2} %); wrote {}/report.json, step_K.msh/.vtu, pictures",
-            if report.converged { "converged" } else { "not converged within max_steps" },
+            if report.converged {
+                "converged"
+            } else {
+                "not converged within max_steps"
+            },
             100.0 * report.target_error,
             dir.display()
         );

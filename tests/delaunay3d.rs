@@ -3,13 +3,17 @@
 use bubblemesh::delaunay::d3::{build, tetrahedralize};
 
 fn lcg(s: &mut u64) -> f64 {
-    *s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+    *s = s
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
     (*s >> 11) as f64 / (1u64 << 53) as f64
 }
 
 fn random(n: usize, seed: u64) -> Vec<[f64; 3]> {
     let mut s = seed;
-    (0..n).map(|_| [lcg(&mut s), lcg(&mut s), lcg(&mut s)]).collect()
+    (0..n)
+        .map(|_| [lcg(&mut s), lcg(&mut s), lcg(&mut s)])
+        .collect()
 }
 
 fn grid(k: usize) -> Vec<[f64; 3]> {

@@ -17,7 +17,9 @@ fn problem(text: &str) -> Problem {
 
 fn mesh(text: &str) -> Mesh2 {
     let p = problem(text);
-    bubblemesh::mesh_2d(p.domain2(), &p.size, &p.packing, |_| {}).unwrap().mesh
+    bubblemesh::mesh_2d(p.domain2(), &p.size, &p.packing, |_| {})
+        .unwrap()
+        .mesh
 }
 
 const CASES: &[&str] = &[
@@ -41,7 +43,11 @@ fn area_boundary_orientation_and_delaunay() {
         let m = mesh(text);
         // area to 1e-9 relative
         let area = m.measure();
-        assert!(((area - d.area()) / d.area()).abs() < 1e-9, "area {area} vs {}", d.area());
+        assert!(
+            ((area - d.area()) / d.area()).abs() < 1e-9,
+            "area {area} vs {}",
+            d.area()
+        );
         // orientation, no duplicate triangle, every node inside or on the boundary
         let mut seen = HashSet::new();
         for e in 0..m.n_elements() {
@@ -59,8 +65,15 @@ fn area_boundary_orientation_and_delaunay() {
             }
         }
         assert!(count.values().all(|&c| c <= 2));
-        let open: HashSet<(u32, u32)> = count.iter().filter(|(_, &c)| c == 1).map(|(k, _)| *k).collect();
-        let bnd: HashSet<(u32, u32)> = m.boundary_elements().map(|b| (b[0].min(b[1]), b[0].max(b[1]))).collect();
+        let open: HashSet<(u32, u32)> = count
+            .iter()
+            .filter(|(_, &c)| c == 1)
+            .map(|(k, _)| *k)
+            .collect();
+        let bnd: HashSet<(u32, u32)> = m
+            .boundary_elements()
+            .map(|b| (b[0].min(b[1]), b[0].max(b[1])))
+            .collect();
         assert_eq!(open, bnd, "boundary elements are the open edges");
         // every input segment is covered exactly by boundary edges on it, with its marker
         for (a, b, marker) in segment_set(d) {
@@ -83,7 +96,10 @@ fn area_boundary_orientation_and_delaunay() {
                 }
             }
             let len = ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt();
-            assert!((covered - len).abs() < 1e-9 * len, "segment {a:?}-{b:?} covered {covered} of {len}");
+            assert!(
+                (covered - len).abs() < 1e-9 * len,
+                "segment {a:?}-{b:?} covered {covered} of {len}"
+            );
         }
         // constrained Delaunay: across every interior edge the opposite vertex is not strictly
         // inside the circumcircle (no interior edge is a constraint in these domains)
@@ -97,7 +113,11 @@ fn area_boundary_orientation_and_delaunay() {
         for ((a, b), opp) in &opposite {
             if opp.len() == 2 {
                 let [pa, pb, pc, pd] = [*a, *b, opp[0], opp[1]].map(|v| m.nodes[v as usize]);
-                let (pa, pb) = if orient2d(pa, pb, pc) > 0.0 { (pa, pb) } else { (pb, pa) };
+                let (pa, pb) = if orient2d(pa, pb, pc) > 0.0 {
+                    (pa, pb)
+                } else {
+                    (pb, pa)
+                };
                 let inc = robust::incircle(
                     robust::Coord { x: pa[0], y: pa[1] },
                     robust::Coord { x: pb[0], y: pb[1] },
@@ -108,7 +128,10 @@ fn area_boundary_orientation_and_delaunay() {
             }
         }
         for v in &m.nodes {
-            assert!(d.contains(*v) || d.boundary_distance(*v, 1e-9) < 1e-9, "node {v:?} outside");
+            assert!(
+                d.contains(*v) || d.boundary_distance(*v, 1e-9) < 1e-9,
+                "node {v:?} outside"
+            );
         }
     }
 }
@@ -117,11 +140,23 @@ fn area_boundary_orientation_and_delaunay() {
 fn relaxation_beats_the_baseline() {
     use bubblemesh::mesh::quality::element_qs;
     let p = problem(CASES[1]);
-    let relaxed = bubblemesh::mesh_2d(p.domain2(), &p.size, &p.packing, |_| {}).unwrap().mesh;
-    let base = PackingParams { relax: false, ..p.packing.clone() };
-    let raw = bubblemesh::mesh_2d(p.domain2(), &p.size, &base, |_| {}).unwrap().mesh;
+    let relaxed = bubblemesh::mesh_2d(p.domain2(), &p.size, &p.packing, |_| {})
+        .unwrap()
+        .mesh;
+    let base = PackingParams {
+        relax: false,
+        ..p.packing.clone()
+    };
+    let raw = bubblemesh::mesh_2d(p.domain2(), &p.size, &base, |_| {})
+        .unwrap()
+        .mesh;
     let mean = |m: &Mesh2| element_qs(m).iter().sum::<f64>() / m.n_elements() as f64;
-    assert!(mean(&relaxed) > mean(&raw) + 0.02, "{} vs {}", mean(&relaxed), mean(&raw));
+    assert!(
+        mean(&relaxed) > mean(&raw) + 0.02,
+        "{} vs {}",
+        mean(&relaxed),
+        mean(&raw)
+    );
     assert!(mean(&relaxed) > 0.97);
 }
 
@@ -137,7 +172,18 @@ fn same_bytes_for_any_thread_count() {
     let mut outs = Vec::new();
     for (k, threads) in ["1", "2", "2"].iter().enumerate() {
         let out = dir.path().join(format!("m{k}.msh"));
-        let st = bin().args(["mesh", prob.to_str().unwrap(), "-o", out.to_str().unwrap(), "--quiet", "--threads", threads]).status().unwrap();
+        let st = bin()
+            .args([
+                "mesh",
+                prob.to_str().unwrap(),
+                "-o",
+                out.to_str().unwrap(),
+                "--quiet",
+                "--threads",
+                threads,
+            ])
+            .status()
+            .unwrap();
         assert!(st.success());
         outs.push(std::fs::read(out).unwrap());
     }
@@ -165,13 +211,24 @@ fn bad_input_exits_2_with_one_line_and_no_file() {
         let prob = dir.path().join("p.toml");
         std::fs::write(&prob, text).unwrap();
         let out = dir.path().join("out.msh");
-        let o = bin().current_dir(dir.path()).args(["mesh", "p.toml", "-o", "out.msh"]).output().unwrap();
+        let o = bin()
+            .current_dir(dir.path())
+            .args(["mesh", "p.toml", "-o", "out.msh"])
+            .output()
+            .unwrap();
         let err = String::from_utf8_lossy(&o.stderr);
         assert_eq!(o.status.code(), Some(2), "{text}: {err}");
         assert_eq!(err.lines().count(), 1, "{err}");
-        assert!(err.starts_with(&format!("bubblemesh: {want}")), "got: {err}\nwant: {want}");
+        assert!(
+            err.starts_with(&format!("bubblemesh: {want}")),
+            "got: {err}\nwant: {want}"
+        );
         assert!(!out.exists());
-        let leftovers: Vec<_> = std::fs::read_dir(dir.path()).unwrap().filter_map(|e| e.ok()).filter(|e| e.file_name() != "p.toml").collect();
+        let leftovers: Vec<_> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .filter_map(|e| e.ok())
+            .filter(|e| e.file_name() != "p.toml")
+            .collect();
         assert!(leftovers.is_empty(), "{leftovers:?}");
     }
 }

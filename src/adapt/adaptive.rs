@@ -2,7 +2,7 @@
 //! solve, estimate with Zienkiewicz-Zhu, turn the refinement index into a new size field
 //! (eq. 15-16) on a graded background mesh, and pack again, until eta <= eta-bar.
 
-use super::sizes::{nodal_sizes, new_element_sizes, SizeParams};
+use super::sizes::{new_element_sizes, nodal_sizes, SizeParams};
 use crate::estimate::{self, ErrorEstimate, Recovery};
 use crate::fem::{self, Solution};
 use crate::geometry::Domain2;
@@ -112,14 +112,21 @@ pub fn adapt_2d(
     mut progress: impl FnMut(&str),
     mut on_step: impl FnMut(Step<'_>) -> Result<()>,
 ) -> Result<AdaptReport> {
-    let mut report = AdaptReport { converged: false, target_error: settings.target_error, steps: Vec::new() };
+    let mut report = AdaptReport {
+        converged: false,
+        target_error: settings.target_error,
+        steps: Vec::new(),
+    };
     let mut size = size;
     for step in 0..settings.max_steps.max(1) {
         progress(&format!("step {step}: packing bubbles"));
         let out = crate::mesh_2d(domain, &size, packing, |_| {})?;
         let mesh = out.mesh;
         let target_size: Vec<f64> = mesh.nodes.iter().map(|p| size.h(p)).collect();
-        progress(&format!("step {step}: solving ({} elements)", mesh.n_elements()));
+        progress(&format!(
+            "step {step}: solving ({} elements)",
+            mesh.n_elements()
+        ));
         let t = Instant::now();
         let solution = fem::solve(&mesh, problem)?;
         let t_solve = t.elapsed().as_secs_f64();
@@ -152,7 +159,13 @@ pub fn adapt_2d(
             },
         };
         report.steps.push(sr.clone());
-        on_step(Step { report: &sr, mesh: &mesh, solution: &solution, estimate: &est, target_size: &target_size })?;
+        on_step(Step {
+            report: &sr,
+            mesh: &mesh,
+            solution: &solution,
+            estimate: &est,
+            target_size: &target_size,
+        })?;
         if est.eta <= settings.target_error {
             report.converged = true;
             break;
@@ -166,7 +179,11 @@ pub fn adapt_2d(
 }
 
 /// The next size field: h_new per element (eq. 16), as nodal sizes on the current mesh, graded.
-pub fn next_size_field(mesh: &Mesh2, est: &ErrorEstimate, settings: &AdaptSettings) -> Result<SizeField> {
+pub fn next_size_field(
+    mesh: &Mesh2,
+    est: &ErrorEstimate,
+    settings: &AdaptSettings,
+) -> Result<SizeField> {
     let h_el = new_element_sizes(mesh, est, settings.target_error, &settings.sizes);
     let h_nodes = nodal_sizes(mesh, &h_el);
     let mut bg = Background::new(mesh.nodes.clone(), mesh.elements.clone(), h_nodes, "adapt")?;

@@ -42,7 +42,12 @@ pub struct Material {
 impl Default for Material {
     /// The defaults of INTERFACE.md: E = 1e5, ν = 0.3, plane stress, thickness 1.
     fn default() -> Self {
-        Material { young: 1.0e5, poisson: 0.3, model: PlaneModel::PlaneStress, thickness: 1.0 }
+        Material {
+            young: 1.0e5,
+            poisson: 0.3,
+            model: PlaneModel::PlaneStress,
+            thickness: 1.0,
+        }
     }
 }
 
@@ -50,7 +55,10 @@ impl Material {
     /// Checks the constants (E > 0, −1 < ν < 1/2, thickness > 0) with `[material]` messages.
     pub fn validate(&self) -> Result<(), Error> {
         if !(self.young > 0.0 && self.young.is_finite()) {
-            return Err(Error::input(format!("[material] young = {}: must be positive", self.young)));
+            return Err(Error::input(format!(
+                "[material] young = {}: must be positive",
+                self.young
+            )));
         }
         if !(self.poisson > -1.0 && self.poisson < 0.5) {
             return Err(Error::input(format!(
@@ -180,7 +188,9 @@ pub fn solve(mesh: &Mesh<2>, problem: &Problem2) -> Result<Solution, Error> {
         return Err(Error::input("the mesh has no elements"));
     }
     if let Some(v) = mesh.elements.iter().find(|&&v| v as usize >= n_nodes) {
-        return Err(Error::input(format!("an element refers to node {v}, but the mesh has {n_nodes} nodes")));
+        return Err(Error::input(format!(
+            "an element refers to node {v}, but the mesh has {n_nodes} nodes"
+        )));
     }
     for e in 0..n_el {
         let a = mesh.signed_area(e);
@@ -283,7 +293,11 @@ pub fn solve(mesh: &Mesh<2>, problem: &Problem2) -> Result<Solution, Error> {
             _ => continue,
         };
         let opp = opposite.get_or_insert_with(|| topology::boundary_opposite_vertices(mesh));
-        for (b, (e, &m)) in mesh.boundary_elements().zip(&mesh.boundary_markers).enumerate() {
+        for (b, (e, &m)) in mesh
+            .boundary_elements()
+            .zip(&mesh.boundary_markers)
+            .enumerate()
+        {
             if m != bc.marker {
                 continue;
             }
@@ -381,7 +395,12 @@ pub fn solve(mesh: &Mesh<2>, problem: &Problem2) -> Result<Solution, Error> {
         stress,
         energy_norm,
         dofs: n,
-        timings: Timings { setup, assembly, linear, stress: stress_time },
+        timings: Timings {
+            setup,
+            assembly,
+            linear,
+            stress: stress_time,
+        },
     })
 }
 
@@ -433,7 +452,12 @@ fn element_contribution(
             m += 1;
         }
     }
-    let mut out = ElementContribution { m, dof: [0; 6], k: [[0.0; 6]; 6], f: [0.0; 6] };
+    let mut out = ElementContribution {
+        m,
+        dof: [0; 6],
+        k: [[0.0; 6]; 6],
+        f: [0.0; 6],
+    };
     for p in 0..m {
         let (a, va, dof) = cols[p];
         out.dof[p] = dof;

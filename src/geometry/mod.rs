@@ -44,7 +44,11 @@ struct Bands {
 impl Domain2 {
     /// Builds and validates a domain from loops (outer first) and the marker of each edge.
     /// `names` name the loops in error messages (e.g. `geometry.outer`, `geometry.holes[0]`).
-    pub fn from_named_loops(loops: Vec<Vec<[f64; 2]>>, markers: Vec<Vec<i32>>, names: &[String]) -> Result<Self> {
+    pub fn from_named_loops(
+        loops: Vec<Vec<[f64; 2]>>,
+        markers: Vec<Vec<i32>>,
+        names: &[String],
+    ) -> Result<Self> {
         let name = |k: usize| names.get(k).cloned().unwrap_or_else(|| format!("loop {k}"));
         if loops.is_empty() {
             return Err(Error::input("geometry: no outer loop"));
@@ -57,8 +61,14 @@ impl Domain2 {
                     lp.len()
                 )));
             }
-            if let Some(i) = lp.iter().position(|p| !p[0].is_finite() || !p[1].is_finite()) {
-                return Err(Error::input(format!("{}: vertex {i} has a non-finite coordinate", name(k))));
+            if let Some(i) = lp
+                .iter()
+                .position(|p| !p[0].is_finite() || !p[1].is_finite())
+            {
+                return Err(Error::input(format!(
+                    "{}: vertex {i} has a non-finite coordinate",
+                    name(k)
+                )));
             }
             if markers[k].len() != lp.len() {
                 return Err(Error::input(format!(
@@ -77,12 +87,22 @@ impl Domain2 {
             let n = lp.len();
             vertices.extend_from_slice(lp);
             for i in 0..n {
-                segments.push(Segment { a: lp[i], b: lp[(i + 1) % n], marker: mk[i], ends: [s + i, s + (i + 1) % n] });
+                segments.push(Segment {
+                    a: lp[i],
+                    b: lp[(i + 1) % n],
+                    marker: mk[i],
+                    ends: [s + i, s + (i + 1) % n],
+                });
             }
             loop_starts.push(vertices.len());
         }
         let bands = Bands::new(&segments);
-        let d = Domain2 { vertices, loop_starts, segments, bands };
+        let d = Domain2 {
+            vertices,
+            loop_starts,
+            segments,
+            bands,
+        };
         d.validate(&name)?;
         Ok(d)
     }
@@ -191,8 +211,9 @@ impl Domain2 {
 
     fn validate(&self, name: &dyn Fn(usize) -> String) -> Result<()> {
         let nl = self.n_loops();
-        let loop_of_seg: Vec<usize> =
-            (0..self.segments.len()).map(|s| self.loop_of_vertex(self.segments[s].ends[0])).collect();
+        let loop_of_seg: Vec<usize> = (0..self.segments.len())
+            .map(|s| self.loop_of_vertex(self.segments[s].ends[0]))
+            .collect();
         let local = |s: usize| s - self.loop_starts[loop_of_seg[s]];
         let fmt_pt = |p: [f64; 2]| format!("({}, {})", p[0], p[1]);
         // zero-length edges and duplicate vertices
@@ -210,7 +231,12 @@ impl Domain2 {
             }
         }
         let mut order: Vec<usize> = (0..self.vertices.len()).collect();
-        order.sort_by(|&i, &j| self.vertices[i].partial_cmp(&self.vertices[j]).unwrap().then(i.cmp(&j)));
+        order.sort_by(|&i, &j| {
+            self.vertices[i]
+                .partial_cmp(&self.vertices[j])
+                .unwrap()
+                .then(i.cmp(&j))
+        });
         for w in order.windows(2) {
             if self.vertices[w[0]] == self.vertices[w[1]] {
                 let (ka, kb) = (self.loop_of_vertex(w[0]), self.loop_of_vertex(w[1]));
@@ -218,9 +244,16 @@ impl Domain2 {
                 let what = if ka == kb {
                     format!("{}: vertices {ia} and {ib} coincide", name(ka))
                 } else {
-                    format!("{} vertex {ia} and {} vertex {ib} coincide", name(ka), name(kb))
+                    format!(
+                        "{} vertex {ia} and {} vertex {ib} coincide",
+                        name(ka),
+                        name(kb)
+                    )
                 };
-                return Err(Error::input(format!("{what} at {}", fmt_pt(self.vertices[w[0]]))));
+                return Err(Error::input(format!(
+                    "{what} at {}",
+                    fmt_pt(self.vertices[w[0]])
+                )));
             }
         }
         // crossings: a sweep over x-sorted segment boxes keeps this near-linear for tidy input
@@ -228,7 +261,12 @@ impl Domain2 {
         let lo = |s: &Segment| s.a[0].min(s.b[0]);
         let hi = |s: &Segment| s.a[0].max(s.b[0]);
         let mut by_x: Vec<usize> = (0..n).collect();
-        by_x.sort_by(|&i, &j| lo(&self.segments[i]).partial_cmp(&lo(&self.segments[j])).unwrap().then(i.cmp(&j)));
+        by_x.sort_by(|&i, &j| {
+            lo(&self.segments[i])
+                .partial_cmp(&lo(&self.segments[j]))
+                .unwrap()
+                .then(i.cmp(&j))
+        });
         let mut found: Option<(usize, usize)> = None;
         for (pos, &i) in by_x.iter().enumerate() {
             let si = &self.segments[i];
@@ -237,7 +275,9 @@ impl Domain2 {
                 if lo(sj) > hi(si) {
                     break;
                 }
-                if si.a[1].max(si.b[1]) < sj.a[1].min(sj.b[1]) || sj.a[1].max(sj.b[1]) < si.a[1].min(si.b[1]) {
+                if si.a[1].max(si.b[1]) < sj.a[1].min(sj.b[1])
+                    || sj.a[1].max(sj.b[1]) < si.a[1].min(si.b[1])
+                {
                     continue;
                 }
                 let shared = si.ends.iter().any(|v| sj.ends.contains(v));
@@ -250,7 +290,8 @@ impl Domain2 {
                     } else {
                         (si.a, si.b, sj.a) // a two-edge loop cannot occur (loops have >= 3)
                     };
-                    orient2d(p, q, r) == 0.0 && (q[0] - p[0]) * (r[0] - q[0]) + (q[1] - p[1]) * (r[1] - q[1]) < 0.0
+                    orient2d(p, q, r) == 0.0
+                        && (q[0] - p[0]) * (r[0] - q[0]) + (q[1] - p[1]) * (r[1] - q[1]) < 0.0
                 } else {
                     segments_intersect(si.a, si.b, sj.a, sj.b)
                 };
@@ -266,9 +307,20 @@ impl Domain2 {
             let (ki, kj) = (loop_of_seg[i], loop_of_seg[j]);
             let near = fmt_pt(self.segments[j].a);
             return Err(Error::input(if ki == kj {
-                format!("{}: self-intersecting: edge {} crosses edge {} (near {near})", name(ki), local(i), local(j))
+                format!(
+                    "{}: self-intersecting: edge {} crosses edge {} (near {near})",
+                    name(ki),
+                    local(i),
+                    local(j)
+                )
             } else {
-                format!("{} edge {} crosses {} edge {} (near {near})", name(kj), local(j), name(ki), local(i))
+                format!(
+                    "{} edge {} crosses {} edge {} (near {near})",
+                    name(kj),
+                    local(j),
+                    name(ki),
+                    local(i)
+                )
             }));
         }
         // no crossings: each hole is wholly inside or outside every other loop
@@ -276,7 +328,11 @@ impl Domain2 {
         for h in 1..nl {
             let p = self.loop_vertices(h)[0];
             if !inside_loop(p, 0) {
-                return Err(Error::input(format!("{} lies outside {}", name(h), name(0))));
+                return Err(Error::input(format!(
+                    "{} lies outside {}",
+                    name(h),
+                    name(0)
+                )));
             }
             for g in 1..nl {
                 if g != h && inside_loop(p, g) {
@@ -322,7 +378,7 @@ impl Bands {
 
     fn list(&self, y: f64) -> &[u32] {
         let b = (y - self.y0) / self.dy;
-        if !(b >= 0.0) || b as usize >= self.lists.len() + 1 {
+        if !(b >= 0.0) || b as usize > self.lists.len() {
             return &[];
         }
         &self.lists[(b as usize).min(self.lists.len() - 1)]
@@ -332,7 +388,9 @@ impl Bands {
 /// Signed area of a closed polygon (positive when counter-clockwise).
 pub fn signed_area(lp: &[[f64; 2]]) -> f64 {
     let n = lp.len();
-    0.5 * (0..n).map(|i| lp[i][0] * lp[(i + 1) % n][1] - lp[(i + 1) % n][0] * lp[i][1]).sum::<f64>()
+    0.5 * (0..n)
+        .map(|i| lp[i][0] * lp[(i + 1) % n][1] - lp[(i + 1) % n][0] * lp[i][1])
+        .sum::<f64>()
 }
 
 /// Even-odd inside test of `p` against one closed loop.
@@ -391,17 +449,30 @@ mod tests {
     }
 
     fn names() -> Vec<String> {
-        vec!["geometry.outer".into(), "geometry.holes[0]".into(), "geometry.holes[1]".into()]
+        vec![
+            "geometry.outer".into(),
+            "geometry.holes[0]".into(),
+            "geometry.holes[1]".into(),
+        ]
     }
 
     fn err(loops: Vec<Vec<[f64; 2]>>) -> String {
         let markers = loops.iter().map(|l| vec![1; l.len()]).collect();
-        Domain2::from_named_loops(loops, markers, &names()).unwrap_err().to_string()
+        Domain2::from_named_loops(loops, markers, &names())
+            .unwrap_err()
+            .to_string()
     }
 
     #[test]
     fn lshape_area_inside_angles() {
-        let l = vec![[0.0, 0.0], [1.0, 0.0], [1.0, 0.5], [0.5, 0.5], [0.5, 1.0], [0.0, 1.0]];
+        let l = vec![
+            [0.0, 0.0],
+            [1.0, 0.0],
+            [1.0, 0.5],
+            [0.5, 0.5],
+            [0.5, 1.0],
+            [0.0, 1.0],
+        ];
         let d = Domain2::from_loops(vec![l], vec![vec![1, 2, 3, 4, 5, 6]]).unwrap();
         assert!((d.area() - 0.75).abs() < 1e-15);
         assert!(d.contains([0.25, 0.75]) && !d.contains([0.75, 0.75]) && !d.contains([2.0, 0.1]));
@@ -420,7 +491,10 @@ mod tests {
 
     #[test]
     fn bad_loops_are_named() {
-        assert_eq!(err(vec![vec![[0.0, 0.0], [1.0, 0.0]]]), "geometry.outer: 2 vertices; a loop needs at least 3");
+        assert_eq!(
+            err(vec![vec![[0.0, 0.0], [1.0, 0.0]]]),
+            "geometry.outer: 2 vertices; a loop needs at least 3"
+        );
         assert_eq!(
             err(vec![vec![[0.0, 0.0], [f64::NAN, 0.0], [1.0, 1.0]]]),
             "geometry.outer: vertex 1 has a non-finite coordinate"
@@ -430,7 +504,14 @@ mod tests {
             "geometry.outer: edge 1 (vertex 1 -> 2) has zero length at (1, 0)"
         );
         assert_eq!(
-            err(vec![vec![[0.0, 0.0], [1.0, 0.0], [0.5, 0.5], [1.0, 1.0], [0.0, 1.0], [0.5, 0.5]]]),
+            err(vec![vec![
+                [0.0, 0.0],
+                [1.0, 0.0],
+                [0.5, 0.5],
+                [1.0, 1.0],
+                [0.0, 1.0],
+                [0.5, 0.5]
+            ]]),
             "geometry.outer: vertices 2 and 5 coincide at (0.5, 0.5)"
         );
         assert_eq!(
@@ -438,12 +519,21 @@ mod tests {
             "geometry.outer: self-intersecting: edge 0 crosses edge 2 (near (1, 0))"
         );
         let crossing = vec![[0.5, 0.5], [1.5, 0.5], [1.5, 0.7]];
-        assert_eq!(err(vec![sq(), crossing]), "geometry.holes[0] edge 0 crosses geometry.outer edge 1 (near (0.5, 0.5))");
+        assert_eq!(
+            err(vec![sq(), crossing]),
+            "geometry.holes[0] edge 0 crosses geometry.outer edge 1 (near (0.5, 0.5))"
+        );
         let outside = vec![[2.0, 2.0], [3.0, 2.0], [3.0, 3.0]];
-        assert_eq!(err(vec![sq(), outside]), "geometry.holes[0] lies outside geometry.outer");
+        assert_eq!(
+            err(vec![sq(), outside]),
+            "geometry.holes[0] lies outside geometry.outer"
+        );
         let big = vec![[0.2, 0.2], [0.8, 0.2], [0.8, 0.8], [0.2, 0.8]];
         let small = vec![[0.4, 0.4], [0.6, 0.4], [0.6, 0.6]];
-        assert_eq!(err(vec![sq(), big, small]), "geometry.holes[1] lies inside geometry.holes[0]");
+        assert_eq!(
+            err(vec![sq(), big, small]),
+            "geometry.holes[1] lies inside geometry.holes[0]"
+        );
         let a = vec![[0.1, 0.1], [0.5, 0.1], [0.5, 0.5]];
         let b = vec![[0.3, 0.05], [0.6, 0.3], [0.3, 0.3]];
         assert!(err(vec![sq(), a, b]).contains("crosses"));

@@ -112,7 +112,11 @@ pub struct AdaptParams {
 
 impl Default for AdaptParams {
     fn default() -> Self {
-        AdaptParams { target_error: 0.05, max_steps: 8, order: 1 }
+        AdaptParams {
+            target_error: 0.05,
+            max_steps: 8,
+            order: 1,
+        }
     }
 }
 
@@ -147,7 +151,11 @@ pub struct Problem {
 }
 
 fn line_of(text: &str, offset: usize) -> usize {
-    text[..offset.min(text.len())].bytes().filter(|&b| b == b'\n').count() + 1
+    text[..offset.min(text.len())]
+        .bytes()
+        .filter(|&b| b == b'\n')
+        .count()
+        + 1
 }
 
 impl Problem {
@@ -168,7 +176,9 @@ impl Problem {
             }
         })?;
         let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
-        Problem::build(raw, &base).map_err(|e| e.context(&file))
+        let mut p = Problem::build(raw, &base).map_err(|e| e.context(&file))?;
+        p.path = path.to_path_buf();
+        Ok(p)
     }
 
     fn build(raw: Raw, base: &Path) -> Result<Problem> {
@@ -179,16 +189,25 @@ impl Problem {
         };
         let g = raw.geometry;
         if g.bbox.is_some() || g.extrude.is_some() {
-            return Err(Error::input("geometry.box and geometry.extrude are 3D forms; dimension is 2"));
+            return Err(Error::input(
+                "geometry.box and geometry.extrude are 3D forms; dimension is 2",
+            ));
         }
         let domain = match (g.outer, g.file) {
-            (Some(_), Some(_)) => return Err(Error::input("geometry: give either outer or file, not both")),
+            (Some(_), Some(_)) => {
+                return Err(Error::input(
+                    "geometry: give either outer or file, not both",
+                ))
+            }
             (None, None) => return Err(Error::input("geometry: missing outer (or file)")),
             (Some(outer), None) => {
                 let n = outer.len();
                 let markers = g.markers.unwrap_or_else(|| (1..=n as i32).collect());
                 if markers.len() != n {
-                    return Err(Error::input(format!("geometry.markers: {} markers for {n} edges", markers.len())));
+                    return Err(Error::input(format!(
+                        "geometry.markers: {} markers for {n} edges",
+                        markers.len()
+                    )));
                 }
                 let holes = g.holes.unwrap_or_default();
                 let hm = g.hole_markers.unwrap_or_default();
@@ -219,30 +238,51 @@ impl Problem {
             }
             (None, Some(f)) => {
                 if g.markers.is_some() || g.holes.is_some() || g.hole_markers.is_some() {
-                    return Err(Error::input("geometry: markers and holes come from the file with geometry.file"));
+                    return Err(Error::input(
+                        "geometry: markers and holes come from the file with geometry.file",
+                    ));
                 }
                 let p = base.join(&f);
-                let ext = p.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+                let ext = p
+                    .extension()
+                    .and_then(|e| e.to_str())
+                    .unwrap_or("")
+                    .to_ascii_lowercase();
                 if ext != "poly" {
-                    return Err(Error::input(format!("geometry.file = \"{f}\": 2D domains are read from .poly files")));
+                    return Err(Error::input(format!(
+                        "geometry.file = \"{f}\": 2D domains are read from .poly files"
+                    )));
                 }
                 domain_from_poly(&crate::io::read_poly(&p)?, &p.display().to_string())?
             }
         };
         let (lo, hi) = domain.bounding_box();
-        let s = raw.size.unwrap_or(RawSize { h: None, expr: None, background: None, grading: None });
+        let s = raw.size.unwrap_or(RawSize {
+            h: None,
+            expr: None,
+            background: None,
+            grading: None,
+        });
         let grading = s.grading.unwrap_or(DEFAULT_GRADING);
         if !(grading > 0.0 && grading.is_finite()) {
-            return Err(Error::input(format!("size.grading = {grading}: must be positive")));
+            return Err(Error::input(format!(
+                "size.grading = {grading}: must be positive"
+            )));
         }
         let size = match (s.h, s.expr, s.background) {
             (Some(h), None, None) => SizeField::uniform(h)?,
-            (None, Some(e), None) => {
-                SizeField::expr(Expr::parse(&e).map_err(|err| Error::input(format!("size.expr: {err}")))?)
-            }
+            (None, Some(e), None) => SizeField::expr(
+                Expr::parse(&e).map_err(|err| Error::input(format!("size.expr: {err}")))?,
+            ),
             (None, None, Some(b)) => read_background(&base.join(&b), &b)?,
-            (None, None, None) => return Err(Error::input("size: give one of h, expr or background")),
-            _ => return Err(Error::input("size: give only one of h, expr and background")),
+            (None, None, None) => {
+                return Err(Error::input("size: give one of h, expr or background"))
+            }
+            _ => {
+                return Err(Error::input(
+                    "size: give only one of h, expr and background",
+                ))
+            }
         };
         let size = size.graded_2d(lo, hi, grading)?;
         let mut packing = PackingParams::default();
@@ -251,20 +291,25 @@ impl Problem {
                 match v {
                     None => Ok(d),
                     Some(x) if x > 0.0 && x.is_finite() => Ok(x),
-                    Some(x) => Err(Error::input(format!("packing.{name} = {x}: must be positive"))),
+                    Some(x) => Err(Error::input(format!(
+                        "packing.{name} = {x}: must be positive"
+                    ))),
                 }
             };
             packing.damping_ratio = pos(p.damping_ratio, "damping_ratio", packing.damping_ratio)?;
             packing.time_step = pos(p.time_step, "time_step", packing.time_step)?;
             packing.tolerance = pos(p.tolerance, "tolerance", packing.tolerance)?;
-            packing.population_controls = p.population_controls.unwrap_or(packing.population_controls);
+            packing.population_controls =
+                p.population_controls.unwrap_or(packing.population_controls);
             packing.iterations = p.iterations.unwrap_or(packing.iterations);
             packing.seed = p.seed.unwrap_or(packing.seed);
             packing.max_bubbles = p.max_bubbles.unwrap_or(packing.max_bubbles);
             packing.smoothing = p.smoothing.unwrap_or(packing.smoothing);
             if let Some(n) = p.neighbors_2d {
                 if n[0] > n[1] || n[1] == 0 {
-                    return Err(Error::input(format!("packing.neighbors_2d = {n:?}: need lower <= upper")));
+                    return Err(Error::input(format!(
+                        "packing.neighbors_2d = {n:?}: need lower <= upper"
+                    )));
                 }
                 packing.neighbors = n;
             }
@@ -316,7 +361,10 @@ impl Problem {
                     )))
                 }
             };
-            bcs.push(BoundaryCondition { marker: b.marker, kind });
+            bcs.push(BoundaryCondition {
+                marker: b.marker,
+                kind,
+            });
         }
         let body_force = match raw.load.and_then(|l| l.body_force) {
             None => None,
@@ -344,7 +392,11 @@ impl Problem {
             size,
             grading,
             packing,
-            elasticity: fem::Problem2 { material, bcs, body_force },
+            elasticity: fem::Problem2 {
+                material,
+                bcs,
+                body_force,
+            },
             has_elasticity,
             adapt,
         })
@@ -365,21 +417,31 @@ fn field(v: &toml::Value, at: &str) -> Result<Field> {
         toml::Value::String(s) => {
             let e = Expr::parse(s).map_err(|err| Error::input(format!("{at}: \"{s}\": {err}")))?;
             if e.uses('z') {
-                return Err(Error::input(format!("{at}: \"{s}\" uses z in a 2D problem")));
+                return Err(Error::input(format!(
+                    "{at}: \"{s}\" uses z in a 2D problem"
+                )));
             }
             Ok(Arc::new(move |p: [f64; 2]| e.eval([p[0], p[1], 0.0])))
         }
-        o => Err(Error::input(format!("{at}: {o} is neither a number nor an expression string"))),
+        o => Err(Error::input(format!(
+            "{at}: {o} is neither a number nor an expression string"
+        ))),
     }
 }
 
 fn vector(v: Option<&toml::Value>, at: &str) -> Result<[Field; 2]> {
     match v {
-        Some(toml::Value::Array(a)) if a.len() == 2 => {
-            Ok([field(&a[0], &format!("{at}: value[0]"))?, field(&a[1], &format!("{at}: value[1]"))?])
-        }
-        Some(toml::Value::Array(a)) => Err(Error::input(format!("{at}: value has {} components; 2D needs 2", a.len()))),
-        Some(o) => Err(Error::input(format!("{at}: value = {o}: expected [vx, vy]"))),
+        Some(toml::Value::Array(a)) if a.len() == 2 => Ok([
+            field(&a[0], &format!("{at}: value[0]"))?,
+            field(&a[1], &format!("{at}: value[1]"))?,
+        ]),
+        Some(toml::Value::Array(a)) => Err(Error::input(format!(
+            "{at}: value has {} components; 2D needs 2",
+            a.len()
+        ))),
+        Some(o) => Err(Error::input(format!(
+            "{at}: value = {o}: expected [vx, vy]"
+        ))),
         None => Err(Error::input(format!("{at}: missing value = [vx, vy]"))),
     }
 }
@@ -388,11 +450,16 @@ fn vector(v: Option<&toml::Value>, at: &str) -> Result<[Field; 2]> {
 pub fn read_background(path: &Path, shown: &str) -> Result<SizeField> {
     let (mesh, data) = crate::io::read_mesh::<2>(path)?;
     let origin = format!("size.background = \"{shown}\"");
-    let sizes = data
-        .point("size")
-        .ok_or_else(|| Error::input(format!("{origin}: the mesh has no nodal data named \"size\"")))?;
+    let sizes = data.point("size").ok_or_else(|| {
+        Error::input(format!(
+            "{origin}: the mesh has no nodal data named \"size\""
+        ))
+    })?;
     if sizes.components != 1 {
-        return Err(Error::input(format!("{origin}: \"size\" has {} components, expected 1", sizes.components)));
+        return Err(Error::input(format!(
+            "{origin}: \"size\" has {} components, expected 1",
+            sizes.components
+        )));
     }
     let bg = Background::new(mesh.nodes, mesh.elements, sizes.values.clone(), &origin)?;
     Ok(SizeField::background2(bg, origin))
@@ -428,8 +495,7 @@ pub fn domain_from_poly(poly: &crate::io::PolyFile, file: &str) -> Result<Domain
         let mut pts = Vec::new();
         let mut mk = Vec::new();
         let mut v = start;
-        loop {
-            let Some(&(w, k)) = adj[v].iter().find(|&&(_, k)| !used[k]) else { break };
+        while let Some(&(w, k)) = adj[v].iter().find(|&&(_, k)| !used[k]) {
             used[k] = true;
             pts.push(poly.vertices[v]);
             mk.push(poly.segment_markers.get(k).copied().unwrap_or(0));
@@ -446,7 +512,9 @@ pub fn domain_from_poly(poly: &crate::io::PolyFile, file: &str) -> Result<Domain
     // the outer loop is the one with the largest area
     let outer = (0..loops.len())
         .max_by(|&a, &b| {
-            crate::geometry::signed_area(&loops[a].0).abs().total_cmp(&crate::geometry::signed_area(&loops[b].0).abs())
+            crate::geometry::signed_area(&loops[a].0)
+                .abs()
+                .total_cmp(&crate::geometry::signed_area(&loops[b].0).abs())
         })
         .unwrap();
     let mut order = vec![outer];
@@ -456,7 +524,12 @@ pub fn domain_from_poly(poly: &crate::io::PolyFile, file: &str) -> Result<Domain
     let mut marks = Vec::new();
     for (rank, &k) in order.iter().enumerate() {
         let (p, m, start) = &loops[k];
-        if rank > 0 && !poly.holes.iter().any(|h| crate::geometry::point_in_loop(*h, p)) {
+        if rank > 0
+            && !poly
+                .holes
+                .iter()
+                .any(|h| crate::geometry::point_in_loop(*h, p))
+        {
             return Err(Error::input(format!(
                 "{file}: the loop through vertex {start} lies inside the outer boundary but holds no hole point; internal boundaries are not supported"
             )));
@@ -473,7 +546,9 @@ mod tests {
     use super::*;
 
     fn err(text: &str) -> String {
-        Problem::parse(text, Path::new("p.toml")).unwrap_err().to_string()
+        Problem::parse(text, Path::new("p.toml"))
+            .unwrap_err()
+            .to_string()
     }
 
     const SQ: &str = "dimension = 2\n[geometry]\nouter = [[0,0],[1,0],[1,1],[0,1]]\n";
@@ -494,17 +569,29 @@ mod tests {
             err(&format!("{SQ}[size]\nh = 0.1\nhh = 2\n")),
             "p.toml:6: unknown field `hh`, expected one of `h`, `expr`, `background`, `grading`"
         );
-        assert_eq!(err(&format!("{SQ}[size]\nh = -1\n")), "p.toml: size.h: -1 is not a positive finite length");
-        assert_eq!(err(&format!("{SQ}[size]\nh = 0.1\nexpr = \"x\"\n")), "p.toml: size: give only one of h, expr and background");
-        assert!(err(&format!("{SQ}[size]\nexpr = \"x +\"\n")).starts_with("p.toml: size.expr: unexpected end of expression"));
-        assert_eq!(err("dimension = 4\n[geometry]\nouter = [[0,0],[1,0],[1,1]]\n[size]\nh=1\n"), "p.toml: dimension = 4: must be 2 or 3");
+        assert_eq!(
+            err(&format!("{SQ}[size]\nh = -1\n")),
+            "p.toml: size.h: -1 is not a positive finite length"
+        );
+        assert_eq!(
+            err(&format!("{SQ}[size]\nh = 0.1\nexpr = \"x\"\n")),
+            "p.toml: size: give only one of h, expr and background"
+        );
+        assert!(err(&format!("{SQ}[size]\nexpr = \"x +\"\n"))
+            .starts_with("p.toml: size.expr: unexpected end of expression"));
+        assert_eq!(
+            err("dimension = 4\n[geometry]\nouter = [[0,0],[1,0],[1,1]]\n[size]\nh=1\n"),
+            "p.toml: dimension = 4: must be 2 or 3"
+        );
         assert!(err("dimension = 2\n").contains("missing field `geometry`"));
         assert_eq!(
             err(&format!("{SQ}[size]\nh = 0.1\n[[bc]]\nmarker = 1\nkind = \"glued\"\n")),
             "p.toml: bc[0] (marker 1): kind = \"glued\": must be fixed, roller, traction, pressure or displacement"
         );
         assert_eq!(
-            err(&format!("{SQ}[size]\nh = 0.1\n[material]\nmodel = \"3d\"\n")),
+            err(&format!(
+                "{SQ}[size]\nh = 0.1\n[material]\nmodel = \"3d\"\n"
+            )),
             "p.toml: material.model = \"3d\": must be plane_stress or plane_strain"
         );
     }

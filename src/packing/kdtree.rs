@@ -26,8 +26,18 @@ struct Node {
 impl<const D: usize> KdTree<D> {
     /// Builds the tree over `pts` (copied).
     pub fn new(pts: &[[f64; D]]) -> Self {
-        let mut t = KdTree { pts: pts.to_vec(), idx: (0..pts.len() as u32).collect(), nodes: Vec::new() };
-        t.nodes.push(Node { start: 0, end: pts.len() as u32, split: 0.0, axis: 0, left: 0 });
+        let mut t = KdTree {
+            pts: pts.to_vec(),
+            idx: (0..pts.len() as u32).collect(),
+            nodes: Vec::new(),
+        };
+        t.nodes.push(Node {
+            start: 0,
+            end: pts.len() as u32,
+            split: 0.0,
+            axis: 0,
+            left: 0,
+        });
         let mut stack = vec![0usize];
         while let Some(n) = stack.pop() {
             let Node { start, end, .. } = t.nodes[n];
@@ -45,17 +55,39 @@ impl<const D: usize> KdTree<D> {
                     hi[d] = hi[d].max(p[d]);
                 }
             }
-            let axis = (0..D).max_by(|&a, &b| (hi[a] - lo[a]).total_cmp(&(hi[b] - lo[b]))).unwrap_or(0);
+            let axis = (0..D)
+                .max_by(|&a, &b| (hi[a] - lo[a]).total_cmp(&(hi[b] - lo[b])))
+                .unwrap_or(0);
             let mid = (s + e) / 2;
             let pts = &t.pts;
             t.idx[s..e].select_nth_unstable_by(mid - s, |&a, &b| {
-                pts[a as usize][axis].total_cmp(&pts[b as usize][axis]).then(a.cmp(&b))
+                pts[a as usize][axis]
+                    .total_cmp(&pts[b as usize][axis])
+                    .then(a.cmp(&b))
             });
             let split = t.pts[t.idx[mid] as usize][axis];
             let left = t.nodes.len() as u32;
-            t.nodes[n] = Node { start, end, split, axis: axis as u8, left };
-            t.nodes.push(Node { start, end: mid as u32, split: 0.0, axis: 0, left: 0 });
-            t.nodes.push(Node { start: mid as u32, end, split: 0.0, axis: 0, left: 0 });
+            t.nodes[n] = Node {
+                start,
+                end,
+                split,
+                axis: axis as u8,
+                left,
+            };
+            t.nodes.push(Node {
+                start,
+                end: mid as u32,
+                split: 0.0,
+                axis: 0,
+                left: 0,
+            });
+            t.nodes.push(Node {
+                start: mid as u32,
+                end,
+                split: 0.0,
+                axis: 0,
+                left: 0,
+            });
             stack.push(left as usize);
             stack.push(left as usize + 1);
         }
@@ -119,7 +151,9 @@ mod tests {
     fn matches_brute_force() {
         let mut s = 12345u64;
         let mut rnd = || {
-            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (s >> 11) as f64 / (1u64 << 53) as f64
         };
         let pts: Vec<[f64; 2]> = (0..3000).map(|_| [rnd(), rnd()]).collect();

@@ -221,7 +221,11 @@ impl<const D: usize> Neighbours<D> {
             rest = r;
         }
         rows.par_iter_mut().for_each(|r| r.sort_unstable());
-        Neighbours { start: count, list, anchor: b.pos.clone() }
+        Neighbours {
+            start: count,
+            list,
+            anchor: b.pos.clone(),
+        }
     }
 
     fn of(&self, i: usize) -> &[u32] {
@@ -236,6 +240,9 @@ impl<const D: usize> Neighbours<D> {
         })
     }
 }
+
+/// The (dx/dt, dv/dt) of an RK4 stage.
+type Slope<'a, const D: usize> = (&'a [[f64; D]], &'a [[f64; D]]);
 
 /// The resultant proximity force on every bubble at positions `x` (eq. 1's f_i), projected on
 /// what each bubble's constraint allows.
@@ -303,7 +310,7 @@ pub fn relax<const D: usize, G: PackingDomain<D>>(
         dom: &G,
         c: f64,
         a: f64,
-        kx: Option<(&[[f64; D]], &[[f64; D]])>,
+        kx: Option<Slope<'_, D>>,
         xs: &mut [[f64; D]],
         f: &mut [[f64; D]],
         ox: &mut [[f64; D]],
@@ -317,30 +324,71 @@ pub fn relax<const D: usize, G: PackingDomain<D>>(
                 vs.copy_from_slice(&b.vel);
             }
             Some((kxs, kvs)) => {
-                xs.par_iter_mut().zip(vs.par_iter_mut()).enumerate().for_each(|(i, (x, v))| {
-                    for k in 0..D {
-                        x[k] = b.pos[i][k] + a * kxs[i][k];
-                        v[k] = b.vel[i][k] + a * kvs[i][k];
-                    }
-                });
+                xs.par_iter_mut()
+                    .zip(vs.par_iter_mut())
+                    .enumerate()
+                    .for_each(|(i, (x, v))| {
+                        for k in 0..D {
+                            x[k] = b.pos[i][k] + a * kxs[i][k];
+                            v[k] = b.vel[i][k] + a * kvs[i][k];
+                        }
+                    });
             }
         }
         forces(xs, b, nb, dom, f);
-        ox.par_iter_mut().zip(ov.par_iter_mut()).enumerate().for_each(|(i, (dx, dv))| {
-            *dx = vs[i];
-            for k in 0..D {
-                dv[k] = f[i][k] - c * vs[i][k];
-            }
-        });
+        ox.par_iter_mut()
+            .zip(ov.par_iter_mut())
+            .enumerate()
+            .for_each(|(i, (dx, dv))| {
+                *dx = vs[i];
+                for k in 0..D {
+                    dv[k] = f[i][k] - c * vs[i][k];
+                }
+            });
     }
     for _ in 0..iterations {
         if nb.stale(b) {
             nb = Neighbours::build(b);
         }
-        stage(b, &nb, dom, c, 0.0, None, &mut xs, &mut f, &mut k1x, &mut k1v);
-        stage(b, &nb, dom, c, 0.5 * dt, Some((&k1x, &k1v)), &mut xs, &mut f, &mut k2x, &mut k2v);
-        stage(b, &nb, dom, c, 0.5 * dt, Some((&k2x, &k2v)), &mut xs, &mut f, &mut k3x, &mut k3v);
-        stage(b, &nb, dom, c, dt, Some((&k3x, &k3v)), &mut xs, &mut f, &mut k4x, &mut k4v);
+        stage(
+            b, &nb, dom, c, 0.0, None, &mut xs, &mut f, &mut k1x, &mut k1v,
+        );
+        stage(
+            b,
+            &nb,
+            dom,
+            c,
+            0.5 * dt,
+            Some((&k1x, &k1v)),
+            &mut xs,
+            &mut f,
+            &mut k2x,
+            &mut k2v,
+        );
+        stage(
+            b,
+            &nb,
+            dom,
+            c,
+            0.5 * dt,
+            Some((&k2x, &k2v)),
+            &mut xs,
+            &mut f,
+            &mut k3x,
+            &mut k3v,
+        );
+        stage(
+            b,
+            &nb,
+            dom,
+            c,
+            dt,
+            Some((&k3x, &k3v)),
+            &mut xs,
+            &mut f,
+            &mut k4x,
+            &mut k4v,
+        );
         let w = dt / 6.0;
         let (pos, vel, radius, cons) = (&mut b.pos, &mut b.vel, &mut b.radius, &b.constraint);
         let worst = pos
@@ -414,7 +462,9 @@ pub fn population_control<const D: usize, G: PackingDomain<D>>(
     // deletion: crowded bubbles first, never two neighbours in one pass
     let mut keep = vec![true; n];
     let mut touched = vec![false; n];
-    let mut order: Vec<usize> = (0..n).filter(|&i| b.constraint[i] == Constraint::Interior).collect();
+    let mut order: Vec<usize> = (0..n)
+        .filter(|&i| b.constraint[i] == Constraint::Interior)
+        .collect();
     order.sort_by_key(|&i| (std::cmp::Reverse(near[i].len()), i));
     for &i in &order {
         if touched[i] {
@@ -437,7 +487,11 @@ pub fn population_control<const D: usize, G: PackingDomain<D>>(
         if !keep[i] {
             continue;
         }
-        let nbrs: Vec<u32> = near[i].iter().filter(|a| keep[a.0 as usize]).map(|a| a.0).collect();
+        let nbrs: Vec<u32> = near[i]
+            .iter()
+            .filter(|a| keep[a.0 as usize])
+            .map(|a| a.0)
+            .collect();
         let h = 2.0 * b.radius[i];
         if b.constraint[i] == Constraint::Interior && nbrs.len() < lower {
             // fewer than the lower bound: fill the widest gap, or anywhere if alone
@@ -523,7 +577,10 @@ fn widest_gap<const D: usize>(
         }
         return Some(out);
     }
-    let mut ang: Vec<f64> = nbrs.iter().map(|&j| (pos[j as usize][1] - xi[1]).atan2(pos[j as usize][0] - xi[0])).collect();
+    let mut ang: Vec<f64> = nbrs
+        .iter()
+        .map(|&j| (pos[j as usize][1] - xi[1]).atan2(pos[j as usize][0] - xi[0]))
+        .collect();
     let bis = if ang.is_empty() {
         rng.next_f64() * std::f64::consts::TAU
     } else {
@@ -531,7 +588,11 @@ fn widest_gap<const D: usize>(
         let mut best = (f64::NEG_INFINITY, 0.0);
         for k in 0..ang.len() {
             let a = ang[k];
-            let b = if k + 1 < ang.len() { ang[k + 1] } else { ang[0] + std::f64::consts::TAU };
+            let b = if k + 1 < ang.len() {
+                ang[k + 1]
+            } else {
+                ang[0] + std::f64::consts::TAU
+            };
             if b - a > best.0 {
                 best = (b - a, 0.5 * (a + b));
             }
@@ -586,7 +647,11 @@ pub fn pack<const D: usize, G: PackingDomain<D>>(
     if params.relax {
         let mut rng = SplitMix64::new(params.seed);
         for pass in 0..=params.population_controls {
-            progress(&format!("relaxation pass {} of {}", pass + 1, params.population_controls + 1));
+            progress(&format!(
+                "relaxation pass {} of {}",
+                pass + 1,
+                params.population_controls + 1
+            ));
             let (steps, v) = relax(b, dom, size, params, params.iterations)?;
             report.steps += steps;
             report.final_velocity = v;

@@ -32,7 +32,8 @@ impl PackingDomain<2> for Domain2 {
                 let s = &self.segments[k as usize];
                 let t = [s.b[0] - s.a[0], s.b[1] - s.a[1]];
                 let l2 = t[0] * t[0] + t[1] * t[1];
-                let u = (((new[0] - s.a[0]) * t[0] + (new[1] - s.a[1]) * t[1]) / l2).clamp(1e-3, 1.0 - 1e-3);
+                let u = (((new[0] - s.a[0]) * t[0] + (new[1] - s.a[1]) * t[1]) / l2)
+                    .clamp(1e-3, 1.0 - 1e-3);
                 [s.a[0] + u * t[0], s.a[1] + u * t[1]]
             }
             _ => {
@@ -82,7 +83,12 @@ pub fn segment_chains(domain: &Domain2, b: &Bubbles<2>) -> Vec<Vec<u32>> {
 
 /// Positions along a segment at equal steps of the integral of 1/h, so that the count and the
 /// spacing follow h (the paper's one-dimensional edge calculation). Returns the interior points.
-fn edge_points(a: [f64; 2], b: [f64; 2], size: &SizeField) -> Result<Vec<[f64; 2]>> {
+fn edge_points(
+    a: [f64; 2],
+    b: [f64; 2],
+    size: &SizeField,
+    max_bubbles: usize,
+) -> Result<Vec<[f64; 2]>> {
     let len = crate::geometry::dist2(a, b).sqrt();
     let at = |t: f64| [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])];
     // a table of (t, integral of 1/h) with steps of a quarter of the local h
@@ -99,8 +105,10 @@ fn edge_points(a: [f64; 2], b: [f64; 2], size: &SizeField) -> Result<Vec<[f64; 2
         t = t2;
         inv = inv2;
         steps += 1;
-        if steps > 50_000_000 {
-            return Err(Error::input("size: h is too small along a boundary edge (over 10^7 bubbles on one edge)"));
+        if steps > 4 * max_bubbles {
+            return Err(Error::input(format!(
+                "size: h asks for more than packing.max_bubbles = {max_bubbles} bubbles along one boundary edge"
+            )));
         }
     }
     let total = table.last().unwrap().1;
@@ -142,7 +150,10 @@ fn quadtree_leaves(domain: &Domain2, size: &SizeField) -> Result<Vec<Leaf>> {
         let mut hmin = f64::INFINITY;
         let mut hmax: f64 = 0.0;
         for k in 0..9 {
-            let p = [o[0] + s * 0.5 * (k % 3) as f64, o[1] + s * 0.5 * (k / 3) as f64];
+            let p = [
+                o[0] + s * 0.5 * (k % 3) as f64,
+                o[1] + s * 0.5 * (k / 3) as f64,
+            ];
             // samples outside the domain may be outside where h is defined: skip bad ones there
             let h = size.h(&p);
             if !(h > 0.0 && h.is_finite()) {
@@ -155,22 +166,34 @@ fn quadtree_leaves(domain: &Domain2, size: &SizeField) -> Result<Vec<Leaf>> {
             hmax = hmax.max(h);
         }
         if !hmin.is_finite() {
-            hmin = size.h_checked(&[o[0] + 0.5 * s, o[1] + 0.5 * s]).unwrap_or(s);
+            hmin = size
+                .h_checked(&[o[0] + 0.5 * s, o[1] + 0.5 * s])
+                .unwrap_or(s);
             hmax = hmin;
         }
         if s > hmin && hmax > 1.1 * hmin && depth < 40 {
             let t = 0.5 * s;
             for k in (0..4).rev() {
-                stack.push(([o[0] + t * (k % 2) as f64, o[1] + t * (k / 2) as f64], t, depth + 1));
+                stack.push((
+                    [o[0] + t * (k % 2) as f64, o[1] + t * (k / 2) as f64],
+                    t,
+                    depth + 1,
+                ));
             }
         } else {
             let c = [o[0] + 0.5 * s, o[1] + 0.5 * s];
             let hc = size.h(&c);
             let spacing = if hc > 0.0 && hc.is_finite() { hc } else { hmin };
-            leaves.push(Leaf { origin: o, side: s, spacing });
+            leaves.push(Leaf {
+                origin: o,
+                side: s,
+                spacing,
+            });
         }
         if leaves.len() > 20_000_000 {
-            return Err(Error::input("size: h varies too fast to seed (over 2*10^7 quadtree cells)"));
+            return Err(Error::input(
+                "size: h varies too fast to seed (over 2*10^7 quadtree cells)",
+            ));
         }
     }
     Ok(leaves)
@@ -182,19 +205,22 @@ pub fn seed(domain: &Domain2, size: &SizeField, params: &PackingParams) -> Resul
     for v in &domain.vertices {
         b.push(*v, 0.5 * size.h_checked(v)?, Constraint::Fixed);
     }
-    for (k, s) in domain.segments.iter().enumerate() {
-        for p in edge_points(s.a, s.b, size)? {
-            b.push(p, 0.5 * size.h_checked(&p)?, Constraint::Edge(k as u32));
-        }
-    }
     // estimate the count before laying lattices: area / (sqrt(3)/2 h^2) per bubble
     let leaves = quadtree_leaves(domain, size)?;
-    let estimate: f64 = leaves.iter().map(|l| l.side * l.side / (0.866 * l.spacing * l.spacing)).sum();
+    let estimate: f64 = leaves
+        .iter()
+        .map(|l| l.side * l.side / (0.866 * l.spacing * l.spacing))
+        .sum();
     if estimate > params.max_bubbles as f64 * 2.0 {
         return Err(Error::input(format!(
             "size: h asks for about {estimate:.3e} bubbles, more than packing.max_bubbles = {}",
             params.max_bubbles
         )));
+    }
+    for (k, s) in domain.segments.iter().enumerate() {
+        for p in edge_points(s.a, s.b, size, params.max_bubbles)? {
+            b.push(p, 0.5 * size.h_checked(&p)?, Constraint::Edge(k as u32));
+        }
     }
     let (blo, _) = domain.bounding_box();
     let row = 0.5 * 3f64.sqrt();
@@ -239,13 +265,20 @@ pub fn seed(domain: &Domain2, size: &SizeField, params: &PackingParams) -> Resul
             }
         });
     }
-    let near_boundary: Vec<bool> =
-        cand.par_iter().map(|(p, h)| domain.boundary_distance(*p, 0.5 * h) < 0.5 * h).collect();
+    let near_boundary: Vec<bool> = cand
+        .par_iter()
+        .map(|(p, h)| domain.boundary_distance(*p, 0.5 * h) < 0.5 * h)
+        .collect();
     for (a, nb) in alive.iter_mut().zip(near_boundary) {
         *a &= !nb;
     }
     let mut order: Vec<u32> = (0..cand.len() as u32).collect();
-    order.sort_by(|&i, &j| cand[i as usize].1.total_cmp(&cand[j as usize].1).then(i.cmp(&j)));
+    order.sort_by(|&i, &j| {
+        cand[i as usize]
+            .1
+            .total_cmp(&cand[j as usize].1)
+            .then(i.cmp(&j))
+    });
     for &i in &order {
         if !alive[i as usize] {
             continue;

@@ -27,12 +27,23 @@ struct Grid<const D: usize> {
 impl<const D: usize> Background<D> {
     /// Builds the field from nodes, simplices (`D + 1` indices each) and nodal sizes. Sizes must
     /// be positive and finite; `origin` names the source in errors.
-    pub fn new(nodes: Vec<[f64; D]>, simplices: Vec<u32>, sizes: Vec<f64>, origin: &str) -> Result<Self> {
+    pub fn new(
+        nodes: Vec<[f64; D]>,
+        simplices: Vec<u32>,
+        sizes: Vec<f64>,
+        origin: &str,
+    ) -> Result<Self> {
         if nodes.len() != sizes.len() {
-            return Err(Error::input(format!("{origin}: {} nodes but {} sizes", nodes.len(), sizes.len())));
+            return Err(Error::input(format!(
+                "{origin}: {} nodes but {} sizes",
+                nodes.len(),
+                sizes.len()
+            )));
         }
         if simplices.is_empty() {
-            return Err(Error::input(format!("{origin}: the background mesh has no elements")));
+            return Err(Error::input(format!(
+                "{origin}: the background mesh has no elements"
+            )));
         }
         if let Some(i) = sizes.iter().position(|h| !(*h > 0.0 && h.is_finite())) {
             return Err(Error::input(format!(
@@ -42,10 +53,19 @@ impl<const D: usize> Background<D> {
             )));
         }
         if let Some(&v) = simplices.iter().find(|&&v| v as usize >= nodes.len()) {
-            return Err(Error::input(format!("{origin}: element refers to node {} of {}", v + 1, nodes.len())));
+            return Err(Error::input(format!(
+                "{origin}: element refers to node {} of {}",
+                v + 1,
+                nodes.len()
+            )));
         }
         let grid = Grid::build(&nodes, &simplices);
-        Ok(Background { nodes, simplices, sizes, grid })
+        Ok(Background {
+            nodes,
+            simplices,
+            sizes,
+            grid,
+        })
     }
 
     /// The nodes.
@@ -73,7 +93,10 @@ impl<const D: usize> Background<D> {
                     best = (minl, lam, s as usize);
                 }
             });
-            if best.0 >= -1e-12 || (any && ring > 0) || ring > self.grid.dims.iter().copied().max().unwrap_or(1) {
+            if best.0 >= -1e-12
+                || (any && ring > 0)
+                || ring > self.grid.dims.iter().copied().max().unwrap_or(1)
+            {
                 break;
             }
             ring += 1;
@@ -87,7 +110,9 @@ impl<const D: usize> Background<D> {
             *l = l.max(0.0);
             sum += *l;
         }
-        (0..=D).map(|k| lam[k] / sum * self.sizes[simplex[k] as usize]).sum()
+        (0..=D)
+            .map(|k| lam[k] / sum * self.sizes[simplex[k] as usize])
+            .sum()
     }
 
     /// `eval` from a slice of length D (for callers generic over the dimension).
@@ -116,7 +141,8 @@ impl<const D: usize> Background<D> {
             lam[2] = (m[0][0] * r[1] - r[0] * m[1][0]) / det;
         } else {
             let det3 = |a: [[f64; 3]; 3]| {
-                a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1]) - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0])
+                a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1])
+                    - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0])
                     + a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0])
             };
             let det = det3(m);
@@ -130,7 +156,14 @@ impl<const D: usize> Background<D> {
         }
         lam[0] = 1.0 - lam[1..=D].iter().sum::<f64>();
         let minl = lam[..=D].iter().copied().fold(f64::INFINITY, f64::min);
-        (lam, if minl.is_nan() { f64::NEG_INFINITY } else { minl })
+        (
+            lam,
+            if minl.is_nan() {
+                f64::NEG_INFINITY
+            } else {
+                minl
+            },
+        )
     }
 
     fn edges(&self) -> Vec<(u32, u32)> {
@@ -152,7 +185,8 @@ impl<const D: usize> Background<D> {
         self.edges()
             .iter()
             .map(|&(a, b)| {
-                let l = crate::geometry::dist2(self.nodes[a as usize], self.nodes[b as usize]).sqrt();
+                let l =
+                    crate::geometry::dist2(self.nodes[a as usize], self.nodes[b as usize]).sqrt();
                 (self.sizes[a as usize] - self.sizes[b as usize]).abs() / l
             })
             .fold(0.0, f64::max)
@@ -196,7 +230,9 @@ impl<const D: usize> Background<D> {
                 o.0.total_cmp(&self.0).then(o.1.cmp(&self.1))
             }
         }
-        let mut heap: BinaryHeap<Item> = (0..n as u32).map(|i| Item(self.sizes[i as usize], i)).collect();
+        let mut heap: BinaryHeap<Item> = (0..n as u32)
+            .map(|i| Item(self.sizes[i as usize], i))
+            .collect();
         let mut done = vec![false; n];
         while let Some(Item(h, i)) = heap.pop() {
             if done[i as usize] || h > self.sizes[i as usize] {
@@ -204,7 +240,8 @@ impl<const D: usize> Background<D> {
             }
             done[i as usize] = true;
             for &j in &adj[adj_start[i as usize] as usize..adj_start[i as usize + 1] as usize] {
-                let l = crate::geometry::dist2(self.nodes[i as usize], self.nodes[j as usize]).sqrt();
+                let l =
+                    crate::geometry::dist2(self.nodes[i as usize], self.nodes[j as usize]).sqrt();
                 let cand = h + grading * l;
                 if cand < self.sizes[j as usize] {
                     self.sizes[j as usize] = cand;
@@ -229,11 +266,20 @@ impl Background<2> {
             if v > 0.0 && v.is_finite() {
                 Ok(v)
             } else {
-                Err(Error::input(format!("h = {v} at ({}, {}); sizes must be positive and finite", p[0], p[1])))
+                Err(Error::input(format!(
+                    "h = {v} at ({}, {}); sizes must be positive and finite",
+                    p[0], p[1]
+                )))
             }
         };
         while let Some((o, s, depth)) = stack.pop() {
-            let corners = [o, [o[0] + s, o[1]], [o[0], o[1] + s], [o[0] + s, o[1] + s], [o[0] + 0.5 * s, o[1] + 0.5 * s]];
+            let corners = [
+                o,
+                [o[0] + s, o[1]],
+                [o[0], o[1] + s],
+                [o[0] + s, o[1] + s],
+                [o[0] + 0.5 * s, o[1] + 0.5 * s],
+            ];
             let mut hmin = f64::INFINITY;
             for c in corners {
                 hmin = hmin.min(check(c)?);
@@ -241,7 +287,11 @@ impl Background<2> {
             if s > 0.5 * hmin && depth < 40 {
                 let t = 0.5 * s;
                 for k in 0..4 {
-                    stack.push(([o[0] + t * (k % 2) as f64, o[1] + t * (k / 2) as f64], t, depth + 1));
+                    stack.push((
+                        [o[0] + t * (k % 2) as f64, o[1] + t * (k / 2) as f64],
+                        t,
+                        depth + 1,
+                    ));
                 }
             } else {
                 leaves += 1;
@@ -256,7 +306,7 @@ impl Background<2> {
         pts.sort_by(|a, b| a.partial_cmp(b).unwrap());
         pts.dedup();
         let tri = delaunay_2d(&pts);
-        let sizes = pts.iter().map(|p| h(p)).collect();
+        let sizes = pts.iter().map(h).collect();
         Background::new(pts, tri, sizes, "size")
     }
 }
@@ -265,7 +315,8 @@ impl Background<2> {
 fn delaunay_2d(pts: &[[f64; 2]]) -> Vec<u32> {
     use spade::{DelaunayTriangulation, Point2, Triangulation};
     let verts: Vec<Point2<f64>> = pts.iter().map(|p| Point2::new(p[0], p[1])).collect();
-    let dt = DelaunayTriangulation::<Point2<f64>>::bulk_load_stable(verts).expect("finite sample points");
+    let dt = DelaunayTriangulation::<Point2<f64>>::bulk_load_stable(verts)
+        .expect("finite sample points");
     let mut out = Vec::with_capacity(dt.num_inner_faces() * 3);
     for f in dt.inner_faces() {
         for v in f.vertices() {
@@ -348,14 +399,24 @@ impl<const D: usize> Grid<D> {
                 fill[c] += 1;
             });
         }
-        Grid { lo, cell, dims, starts: counts, items }
+        Grid {
+            lo,
+            cell,
+            dims,
+            starts: counts,
+            items,
+        }
     }
 
     fn cell_of(&self, p: &[f64; D]) -> [usize; D] {
         let mut c = [0usize; D];
         for d in 0..D {
             let v = (p[d] - self.lo[d]) / self.cell;
-            c[d] = if v > 0.0 { (v as usize).min(self.dims[d] - 1) } else { 0 };
+            c[d] = if v > 0.0 {
+                (v as usize).min(self.dims[d] - 1)
+            } else {
+                0
+            };
         }
         c
     }
@@ -377,7 +438,8 @@ impl<const D: usize> Grid<D> {
                     lin = lin * self.dims[d] + x as usize;
                 }
                 if ok {
-                    for &s in &self.items[self.starts[lin] as usize..self.starts[lin + 1] as usize] {
+                    for &s in &self.items[self.starts[lin] as usize..self.starts[lin + 1] as usize]
+                    {
                         f(s);
                     }
                 }
@@ -413,7 +475,14 @@ mod tests {
         let id = |i: usize, j: usize| (j * (n + 1) + i) as u32;
         for j in 0..n {
             for i in 0..n {
-                tris.extend([id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+                tris.extend([
+                    id(i, j),
+                    id(i + 1, j),
+                    id(i + 1, j + 1),
+                    id(i, j),
+                    id(i + 1, j + 1),
+                    id(i, j + 1),
+                ]);
             }
         }
         let sizes = nodes.iter().map(|&p| f(p)).collect();
@@ -428,7 +497,7 @@ mod tests {
         }
         // outside: clamped to the nearest element's range
         let v = b.eval(&[1.5, 0.5]);
-        assert!(v <= 6.0 + 1e-12 && v >= 1.0);
+        assert!((1.0..=6.0 + 1e-12).contains(&v));
     }
 
     #[test]
@@ -442,7 +511,15 @@ mod tests {
 
     #[test]
     fn bad_sizes_are_named() {
-        let e = Background::<2>::new(vec![[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]], vec![0, 1, 2], vec![1.0, -2.0, 1.0], "bg.msh");
-        assert_eq!(e.unwrap_err().to_string(), "bg.msh: size -2 at node 2 is not a positive finite length");
+        let e = Background::<2>::new(
+            vec![[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]],
+            vec![0, 1, 2],
+            vec![1.0, -2.0, 1.0],
+            "bg.msh",
+        );
+        assert_eq!(
+            e.unwrap_err().to_string(),
+            "bg.msh: size -2 at node 2 is not a positive finite length"
+        );
     }
 }

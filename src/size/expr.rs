@@ -62,7 +62,11 @@ const MAX_DEPTH: usize = 64;
 impl Expr {
     /// Parses and compiles `source`.
     pub fn parse(source: &str) -> Result<Expr, ExprError> {
-        let mut p = Parser { s: source.as_bytes(), pos: 0, ops: Vec::new() };
+        let mut p = Parser {
+            s: source.as_bytes(),
+            pos: 0,
+            ops: Vec::new(),
+        };
         p.expr()?;
         p.skip_ws();
         if p.pos < p.s.len() {
@@ -71,9 +75,16 @@ impl Expr {
         let ops = fold_constants(p.ops);
         let depth = stack_depth(&ops);
         if depth > MAX_DEPTH {
-            return Err(ExprError { message: "expression nested too deeply".into(), offset: 0 });
+            return Err(ExprError {
+                message: "expression nested too deeply".into(),
+                offset: 0,
+            });
         }
-        Ok(Expr { ops, depth, source: source.to_string() })
+        Ok(Expr {
+            ops,
+            depth,
+            source: source.to_string(),
+        })
     }
 
     /// The source text.
@@ -97,7 +108,7 @@ impl Expr {
             'z' => 2,
             _ => return false,
         };
-        self.ops.iter().any(|o| *o == Op::Var(k))
+        self.ops.contains(&Op::Var(k))
     }
 
     /// Evaluates at the point (x, y, z); a 2D point passes z = 0.
@@ -212,7 +223,12 @@ fn fold_constants(ops: Vec<Op>) -> Vec<Op> {
             let args = &out[out.len() - 1 - arity..out.len() - 1];
             if args.iter().all(|o| matches!(o, Op::Const(_))) {
                 let tail: Vec<Op> = out.drain(out.len() - 1 - arity..).collect();
-                let v = Expr { ops: tail, depth: MAX_DEPTH, source: String::new() }.eval([0.0; 3]);
+                let v = Expr {
+                    ops: tail,
+                    depth: MAX_DEPTH,
+                    source: String::new(),
+                }
+                .eval([0.0; 3]);
                 out.push(Op::Const(v));
             }
         }
@@ -228,7 +244,10 @@ struct Parser<'a> {
 
 impl Parser<'_> {
     fn err(&self, message: String) -> ExprError {
-        ExprError { message, offset: self.pos }
+        ExprError {
+            message,
+            offset: self.pos,
+        }
     }
 
     fn skip_ws(&mut self) {
@@ -341,7 +360,10 @@ impl Parser<'_> {
                 self.ops.push(Op::Const(v));
                 Ok(())
             }
-            Err(_) => Err(ExprError { message: format!("bad number '{text}'"), offset: start }),
+            Err(_) => Err(ExprError {
+                message: format!("bad number '{text}'"),
+                offset: start,
+            }),
         }
     }
 
@@ -403,7 +425,7 @@ impl Parser<'_> {
                     offset: start,
                 })
             }
-            None if args < 2 || args > 255 => {
+            None if !(2..=255).contains(&args) => {
                 return Err(ExprError {
                     message: format!("{name} takes 2 or more arguments, {args} given"),
                     offset: start,
@@ -461,11 +483,20 @@ mod tests {
         let e = Expr::parse("1 + foo(x)").unwrap_err();
         assert!(e.message.starts_with("unknown name 'foo'"), "{e}");
         assert_eq!(e.offset, 4);
-        assert_eq!(Expr::parse("1 +").unwrap_err().message, "unexpected end of expression");
+        assert_eq!(
+            Expr::parse("1 +").unwrap_err().message,
+            "unexpected end of expression"
+        );
         assert_eq!(Expr::parse("(1 + 2").unwrap_err().message, "expected ')'");
         assert_eq!(Expr::parse("1 2").unwrap_err().message, "unexpected '2'");
-        assert_eq!(Expr::parse("sqrt(1, 2)").unwrap_err().message, "sqrt takes one argument, 2 given");
-        assert_eq!(Expr::parse("min(1)").unwrap_err().message, "min takes 2 or more arguments, 1 given");
+        assert_eq!(
+            Expr::parse("sqrt(1, 2)").unwrap_err().message,
+            "sqrt takes one argument, 2 given"
+        );
+        assert_eq!(
+            Expr::parse("min(1)").unwrap_err().message,
+            "min takes 2 or more arguments, 1 given"
+        );
     }
 
     #[test]

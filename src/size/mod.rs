@@ -32,29 +32,46 @@ impl SizeField {
     /// A uniform size; `h` must be positive and finite.
     pub fn uniform(h: f64) -> Result<Self> {
         if !(h > 0.0 && h.is_finite()) {
-            return Err(Error::input(format!("size.h: {h} is not a positive finite length")));
+            return Err(Error::input(format!(
+                "size.h: {h} is not a positive finite length"
+            )));
         }
-        Ok(SizeField { kind: Kind::Uniform(h), origin: "size.h".into() })
+        Ok(SizeField {
+            kind: Kind::Uniform(h),
+            origin: "size.h".into(),
+        })
     }
 
     /// A size given by an expression in x, y (and z).
     pub fn expr(e: Expr) -> Self {
         if let Some(c) = e.constant() {
             if c > 0.0 && c.is_finite() {
-                return SizeField { kind: Kind::Uniform(c), origin: "size.expr".into() };
+                return SizeField {
+                    kind: Kind::Uniform(c),
+                    origin: "size.expr".into(),
+                };
             }
         }
-        SizeField { kind: Kind::Expr(e), origin: "size.expr".into() }
+        SizeField {
+            kind: Kind::Expr(e),
+            origin: "size.expr".into(),
+        }
     }
 
     /// A size interpolated linearly on a 2D background mesh.
     pub fn background2(bg: Background<2>, origin: impl Into<String>) -> Self {
-        SizeField { kind: Kind::Background2(bg), origin: origin.into() }
+        SizeField {
+            kind: Kind::Background2(bg),
+            origin: origin.into(),
+        }
     }
 
     /// A size interpolated linearly on a 3D background mesh.
     pub fn background3(bg: Background<3>, origin: impl Into<String>) -> Self {
-        SizeField { kind: Kind::Background3(bg), origin: origin.into() }
+        SizeField {
+            kind: Kind::Background3(bg),
+            origin: origin.into(),
+        }
     }
 
     /// The uniform value, when the field is uniform.
@@ -100,7 +117,10 @@ impl SizeField {
             Kind::Uniform(_) => Ok(self),
             Kind::Background2(mut b) => {
                 b.grade(grading);
-                Ok(SizeField { kind: Kind::Background2(b), origin: self.origin })
+                Ok(SizeField {
+                    kind: Kind::Background2(b),
+                    origin: self.origin,
+                })
             }
             Kind::Expr(_) => {
                 let mut bg = Background::<2>::sample_2d(&|p| self.h(p), lo, hi)
@@ -109,7 +129,10 @@ impl SizeField {
                     return Ok(self);
                 }
                 bg.grade(grading);
-                Ok(SizeField { kind: Kind::Background2(bg), origin: self.origin })
+                Ok(SizeField {
+                    kind: Kind::Background2(bg),
+                    origin: self.origin,
+                })
             }
             Kind::Background3(_) => Ok(self),
         }
@@ -122,7 +145,10 @@ mod tests {
 
     #[test]
     fn uniform_rejects_bad_sizes() {
-        assert_eq!(SizeField::uniform(0.0).unwrap_err().to_string(), "size.h: 0 is not a positive finite length");
+        assert_eq!(
+            SizeField::uniform(0.0).unwrap_err().to_string(),
+            "size.h: 0 is not a positive finite length"
+        );
         assert!(SizeField::uniform(f64::NAN).is_err());
         assert!(SizeField::uniform(-1.0).is_err());
         assert_eq!(SizeField::uniform(0.5).unwrap().h(&[0.3, 0.2]), 0.5);
@@ -143,11 +169,21 @@ mod tests {
         let g = gentle.graded_2d([0.0, 0.0], [1.0, 1.0], 0.3).unwrap();
         assert!(matches!(g.kind, Kind::Expr(_)));
         // a jump from 0.01 to 0.2 across x = 0.5: grading must make it a ramp of slope <= 0.3
-        let steep = SizeField::expr(Expr::parse("0.01 + 0.19*(x > 0.5)".replace("(x > 0.5)", "max(0, min(1, 1000*(x-0.5)))").as_str()).unwrap());
+        let steep = SizeField::expr(
+            Expr::parse(
+                "0.01 + 0.19*(x > 0.5)"
+                    .replace("(x > 0.5)", "max(0, min(1, 1000*(x-0.5)))")
+                    .as_str(),
+            )
+            .unwrap(),
+        );
         let g = steep.graded_2d([0.0, 0.0], [1.0, 1.0], 0.3).unwrap();
         assert!(matches!(g.kind, Kind::Background2(_)));
         let h1 = g.h(&[0.52, 0.5]);
-        assert!(h1 <= 0.01 + 0.3 * 0.03 + 1e-3, "graded h just past the jump: {h1}");
+        assert!(
+            h1 <= 0.01 + 0.3 * 0.03 + 1e-3,
+            "graded h just past the jump: {h1}"
+        );
         assert!((g.h(&[0.2, 0.5]) - 0.01).abs() < 1e-3);
         let far = g.h(&[0.99, 0.5]);
         assert!(far > 0.1 && far <= 0.2 + 1e-9, "{far}");

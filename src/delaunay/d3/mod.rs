@@ -122,10 +122,7 @@ pub fn build(points: &[[f64; 3]]) -> Result<Built, D3Error> {
     if n > (u32::MAX - 2) as usize {
         return Err(D3Error::TooManyPoints(n));
     }
-    if let Some(index) = points
-        .iter()
-        .position(|p| !p.iter().all(|c| c.is_finite()))
-    {
+    if let Some(index) = points.iter().position(|p| !p.iter().all(|c| c.is_finite())) {
         return Err(D3Error::NonFinite { index });
     }
     let order = sort::brio_order(points, BRIO_SEED);

@@ -56,9 +56,21 @@ pub fn insphere(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3], e: &[f64
         [x, y, z, x * x + y * y + z * z]
     };
     let (pa, pb, pc, pd) = (r(a), r(b), r(c), r(d));
-    let mx = pa[0].abs().max(pb[0].abs()).max(pc[0].abs()).max(pd[0].abs());
-    let my = pa[1].abs().max(pb[1].abs()).max(pc[1].abs()).max(pd[1].abs());
-    let mz = pa[2].abs().max(pb[2].abs()).max(pc[2].abs()).max(pd[2].abs());
+    let mx = pa[0]
+        .abs()
+        .max(pb[0].abs())
+        .max(pc[0].abs())
+        .max(pd[0].abs());
+    let my = pa[1]
+        .abs()
+        .max(pb[1].abs())
+        .max(pc[1].abs())
+        .max(pd[1].abs());
+    let mz = pa[2]
+        .abs()
+        .max(pb[2].abs())
+        .max(pc[2].abs())
+        .max(pd[2].abs());
     let lo = mx.min(my).min(mz);
     let hi = mx.max(my).max(mz);
     if lo > 1e-58 && hi < 1e61 {
@@ -133,7 +145,9 @@ mod tests {
     use super::*;
 
     fn lcg(s: &mut u64) -> f64 {
-        *s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        *s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         (*s >> 11) as f64 / (1u64 << 53) as f64
     }
 
