@@ -165,7 +165,7 @@ struct Neighbours<const D: usize> {
     anchor: Vec<[f64; D]>,
 }
 
-const SKIN: f64 = 0.25;
+const SKIN: f64 = 0.1;
 
 impl<const D: usize> Neighbours<D> {
     fn build(b: &Bubbles<D>) -> Self {
@@ -241,48 +241,49 @@ impl<const D: usize> Neighbours<D> {
     }
 }
 
-/// The (dx/dt, dv/dt) of an RK4 stage.
-type Slope<'a, const D: usize> = (&'a [[f64; D]], &'a [[f64; D]]);
-
-/// The resultant proximity force on every bubble at positions `x` (eq. 1's f_i), projected on
-/// what each bubble's constraint allows.
-fn forces<const D: usize, G: PackingDomain<D>>(
+/// The resultant proximity force on bubble `i` at positions `x` (eq. 1's f_i), projected on
+/// what its constraint allows.
+#[inline]
+fn force_on<const D: usize, G: PackingDomain<D>>(
+    i: usize,
     x: &[[f64; D]],
     b: &Bubbles<D>,
     nb: &Neighbours<D>,
     dom: &G,
-    out: &mut [[f64; D]],
-) {
-    out.par_iter_mut().enumerate().for_each(|(i, f)| {
-        let mut acc = [0.0; D];
-        if b.constraint[i] != Constraint::Fixed {
-            let xi = x[i];
-            for &j in nb.of(i) {
-                let xj = x[j as usize];
-                let mut d = [0.0; D];
-                let mut r2 = 0.0;
-                for k in 0..D {
-                    d[k] = xi[k] - xj[k];
-                    r2 += d[k] * d[k];
-                }
-                let r0 = b.radius[i] + b.radius[j as usize];
-                if r2 >= (RANGE * r0) * (RANGE * r0) || r2 == 0.0 {
-                    continue;
-                }
-                let r = r2.sqrt();
-                let m = proximity_force(r, r0) / r;
-                for k in 0..D {
-                    acc[k] += m * d[k];
-                }
-            }
-            acc = dom.tangent(b.constraint[i], acc);
+) -> [f64; D] {
+    let mut acc = [0.0; D];
+    if b.constraint[i] == Constraint::Fixed {
+        return acc;
+    }
+    let xi = x[i];
+    for &j in nb.of(i) {
+        let xj = x[j as usize];
+        let mut d = [0.0; D];
+        let mut r2 = 0.0;
+        for k in 0..D {
+            d[k] = xi[k] - xj[k];
+            r2 += d[k] * d[k];
         }
-        *f = acc;
-    });
+        let r0 = b.radius[i] + b.radius[j as usize];
+        if r2 >= (RANGE * r0) * (RANGE * r0) || r2 == 0.0 {
+            continue;
+        }
+        let r = r2.sqrt();
+        let m = proximity_force(r, r0) / r;
+        for k in 0..D {
+            acc[k] += m * d[k];
+        }
+    }
+    dom.tangent(b.constraint[i], acc)
 }
 
 /// Relaxes the bubbles for at most `iterations` RK4 steps of eq. 1 (m = k0 = 1), stopping when
 /// every bubble is at rest. Returns (steps, final max |v| / r).
+///
+/// Bubbles at rest whose neighbours are all at rest sleep: their forces cannot change, so
+/// only the awake bubbles and their neighbours are integrated. A sleeper wakes as soon as a
+/// moving neighbour pushes it harder than the tolerance. In a region already packed (most of a
+/// uniform field) this skips nearly all the work.
 pub fn relax<const D: usize, G: PackingDomain<D>>(
     b: &mut Bubbles<D>,
     dom: &G,
@@ -293,133 +294,139 @@ pub fn relax<const D: usize, G: PackingDomain<D>>(
     let n = b.len();
     let c = 2.0 * params.damping_ratio; // c = 2 zeta sqrt(m k0)
     let dt = params.time_step;
+    let tol = params.tolerance;
     let mut nb = Neighbours::build(b);
-    let mut f = vec![[0.0; D]; n];
-    let (mut k1x, mut k1v) = (vec![[0.0; D]; n], vec![[0.0; D]; n]);
-    let (mut k2x, mut k2v) = (vec![[0.0; D]; n], vec![[0.0; D]; n]);
-    let (mut k3x, mut k3v) = (vec![[0.0; D]; n], vec![[0.0; D]; n]);
-    let (mut k4x, mut k4v) = (vec![[0.0; D]; n], vec![[0.0; D]; n]);
-    let mut xs = vec![[0.0; D]; n];
+    let mut awake = vec![true; n];
+    let mut xs = b.pos.clone();
     let mut vmax = f64::INFINITY;
     let mut steps = 0;
-    // one RK4 stage: derivatives (x' = v, v' = f(x) - c v) at the state x0 + a * (kx, kv)
-    #[allow(clippy::too_many_arguments)]
-    fn stage<const D: usize, G: PackingDomain<D>>(
-        b: &Bubbles<D>,
-        nb: &Neighbours<D>,
-        dom: &G,
-        c: f64,
-        a: f64,
-        kx: Option<Slope<'_, D>>,
-        xs: &mut [[f64; D]],
-        f: &mut [[f64; D]],
-        ox: &mut [[f64; D]],
-        ov: &mut [[f64; D]],
-    ) {
-        let n = b.len();
-        let mut vs = vec![[0.0; D]; n];
-        match kx {
-            None => {
-                xs.copy_from_slice(&b.pos);
-                vs.copy_from_slice(&b.vel);
-            }
-            Some((kxs, kvs)) => {
-                xs.par_iter_mut()
-                    .zip(vs.par_iter_mut())
-                    .enumerate()
-                    .for_each(|(i, (x, v))| {
-                        for k in 0..D {
-                            x[k] = b.pos[i][k] + a * kxs[i][k];
-                            v[k] = b.vel[i][k] + a * kvs[i][k];
-                        }
-                    });
-            }
-        }
-        forces(xs, b, nb, dom, f);
-        ox.par_iter_mut()
-            .zip(ov.par_iter_mut())
-            .enumerate()
-            .for_each(|(i, (dx, dv))| {
-                *dx = vs[i];
-                for k in 0..D {
-                    dv[k] = f[i][k] - c * vs[i][k];
-                }
-            });
-    }
     for _ in 0..iterations {
         if nb.stale(b) {
             nb = Neighbours::build(b);
         }
-        stage(
-            b, &nb, dom, c, 0.0, None, &mut xs, &mut f, &mut k1x, &mut k1v,
-        );
-        stage(
-            b,
-            &nb,
-            dom,
-            c,
-            0.5 * dt,
-            Some((&k1x, &k1v)),
-            &mut xs,
-            &mut f,
-            &mut k2x,
-            &mut k2v,
-        );
-        stage(
-            b,
-            &nb,
-            dom,
-            c,
-            0.5 * dt,
-            Some((&k2x, &k2v)),
-            &mut xs,
-            &mut f,
-            &mut k3x,
-            &mut k3v,
-        );
-        stage(
-            b,
-            &nb,
-            dom,
-            c,
-            dt,
-            Some((&k3x, &k3v)),
-            &mut xs,
-            &mut f,
-            &mut k4x,
-            &mut k4v,
-        );
+        // the bubbles to integrate: the awake ones and their neighbours
+        let mut compute = vec![false; n];
+        for i in 0..n {
+            if awake[i] {
+                compute[i] = true;
+                for &j in nb.of(i) {
+                    compute[j as usize] = true;
+                }
+            }
+        }
+        let idx: Vec<u32> = (0..n as u32)
+            .filter(|&i| compute[i as usize] && b.constraint[i as usize] != Constraint::Fixed)
+            .collect();
+        let m = idx.len();
+        if m == 0 {
+            vmax = 0.0;
+            break;
+        }
+        // RK4 on x' = v, v' = f(x) - c v, over the compact set `idx`
+        let mut kx = [
+            vec![[0.0; D]; m],
+            vec![[0.0; D]; m],
+            vec![[0.0; D]; m],
+            vec![[0.0; D]; m],
+        ];
+        let mut kv = [
+            vec![[0.0; D]; m],
+            vec![[0.0; D]; m],
+            vec![[0.0; D]; m],
+            vec![[0.0; D]; m],
+        ];
+        let mut f0 = vec![0.0f64; m];
+        for s in 0..4 {
+            let a = [0.0, 0.5 * dt, 0.5 * dt, dt][s];
+            let (done, rest) = kx.split_at_mut(s);
+            let (donev, restv) = kv.split_at_mut(s);
+            let prev = if s == 0 {
+                None
+            } else {
+                Some((&done[s - 1], &donev[s - 1]))
+            };
+            // stage positions and velocities of the integrated bubbles
+            let stage: Vec<([f64; D], [f64; D])> = (0..m)
+                .into_par_iter()
+                .map(|t| {
+                    let i = idx[t] as usize;
+                    let (mut x, mut v) = (b.pos[i], b.vel[i]);
+                    if let Some((px, pv)) = prev {
+                        for k in 0..D {
+                            x[k] += a * px[t][k];
+                            v[k] += a * pv[t][k];
+                        }
+                    }
+                    (x, v)
+                })
+                .collect();
+            for t in 0..m {
+                xs[idx[t] as usize] = stage[t].0;
+            }
+            let (ox, ov) = (&mut rest[0], &mut restv[0]);
+            let xs_ref = &xs;
+            ox.par_iter_mut()
+                .zip(ov.par_iter_mut())
+                .zip(f0.par_iter_mut())
+                .enumerate()
+                .for_each(|(t, ((dx, dv), fmag))| {
+                    let i = idx[t] as usize;
+                    let f = force_on(i, xs_ref, b, &nb, dom);
+                    let v = stage[t].1;
+                    *dx = v;
+                    for k in 0..D {
+                        dv[k] = f[k] - c * v[k];
+                    }
+                    if s == 0 {
+                        *fmag = f.iter().map(|a| a * a).sum::<f64>().sqrt();
+                    }
+                });
+        }
         let w = dt / 6.0;
-        let (pos, vel, radius, cons) = (&mut b.pos, &mut b.vel, &mut b.radius, &b.constraint);
-        let worst = pos
-            .par_iter_mut()
-            .zip(vel.par_iter_mut())
-            .zip(radius.par_iter_mut())
-            .enumerate()
-            .map(|(i, ((x, v), r))| {
-                if cons[i] == Constraint::Fixed {
-                    return Ok::<f64, Error>(0.0);
-                }
-                let old = *x;
-                let mut nx = [0.0; D];
+        let results: Vec<Result<([f64; D], [f64; D], f64, bool)>> = (0..m)
+            .into_par_iter()
+            .map(|t| {
+                let i = idx[t] as usize;
+                let old = b.pos[i];
+                let mut nx = old;
+                let mut v = b.vel[i];
                 for k in 0..D {
-                    nx[k] = x[k] + w * (k1x[i][k] + 2.0 * k2x[i][k] + 2.0 * k3x[i][k] + k4x[i][k]);
-                    v[k] += w * (k1v[i][k] + 2.0 * k2v[i][k] + 2.0 * k3v[i][k] + k4v[i][k]);
+                    nx[k] +=
+                        w * (kx[0][t][k] + 2.0 * kx[1][t][k] + 2.0 * kx[2][t][k] + kx[3][t][k]);
+                    v[k] += w * (kv[0][t][k] + 2.0 * kv[1][t][k] + 2.0 * kv[2][t][k] + kv[3][t][k]);
                 }
-                let admitted = dom.admit(cons[i], nx, old);
+                let admitted = dom.admit(b.constraint[i], nx, old);
                 if admitted != nx {
                     // stopped by the boundary: drop the velocity that pushed it out
-                    *v = dom.tangent(cons[i], [0.0; D]);
+                    v = [0.0; D];
                 }
-                *x = admitted;
-                *r = 0.5 * size.h_checked(x)?;
-                let speed = v.iter().map(|a| a * a).sum::<f64>().sqrt();
-                Ok(speed / *r)
+                let r = 0.5 * size.h_checked(&admitted)?;
+                let speed = v.iter().map(|a| a * a).sum::<f64>().sqrt() / r;
+                let restless = speed >= tol || f0[t] / r >= tol;
+                Ok((admitted, v, r, restless))
             })
-            .try_reduce(|| 0.0, |a: f64, b: f64| Ok(a.max(b)))?;
+            .collect();
+        let mut worst: f64 = 0.0;
+        awake.iter_mut().for_each(|a| *a = false);
+        for (t, res) in results.into_iter().enumerate() {
+            let (x, v, r, restless) = res?;
+            let i = idx[t] as usize;
+            b.pos[i] = x;
+            xs[i] = x;
+            b.vel[i] = v;
+            b.radius[i] = r;
+            awake[i] = restless;
+            worst = worst.max(v.iter().map(|a| a * a).sum::<f64>().sqrt() / r);
+        }
         steps += 1;
         vmax = worst;
-        if vmax < params.tolerance {
+        if std::env::var_os("BUBBLEMESH_TRACE").is_some() {
+            eprintln!(
+                "step {steps}: integrated {m} of {n}, awake {}, vmax {vmax:.2e}",
+                awake.iter().filter(|a| **a).count()
+            );
+        }
+        if vmax < tol && !awake.iter().any(|a| *a) {
             break;
         }
     }
@@ -657,7 +664,14 @@ pub fn pack<const D: usize, G: PackingDomain<D>>(
             report.final_velocity = v;
             report.converged = v < params.tolerance;
             if pass < params.population_controls {
+                let tp = std::time::Instant::now();
                 let (ins, del) = population_control(b, dom, size, params, &mut rng)?;
+                if std::env::var_os("BUBBLEMESH_TRACE").is_some() {
+                    eprintln!(
+                        "population control: +{ins} -{del} in {:.3}s",
+                        tp.elapsed().as_secs_f64()
+                    );
+                }
                 report.inserted += ins;
                 report.deleted += del;
             }
