@@ -4,12 +4,19 @@
 
 use bubblemesh::fem::exact::{self, ExactSolution, LShapeMode1, Manufactured};
 use bubblemesh::fem::testmesh::{lshape, rectangle};
-use bubblemesh::fem::{constant, solve, BcKind, BoundaryCondition, Field, Material, PlaneModel, Problem2};
+use bubblemesh::fem::{
+    constant, solve, BcKind, BoundaryCondition, Field, Material, PlaneModel, Problem2,
+};
 use bubblemesh::Mesh;
 use std::sync::Arc;
 
 fn material(model: PlaneModel) -> Material {
-    Material { young: 200.0, poisson: 0.3, model, thickness: 0.5 }
+    Material {
+        young: 200.0,
+        poisson: 0.3,
+        model,
+        thickness: 0.5,
+    }
 }
 
 /// u = (a0 + a1 x + a2 y, b0 + b1 x + b2 y): uniform strain and stress.
@@ -21,7 +28,10 @@ struct Linear {
 
 impl ExactSolution for Linear {
     fn displacement(&self, x: [f64; 2]) -> [f64; 2] {
-        [self.a[0] + self.a[1] * x[0] + self.a[2] * x[1], self.b[0] + self.b[1] * x[0] + self.b[2] * x[1]]
+        [
+            self.a[0] + self.a[1] * x[0] + self.a[2] * x[1],
+            self.b[0] + self.b[1] * x[0] + self.b[2] * x[1],
+        ]
     }
     fn stress(&self, _: [f64; 2]) -> [f64; 3] {
         let e = [self.a[1], self.b[2], self.a[2] + self.b[1]];
@@ -52,16 +62,27 @@ fn patch_test_displacement_and_traction() {
         });
         // All edges prescribed, then one edge prescribed and tractions on the rest.
         let all = exact::problem(ex.clone(), m, &[1, 2, 3, 4], &[]);
-        let mixed = exact::problem(ex.clone(), m, &[4], &[(1, [0.0, -1.0]), (2, [1.0, 0.0]), (3, [0.0, 1.0])]);
+        let mixed = exact::problem(
+            ex.clone(),
+            m,
+            &[4],
+            &[(1, [0.0, -1.0]), (2, [1.0, 0.0]), (3, [0.0, 1.0])],
+        );
         for p in [all, mixed] {
-            let p = Problem2 { body_force: None, ..p };
+            let p = Problem2 {
+                body_force: None,
+                ..p
+            };
             let sol = solve(&mesh, &p).unwrap();
             let err = max_nodal_error(&mesh, &sol.displacement, ex.as_ref());
             assert!(err < 1e-13, "{model:?}: nodal error {err:e}");
             let s = ex.stress([0.0, 0.0]);
             for se in &sol.stress {
                 for k in 0..3 {
-                    assert!((se[k] - s[k]).abs() < 1e-10 * 200.0 * 0.005, "{se:?} vs {s:?}");
+                    assert!(
+                        (se[k] - s[k]).abs() < 1e-10 * 200.0 * 0.005,
+                        "{se:?} vs {s:?}"
+                    );
                 }
             }
         }
@@ -80,16 +101,39 @@ fn patch_test_skew_rollers_and_pressure() {
     let m = material(PlaneModel::PlaneStress);
     let sigma = 1.5;
     let bcs = vec![
-        BoundaryCondition { marker: 1, kind: BcKind::Roller },
-        BoundaryCondition { marker: 4, kind: BcKind::Roller },
-        BoundaryCondition { marker: 2, kind: BcKind::Pressure(constant(-sigma)) },
+        BoundaryCondition {
+            marker: 1,
+            kind: BcKind::Roller,
+        },
+        BoundaryCondition {
+            marker: 4,
+            kind: BcKind::Roller,
+        },
+        BoundaryCondition {
+            marker: 2,
+            kind: BcKind::Pressure(constant(-sigma)),
+        },
     ];
-    let sol = solve(&mesh, &Problem2 { material: m, bcs, body_force: None }).unwrap();
+    let sol = solve(
+        &mesh,
+        &Problem2 {
+            material: m,
+            bcs,
+            body_force: None,
+        },
+    )
+    .unwrap();
     for (x, u) in mesh.nodes.iter().zip(&sol.displacement) {
-        let (xl, yl) = (c * (x[0] - 0.3) + s * (x[1] + 0.2), -s * (x[0] - 0.3) + c * (x[1] + 0.2));
+        let (xl, yl) = (
+            c * (x[0] - 0.3) + s * (x[1] + 0.2),
+            -s * (x[0] - 0.3) + c * (x[1] + 0.2),
+        );
         let ul = [sigma / m.young * xl, -m.poisson * sigma / m.young * yl];
         let ue = [c * ul[0] - s * ul[1], s * ul[0] + c * ul[1]];
-        assert!((u[0] - ue[0]).abs() < 1e-13 && (u[1] - ue[1]).abs() < 1e-13, "{u:?} vs {ue:?}");
+        assert!(
+            (u[0] - ue[0]).abs() < 1e-13 && (u[1] - ue[1]).abs() < 1e-13,
+            "{u:?} vs {ue:?}"
+        );
     }
     // Thickness scales stiffness and load alike: the energy is that of the plate.
     let area = mesh.measure();
@@ -101,9 +145,22 @@ fn patch_test_skew_rollers_and_pressure() {
 fn roller_corner_is_fixed_and_body_force_balances() {
     // Rollers on all four sides hold the corners; gravity then gives a downward response.
     let mesh = rectangle(6, 6, [0.0, 0.0], [1.0, 1.0], 0.2, 5);
-    let bcs = (1..=4).map(|marker| BoundaryCondition { marker, kind: BcKind::Roller }).collect();
+    let bcs = (1..=4)
+        .map(|marker| BoundaryCondition {
+            marker,
+            kind: BcKind::Roller,
+        })
+        .collect();
     let g: [Field; 2] = [constant(0.0), constant(-1.0)];
-    let sol = solve(&mesh, &Problem2 { material: material(PlaneModel::PlaneStrain), bcs, body_force: Some(g) }).unwrap();
+    let sol = solve(
+        &mesh,
+        &Problem2 {
+            material: material(PlaneModel::PlaneStrain),
+            bcs,
+            body_force: Some(g),
+        },
+    )
+    .unwrap();
     assert_eq!(sol.displacement[0], [0.0, 0.0]);
     assert!(sol.displacement.iter().any(|u| u[1] < 0.0));
     assert_eq!(sol.dofs, 2 * 5 * 5 + 4 * 5);
@@ -132,7 +189,11 @@ fn smooth_solution_converges_like_n_to_minus_half() {
             let mesh = rectangle(n, n, [0.0, 0.0], [1.0, 1.0], 0.25, 7);
             let sol = solve(&mesh, &p).unwrap();
             let err = exact::energy_error(&mesh, &m, &sol, ex.as_ref());
-            println!("{model:?} n={n} dofs={} rel.error={:.5e}", sol.dofs, err.relative());
+            println!(
+                "{model:?} n={n} dofs={} rel.error={:.5e}",
+                sol.dofs,
+                err.relative()
+            );
             points.push((sol.dofs, err.error_norm));
         }
         let r = rate(&points);
@@ -143,20 +204,37 @@ fn smooth_solution_converges_like_n_to_minus_half() {
 
 #[test]
 fn lshape_converges_like_n_to_minus_lambda_over_two() {
-    let m = Material { young: 1.0, poisson: 0.3, model: PlaneModel::PlaneStrain, thickness: 1.0 };
+    let m = Material {
+        young: 1.0,
+        poisson: 0.3,
+        model: PlaneModel::PlaneStrain,
+        thickness: 1.0,
+    };
     let ex: Arc<dyn ExactSolution> = Arc::new(LShapeMode1::new(&m));
     // Exact displacement on x = −1, exact tractions on the other outer edges, free re-entrant faces.
-    let p = exact::problem(ex.clone(), m, &[6], &[(1, [0.0, -1.0]), (4, [1.0, 0.0]), (5, [0.0, 1.0])]);
+    let p = exact::problem(
+        ex.clone(),
+        m,
+        &[6],
+        &[(1, [0.0, -1.0]), (4, [1.0, 0.0]), (5, [0.0, 1.0])],
+    );
     let mut points = Vec::new();
     for n in [4, 8, 16, 32, 64] {
         let mesh = lshape(n);
         let sol = solve(&mesh, &p).unwrap();
         let err = exact::energy_error(&mesh, &m, &sol, ex.as_ref());
-        println!("L-shape n={n} dofs={} rel.error={:.5e}", sol.dofs, err.relative());
+        println!(
+            "L-shape n={n} dofs={} rel.error={:.5e}",
+            sol.dofs,
+            err.relative()
+        );
         points.push((sol.dofs, err.error_norm));
     }
     let r = rate(&points);
-    println!("L-shape: rate {r:.4} (theory {:.4})", -LShapeMode1::LAMBDA / 2.0);
+    println!(
+        "L-shape: rate {r:.4} (theory {:.4})",
+        -LShapeMode1::LAMBDA / 2.0
+    );
     assert!((r + LShapeMode1::LAMBDA / 2.0).abs() < 0.03, "rate {r}");
 }
 
@@ -166,7 +244,11 @@ fn thread_count_never_changes_a_bit() {
     let (_, p) = manufactured_problem(m);
     let mesh = rectangle(60, 50, [0.0, 0.0], [1.0, 1.0], 0.25, 9);
     let run = |threads| {
-        rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap().install(|| solve(&mesh, &p).unwrap())
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| solve(&mesh, &p).unwrap())
     };
     let (a, b) = (run(1), run(2));
     assert_eq!(a.displacement, b.displacement);
@@ -178,37 +260,97 @@ fn thread_count_never_changes_a_bit() {
 fn free_rigid_body_motion_is_a_user_error() {
     let mesh = rectangle(4, 4, [0.0, 0.0], [1.0, 1.0], 0.0, 0);
     let m = material(PlaneModel::PlaneStress);
-    let load = BoundaryCondition { marker: 3, kind: BcKind::Traction([constant(0.0), constant(1.0)]) };
-    let roller = BoundaryCondition { marker: 1, kind: BcKind::Roller };
-    let err = solve(&mesh, &Problem2 { material: m, bcs: vec![roller, load.clone()], body_force: None }).unwrap_err();
+    let load = BoundaryCondition {
+        marker: 3,
+        kind: BcKind::Traction([constant(0.0), constant(1.0)]),
+    };
+    let roller = BoundaryCondition {
+        marker: 1,
+        kind: BcKind::Roller,
+    };
+    let err = solve(
+        &mesh,
+        &Problem2 {
+            material: m,
+            bcs: vec![roller, load.clone()],
+            body_force: None,
+        },
+    )
+    .unwrap_err();
     assert!(err.is_input());
     assert_eq!(
         err.to_string(),
         "rigid-body motion is free: the supports on markers 1 leave a translation along (1.000000, 0.000000) \
          unconstrained; add supports"
     );
-    let err = solve(&mesh, &Problem2 { material: m, bcs: vec![load.clone()], body_force: None }).unwrap_err();
-    assert!(err.to_string().starts_with("rigid-body motion is free: no supports leave"), "{err}");
+    let err = solve(
+        &mesh,
+        &Problem2 {
+            material: m,
+            bcs: vec![load.clone()],
+            body_force: None,
+        },
+    )
+    .unwrap_err();
+    assert!(
+        err.to_string()
+            .starts_with("rigid-body motion is free: no supports leave"),
+        "{err}"
+    );
     // Only the x component held on the left edge: u_y translation remains.
-    let half = BoundaryCondition { marker: 4, kind: BcKind::Displacement([Some(constant(0.0)), None]) };
-    let err = solve(&mesh, &Problem2 { material: m, bcs: vec![half, load], body_force: None }).unwrap_err();
-    assert!(err.to_string().contains("a translation along (0.000000, 1.000000)"), "{err}");
+    let half = BoundaryCondition {
+        marker: 4,
+        kind: BcKind::Displacement([Some(constant(0.0)), None]),
+    };
+    let err = solve(
+        &mesh,
+        &Problem2 {
+            material: m,
+            bcs: vec![half, load],
+            body_force: None,
+        },
+    )
+    .unwrap_err();
+    assert!(
+        err.to_string()
+            .contains("a translation along (0.000000, 1.000000)"),
+        "{err}"
+    );
 }
 
 #[test]
 fn unknown_marker_and_bad_material_are_user_errors() {
     let mesh = rectangle(2, 2, [0.0, 0.0], [1.0, 1.0], 0.0, 0);
     let bcs = vec![
-        BoundaryCondition { marker: 1, kind: BcKind::Fixed },
-        BoundaryCondition { marker: 7, kind: BcKind::Pressure(constant(1.0)) },
+        BoundaryCondition {
+            marker: 1,
+            kind: BcKind::Fixed,
+        },
+        BoundaryCondition {
+            marker: 7,
+            kind: BcKind::Pressure(constant(1.0)),
+        },
     ];
-    let p = Problem2 { material: material(PlaneModel::PlaneStress), bcs, body_force: None };
+    let p = Problem2 {
+        material: material(PlaneModel::PlaneStress),
+        bcs,
+        body_force: None,
+    };
     let err = solve(&mesh, &p).unwrap_err();
     assert!(err.is_input());
-    assert_eq!(err.to_string(), "[[bc]] marker 7: no boundary edge carries this marker");
+    assert_eq!(
+        err.to_string(),
+        "[[bc]] marker 7: no boundary edge carries this marker"
+    );
     let bad = Problem2 {
-        material: Material { poisson: 0.5, ..material(PlaneModel::PlaneStrain) },
-        bcs: vec![BoundaryCondition { marker: 1, kind: BcKind::Fixed }],
+        material: Material {
+            poisson: 0.5,
+            ..material(PlaneModel::PlaneStrain)
+        },
+        bcs: vec![BoundaryCondition {
+            marker: 1,
+            kind: BcKind::Fixed,
+        }],
         body_force: None,
     };
     assert_eq!(

@@ -5,6 +5,6 @@
 pub mod sizes;
 
 pub use sizes::{
-    element_size, element_sizes, new_element_sizes, nodal_sizes, nodal_sizes_with, refinement_indices, NodalRule,
-    SizeParams,
+    element_size, element_sizes, new_element_sizes, nodal_sizes, nodal_sizes_with,
+    refinement_indices, NodalRule, SizeParams,
 };

@@ -2,6 +2,9 @@
 //! (eq. 15, ē the permissible error of eq. 14), h_new = h_i / ξ_i^(1/p) (eq. 16) with the change
 //! per step bounded, and nodal values of the new size for a background size field.
 
+// Small fixed-size matrix kernels read best with explicit indices.
+#![allow(clippy::needless_range_loop)]
+
 use crate::estimate::ErrorEstimate;
 use crate::fem::topology::NodeElements;
 use crate::mesh::Mesh;
@@ -25,7 +28,13 @@ impl Default for SizeParams {
     /// p = 1; h may shrink by 4 or grow by 2 per step, as Zienkiewicz and Zhu bound it, so that a
     /// poor early estimate cannot send the mesh too far; no absolute bounds.
     fn default() -> Self {
-        SizeParams { order: 1.0, min_ratio: 0.25, max_ratio: 2.0, h_min: 0.0, h_max: f64::INFINITY }
+        SizeParams {
+            order: 1.0,
+            min_ratio: 0.25,
+            max_ratio: 2.0,
+            h_min: 0.0,
+            h_max: f64::INFINITY,
+        }
     }
 }
 
@@ -37,7 +46,9 @@ pub fn element_size(mesh: &Mesh<2>, e: usize) -> f64 {
 
 /// [`element_size`] of every element.
 pub fn element_sizes(mesh: &Mesh<2>) -> Vec<f64> {
-    (0..mesh.n_elements()).map(|e| element_size(mesh, e)).collect()
+    (0..mesh.n_elements())
+        .map(|e| element_size(mesh, e))
+        .collect()
 }
 
 /// The refinement index ξ_i = ‖e_i‖ / ē of every element (eq. 15), for the target relative
@@ -47,18 +58,33 @@ pub fn refinement_indices(estimate: &ErrorEstimate, target: f64) -> Vec<f64> {
     estimate
         .element_errors
         .iter()
-        .map(|&e| if allowed > 0.0 { e / allowed } else { f64::INFINITY })
+        .map(|&e| {
+            if allowed > 0.0 {
+                e / allowed
+            } else {
+                f64::INFINITY
+            }
+        })
         .collect()
 }
 
 /// The new size of every element, h_new = h_i / ξ_i^(1/p) (eq. 16), coarsening included, with
 /// h_new / h_i kept in [min_ratio, max_ratio] and h_new in [h_min, h_max].
-pub fn new_element_sizes(mesh: &Mesh<2>, estimate: &ErrorEstimate, target: f64, params: &SizeParams) -> Vec<f64> {
+pub fn new_element_sizes(
+    mesh: &Mesh<2>,
+    estimate: &ErrorEstimate,
+    target: f64,
+    params: &SizeParams,
+) -> Vec<f64> {
     let xi = refinement_indices(estimate, target);
     (0..mesh.n_elements())
         .map(|e| {
             let h = element_size(mesh, e);
-            let ratio = if xi[e] > 0.0 { xi[e].powf(-1.0 / params.order) } else { f64::INFINITY };
+            let ratio = if xi[e] > 0.0 {
+                xi[e].powf(-1.0 / params.order)
+            } else {
+                f64::INFINITY
+            };
             (h * ratio.clamp(params.min_ratio, params.max_ratio)).clamp(params.h_min, params.h_max)
         })
         .collect()
@@ -92,7 +118,10 @@ pub fn nodal_sizes_with(mesh: &Mesh<2>, element_sizes: &[f64], rule: NodalRule) 
                 return fallback;
             }
             match rule {
-                NodalRule::Min => around.iter().map(|&e| element_sizes[e as usize]).fold(f64::INFINITY, f64::min),
+                NodalRule::Min => around
+                    .iter()
+                    .map(|&e| element_sizes[e as usize])
+                    .fold(f64::INFINITY, f64::min),
                 NodalRule::AreaWeighted => {
                     let (mut s, mut w) = (0.0, 0.0);
                     for &e in around {
@@ -125,7 +154,13 @@ mod tests {
         errs[1] = 2.0 * ebar;
         errs[2] = 0.25 * ebar;
         errs[3] = 0.0;
-        let est = ErrorEstimate { recovered: vec![], element_errors: errs, error_norm: 0.0, energy_norm: norms, eta: 0.0 };
+        let est = ErrorEstimate {
+            recovered: vec![],
+            element_errors: errs,
+            error_norm: 0.0,
+            energy_norm: norms,
+            eta: 0.0,
+        };
         let h0 = element_size(&mesh, 0);
         assert!((h0 - (4.0 * 0.125 / 3f64.sqrt()).sqrt()).abs() < 1e-15);
         let h = new_element_sizes(&mesh, &est, target, &SizeParams::default());

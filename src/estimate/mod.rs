@@ -2,6 +2,9 @@
 //! stresses (eq. 10-11, or by superconvergent patch recovery), the element errors ‖e_i‖ in
 //! energy norm (eq. 9), and the relative error η (eq. 12) of the whole mesh.
 
+// Small fixed-size matrix kernels read best with explicit indices.
+#![allow(clippy::needless_range_loop)]
+
 mod projection;
 mod spr;
 
@@ -49,7 +52,11 @@ impl ErrorEstimate {
 }
 
 /// The recovered nodal stresses σ̄* of `solution`.
-pub fn recover(mesh: &Mesh<2>, solution: &Solution, recovery: Recovery) -> Result<Vec<[f64; 3]>, Error> {
+pub fn recover(
+    mesh: &Mesh<2>,
+    solution: &Solution,
+    recovery: Recovery,
+) -> Result<Vec<[f64; 3]>, Error> {
     match recovery {
         Recovery::Spr => Ok(spr::recover(mesh, &solution.stress)),
         Recovery::L2Projection => projection::recover(mesh, &solution.stress),
@@ -69,7 +76,13 @@ pub fn estimate(
     let energy_norm = solution.energy_norm;
     let denom = (energy_norm * energy_norm + error_norm * error_norm).sqrt();
     let eta = if denom > 0.0 { error_norm / denom } else { 0.0 };
-    Ok(ErrorEstimate { recovered, element_errors, error_norm, energy_norm, eta })
+    Ok(ErrorEstimate {
+        recovered,
+        element_errors,
+        error_norm,
+        energy_norm,
+        eta,
+    })
 }
 
 /// ‖σ* − σ_h‖ per element in the energy norm, exact for σ* linear and σ_h constant: with
@@ -110,7 +123,12 @@ pub fn element_errors(
 }
 
 /// Area-weighted mean of the element values around each node (the fallback of both recoveries).
-pub(crate) fn nodal_average(mesh: &Mesh<2>, adj: &topology::NodeElements, stress: &[[f64; 3]], v: usize) -> [f64; 3] {
+pub(crate) fn nodal_average(
+    mesh: &Mesh<2>,
+    adj: &topology::NodeElements,
+    stress: &[[f64; 3]],
+    v: usize,
+) -> [f64; 3] {
     let (mut s, mut w) = ([0.0; 3], 0.0);
     for &e in adj.of(v) {
         let a = mesh.signed_area(e as usize);

@@ -1,6 +1,9 @@
 //! The global L2 projection of eq. 10-11 with P = N: M σ̄* = ∫ Nᵀ σ_h, M the consistent scalar
 //! mass matrix (A/12)(1 + δ_ab) per element, solved once for the three stress components.
 
+// Small fixed-size matrix kernels read best with explicit indices.
+#![allow(clippy::needless_range_loop)]
+
 use crate::error::Error;
 use crate::fem::linsolve::{solve_spd, SpdError};
 use crate::mesh::Mesh;
@@ -36,13 +39,19 @@ pub(super) fn recover(mesh: &Mesh<2>, stress: &[[f64; 3]]) -> Result<Vec<[f64; 3
         }
     }
     solve_spd(m, &triplets, &mut rhs, 3).map_err(|e| match e {
-        SpdError::NonPositivePivot(i) => Error::internal(format!("L2 projection: mass matrix not positive at pivot {i}")),
+        SpdError::NonPositivePivot(i) => Error::internal(format!(
+            "L2 projection: mass matrix not positive at pivot {i}"
+        )),
         SpdError::Other(s) => Error::internal(format!("L2 projection: {s}")),
     })?;
     Ok((0..n)
         .map(|v| match index[v] {
             u32::MAX => [0.0; 3],
-            r => [rhs[r as usize], rhs[m + r as usize], rhs[2 * m + r as usize]],
+            r => [
+                rhs[r as usize],
+                rhs[m + r as usize],
+                rhs[2 * m + r as usize],
+            ],
         })
         .collect())
 }

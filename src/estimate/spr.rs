@@ -3,6 +3,9 @@
 //! (their superconvergent points) by least squares; interior nodes take their own patch's value,
 //! boundary nodes the mean of the fits of the interior patches that contain them.
 
+// Small fixed-size matrix kernels read best with explicit indices.
+#![allow(clippy::needless_range_loop)]
+
 use super::nodal_average;
 use crate::fem::topology::{boundary_nodes, NodeElements};
 use crate::mesh::Mesh;
@@ -18,7 +21,10 @@ struct Fit {
 
 impl Fit {
     fn eval(&self, x: [f64; 2]) -> [f64; 3] {
-        let (xi, eta) = ((x[0] - self.centre[0]) / self.scale, (x[1] - self.centre[1]) / self.scale);
+        let (xi, eta) = (
+            (x[0] - self.centre[0]) / self.scale,
+            (x[1] - self.centre[1]) / self.scale,
+        );
         self.coef.map(|c| c[0] + c[1] * xi + c[2] * eta)
     }
 }
@@ -60,10 +66,11 @@ fn fit(mesh: &Mesh<2>, adj: &NodeElements, stress: &[[f64; 3]], v: usize) -> Opt
             }
         }
     }
-    let det = a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1]) - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0])
+    let det = a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1])
+        - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0])
         + a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0]);
     // The scaled normal matrix has entries of order n; a tiny determinant means collinear centroids.
-    if !(det > 1e-8 * (patch.len() as f64).powi(3)) {
+    if det.is_nan() || det <= 1e-8 * (patch.len() as f64).powi(3) {
         return None;
     }
     let inv = |r: [f64; 3]| {
@@ -72,12 +79,17 @@ fn fit(mesh: &Mesh<2>, adj: &NodeElements, stress: &[[f64; 3]], v: usize) -> Opt
             for i in 0..3 {
                 m[i][k] = r[i];
             }
-            m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+            m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+                - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
                 + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
         };
         [col(a, 0, r) / det, col(a, 1, r) / det, col(a, 2, r) / det]
     };
-    Some(Fit { centre, scale, coef: [inv(b[0]), inv(b[1]), inv(b[2])] })
+    Some(Fit {
+        centre,
+        scale,
+        coef: [inv(b[0]), inv(b[1]), inv(b[2])],
+    })
 }
 
 pub(super) fn recover(mesh: &Mesh<2>, stress: &[[f64; 3]]) -> Vec<[f64; 3]> {
@@ -86,7 +98,13 @@ pub(super) fn recover(mesh: &Mesh<2>, stress: &[[f64; 3]]) -> Vec<[f64; 3]> {
     let on_boundary = boundary_nodes(mesh);
     let fits: Vec<Option<Fit>> = (0..n)
         .into_par_iter()
-        .map(|v| if on_boundary[v] { None } else { fit(mesh, &adj, stress, v) })
+        .map(|v| {
+            if on_boundary[v] {
+                None
+            } else {
+                fit(mesh, &adj, stress, v)
+            }
+        })
         .collect();
     // Boundary nodes (and interior ones whose own fit failed) gather the interior fits that
     // reach them, in node order so that the sums never depend on the thread count.

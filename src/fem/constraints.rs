@@ -3,6 +3,9 @@
 //! pieces in any direction), a fixed or prescribed node keeps nothing. The structural check of
 //! rigid-body motion (translations and the rotation left free by the supports) lives here too.
 
+// Small fixed-size matrix kernels read best with explicit indices.
+#![allow(clippy::needless_range_loop)]
+
 use crate::error::Error;
 
 /// Below this ratio of the two eigenvalues of Σ d dᵀ, the constrained directions of a node are
@@ -41,7 +44,12 @@ impl NodeConstraints {
     /// Reduces the constraints to the node's prescribed part and free directions (the
     /// least-squares solution when constraints disagree, e.g. two prescribed values at a corner).
     pub fn reduce(&self) -> NodeDofs {
-        let free = NodeDofs { u0: [0.0; 2], dirs: [[1.0, 0.0], [0.0, 1.0]], n_free: 2, first: 0 };
+        let free = NodeDofs {
+            u0: [0.0; 2],
+            dirs: [[1.0, 0.0], [0.0, 1.0]],
+            n_free: 2,
+            first: 0,
+        };
         if self.rows.is_empty() {
             return free;
         }
@@ -57,10 +65,20 @@ impl NodeConstraints {
         if l_min > PARALLEL_RATIO * l_max {
             let det = a * c - b * b;
             let u0 = [(c * r[0] - b * r[1]) / det, (a * r[1] - b * r[0]) / det];
-            NodeDofs { u0, dirs: [[0.0; 2]; 2], n_free: 0, first: 0 }
+            NodeDofs {
+                u0,
+                dirs: [[0.0; 2]; 2],
+                n_free: 0,
+                first: 0,
+            }
         } else {
             let g = (n[0] * r[0] + n[1] * r[1]) / l_max;
-            NodeDofs { u0: [g * n[0], g * n[1]], dirs: [[-n[1], n[0]], [0.0; 2]], n_free: 1, first: 0 }
+            NodeDofs {
+                u0: [g * n[0], g * n[1]],
+                dirs: [[-n[1], n[0]], [0.0; 2]],
+                n_free: 1,
+                first: 0,
+            }
         }
     }
 }
@@ -148,12 +166,21 @@ pub fn check_rigid_body(
         }
         let (vals, vecs) = jacobi3(g);
         let (imin, imax) = (0..3).fold((0, 0), |(a, b), i| {
-            (if vals[i] < vals[a] { i } else { a }, if vals[i] > vals[b] { i } else { b })
+            (
+                if vals[i] < vals[a] { i } else { a },
+                if vals[i] > vals[b] { i } else { b },
+            )
         });
         if vals[imin] <= 1e-9 * vals[imax].max(1e-300) {
             let mut m = [vecs[0][imin], vecs[1][imin], vecs[2][imin]];
             // The eigenvector's sign is arbitrary: fix it so that messages are reproducible.
-            let big = (0..3).fold(0, |b, i| if m[i].abs() > m[b].abs() + 1e-12 { i } else { b });
+            let big = (0..3).fold(0, |b, i| {
+                if m[i].abs() > m[b].abs() + 1e-12 {
+                    i
+                } else {
+                    b
+                }
+            });
             if m[big] < 0.0 {
                 m = m.map(|x| -x);
             }
@@ -164,7 +191,11 @@ pub fn check_rigid_body(
                 format!("a rotation about ({:.6}, {:.6})", cx + 0.0, cy + 0.0)
             } else {
                 let l = m[0].hypot(m[1]);
-                format!("a translation along ({:.6}, {:.6})", m[0] / l + 0.0, m[1] / l + 0.0)
+                format!(
+                    "a translation along ({:.6}, {:.6})",
+                    m[0] / l + 0.0,
+                    m[1] / l + 0.0
+                )
             };
             let supports = if supported_markers.is_empty() {
                 "no supports".to_string()
@@ -241,9 +272,20 @@ mod tests {
     #[test]
     fn one_held_point_leaves_rotation_free() {
         let nodes = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]];
-        let held = NodeDofs { u0: [0.0; 2], dirs: [[0.0; 2]; 2], n_free: 0, first: 0 };
-        let free = NodeDofs { u0: [0.0; 2], dirs: [[1.0, 0.0], [0.0, 1.0]], n_free: 2, first: 0 };
-        let err = check_rigid_body(&nodes, &[0, 1, 2], &[held, free, free], &[true; 3], &[1]).unwrap_err();
+        let held = NodeDofs {
+            u0: [0.0; 2],
+            dirs: [[0.0; 2]; 2],
+            n_free: 0,
+            first: 0,
+        };
+        let free = NodeDofs {
+            u0: [0.0; 2],
+            dirs: [[1.0, 0.0], [0.0, 1.0]],
+            n_free: 2,
+            first: 0,
+        };
+        let err = check_rigid_body(&nodes, &[0, 1, 2], &[held, free, free], &[true; 3], &[1])
+            .unwrap_err();
         assert_eq!(
             err.to_string(),
             "rigid-body motion is free: the supports on markers 1 leave a rotation about (0.000000, 0.000000) \

@@ -2,6 +2,9 @@
 //! stiffness t·A·BᵀDB and the constant element stress σ = D B u (eq. 4-5 of the paper).
 //! Stress and strain are in Voigt order (xx, yy, xy) with engineering shear strain γxy.
 
+// Small fixed-size matrix kernels read best with explicit indices.
+#![allow(clippy::needless_range_loop)]
+
 use super::{Material, PlaneModel};
 
 /// The 3×3 elasticity matrix D of the material (σ = D ε, ε = (εxx, εyy, γxy)).
@@ -10,7 +13,11 @@ pub fn elasticity_matrix(m: &Material) -> [[f64; 3]; 3] {
     match m.model {
         PlaneModel::PlaneStress => {
             let c = e / (1.0 - nu * nu);
-            [[c, c * nu, 0.0], [c * nu, c, 0.0], [0.0, 0.0, c * 0.5 * (1.0 - nu)]]
+            [
+                [c, c * nu, 0.0],
+                [c * nu, c, 0.0],
+                [0.0, 0.0, c * 0.5 * (1.0 - nu)],
+            ]
         }
         PlaneModel::PlaneStrain => {
             let c = e / ((1.0 + nu) * (1.0 - 2.0 * nu));
@@ -29,7 +36,11 @@ pub fn compliance_matrix(m: &Material) -> [[f64; 3]; 3] {
     // D has the block form [[a, b, 0], [b, a, 0], [0, 0, g]], so its inverse is explicit.
     let (a, b, g) = (d[0][0], d[0][1], d[2][2]);
     let det = a * a - b * b;
-    [[a / det, -b / det, 0.0], [-b / det, a / det, 0.0], [0.0, 0.0, 1.0 / g]]
+    [
+        [a / det, -b / det, 0.0],
+        [-b / det, a / det, 0.0],
+        [0.0, 0.0, 1.0 / g],
+    ]
 }
 
 /// σᵀ C σ for a symmetric 3×3 C (an energy density, up to the factor 1/2).
@@ -46,7 +57,8 @@ pub fn quadratic_form(c: &[[f64; 3]; 3], s: &[f64; 3]) -> f64 {
 /// Shape-function gradients of a triangle: `(area, [dN/dx; 3], [dN/dy; 3])`.
 /// The area is signed (positive when counter-clockwise).
 pub fn gradients(x: &[[f64; 2]; 3]) -> (f64, [f64; 3], [f64; 3]) {
-    let two_a = (x[1][0] - x[0][0]) * (x[2][1] - x[0][1]) - (x[2][0] - x[0][0]) * (x[1][1] - x[0][1]);
+    let two_a =
+        (x[1][0] - x[0][0]) * (x[2][1] - x[0][1]) - (x[2][0] - x[0][0]) * (x[1][1] - x[0][1]);
     let mut bx = [0.0; 3];
     let mut by = [0.0; 3];
     for i in 0..3 {
@@ -111,10 +123,19 @@ mod tests {
 
     #[test]
     fn stiffness_annihilates_rigid_motions() {
-        let m = Material { young: 210.0, poisson: 0.3, model: PlaneModel::PlaneStrain, thickness: 2.0 };
+        let m = Material {
+            young: 210.0,
+            poisson: 0.3,
+            model: PlaneModel::PlaneStrain,
+            thickness: 2.0,
+        };
         let x = [[0.1, 0.2], [1.3, -0.1], [0.4, 0.9]];
         let k = stiffness(&x, &elasticity_matrix(&m), m.thickness);
-        for mode in [[1.0, 0.0], [0.0, 1.0]].iter().map(|t| x.map(|_| *t)).chain([x.map(|p| [-p[1], p[0]])]) {
+        for mode in [[1.0, 0.0], [0.0, 1.0]]
+            .iter()
+            .map(|t| x.map(|_| *t))
+            .chain([x.map(|p| [-p[1], p[0]])])
+        {
             let u: Vec<f64> = mode.iter().flatten().copied().collect();
             for row in &k {
                 let r: f64 = row.iter().zip(&u).map(|(a, b)| a * b).sum();

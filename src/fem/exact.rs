@@ -2,6 +2,9 @@
 //! quadrature, to measure convergence rates and estimator effectivities: a smooth manufactured
 //! field and the Szabo–Babuska L-shape (Williams mode I eigenfunction at a 270° re-entrant corner).
 
+// Small fixed-size matrix kernels read best with explicit indices.
+#![allow(clippy::needless_range_loop)]
+
 use super::{element, BcKind, BoundaryCondition, Field, Material, PlaneModel, Problem2, Solution};
 use crate::mesh::Mesh;
 use rayon::prelude::*;
@@ -42,13 +45,19 @@ pub fn traction(exact: Arc<dyn ExactSolution>, n: [f64; 2]) -> [Field; 2] {
 /// Both displacement components of the exact solution, as a `BcKind::Displacement` value.
 pub fn displacement(exact: Arc<dyn ExactSolution>) -> [Option<Field>; 2] {
     let e2 = exact.clone();
-    [Some(Arc::new(move |x| exact.displacement(x)[0])), Some(Arc::new(move |x| e2.displacement(x)[1]))]
+    [
+        Some(Arc::new(move |x| exact.displacement(x)[0])),
+        Some(Arc::new(move |x| e2.displacement(x)[1])),
+    ]
 }
 
 /// The body force of the exact solution as fields.
 pub fn body_force(exact: Arc<dyn ExactSolution>) -> [Field; 2] {
     let e2 = exact.clone();
-    [Arc::new(move |x| exact.body_force(x)[0]), Arc::new(move |x| e2.body_force(x)[1])]
+    [
+        Arc::new(move |x| exact.body_force(x)[0]),
+        Arc::new(move |x| e2.body_force(x)[1]),
+    ]
 }
 
 /// A problem whose solution is `exact`: prescribed exact displacement on the markers in
@@ -61,14 +70,20 @@ pub fn problem(
 ) -> Problem2 {
     let mut bcs: Vec<BoundaryCondition> = supports
         .iter()
-        .map(|&marker| BoundaryCondition { marker, kind: BcKind::Displacement(displacement(exact.clone())) })
+        .map(|&marker| BoundaryCondition {
+            marker,
+            kind: BcKind::Displacement(displacement(exact.clone())),
+        })
         .collect();
-    bcs.extend(
-        loaded
-            .iter()
-            .map(|&(marker, n)| BoundaryCondition { marker, kind: BcKind::Traction(traction(exact.clone(), n)) }),
-    );
-    Problem2 { material, bcs, body_force: Some(body_force(exact)) }
+    bcs.extend(loaded.iter().map(|&(marker, n)| BoundaryCondition {
+        marker,
+        kind: BcKind::Traction(traction(exact.clone(), n)),
+    }));
+    Problem2 {
+        material,
+        bcs,
+        body_force: Some(body_force(exact)),
+    }
 }
 
 /// Exact errors of a finite-element solution.
@@ -110,16 +125,27 @@ const RULE7: [([f64; 3], f64); 7] = {
 
 /// ∫ f over the triangle `x` by the 7-point rule, subdividing towards `singular` (down to
 /// `depth` levels) when the triangle touches it, so that r^(2λ−2) integrands converge.
-pub fn integrate(x: [[f64; 2]; 3], f: &dyn Fn([f64; 2]) -> f64, singular: Option<[f64; 2]>, depth: u32) -> f64 {
-    let area = 0.5 * ((x[1][0] - x[0][0]) * (x[2][1] - x[0][1]) - (x[2][0] - x[0][0]) * (x[1][1] - x[0][1]));
+pub fn integrate(
+    x: [[f64; 2]; 3],
+    f: &dyn Fn([f64; 2]) -> f64,
+    singular: Option<[f64; 2]>,
+    depth: u32,
+) -> f64 {
+    let area = 0.5
+        * ((x[1][0] - x[0][0]) * (x[2][1] - x[0][1]) - (x[2][0] - x[0][0]) * (x[1][1] - x[0][1]));
     if let (Some(s), true) = (singular, depth > 0) {
         if touches(&x, s) {
             let m = |a: usize, b: usize| [0.5 * (x[a][0] + x[b][0]), 0.5 * (x[a][1] + x[b][1])];
             let (m01, m12, m20) = (m(0, 1), m(1, 2), m(2, 0));
-            return [[x[0], m01, m20], [m01, x[1], m12], [m20, m12, x[2]], [m01, m12, m20]]
-                .into_iter()
-                .map(|c| integrate(c, f, singular, depth - 1))
-                .sum();
+            return [
+                [x[0], m01, m20],
+                [m01, x[1], m12],
+                [m20, m12, x[2]],
+                [m01, m12, m20],
+            ]
+            .into_iter()
+            .map(|c| integrate(c, f, singular, depth - 1))
+            .sum();
         }
     }
     RULE7
@@ -136,7 +162,10 @@ pub fn integrate(x: [[f64; 2]; 3], f: &dyn Fn([f64; 2]) -> f64, singular: Option
 }
 
 fn touches(x: &[[f64; 2]; 3], s: [f64; 2]) -> bool {
-    let size = (x[1][0] - x[0][0]).abs() + (x[1][1] - x[0][1]).abs() + (x[2][0] - x[0][0]).abs() + (x[2][1] - x[0][1]).abs();
+    let size = (x[1][0] - x[0][0]).abs()
+        + (x[1][1] - x[0][1]).abs()
+        + (x[2][0] - x[0][0]).abs()
+        + (x[2][1] - x[0][1]).abs();
     let tol = -1e-9 * size * size;
     (0..3).all(|i| {
         let (a, b) = (x[i], x[(i + 1) % 3]);
@@ -146,7 +175,12 @@ fn touches(x: &[[f64; 2]; 3], s: [f64; 2]) -> bool {
 
 /// The exact energy-norm error of `solution` (eq. 8) and the exact energy norm, element by
 /// element, by quadrature refined towards the solution's singular point.
-pub fn energy_error(mesh: &Mesh<2>, material: &Material, solution: &Solution, exact: &dyn ExactSolution) -> ExactError {
+pub fn energy_error(
+    mesh: &Mesh<2>,
+    material: &Material,
+    solution: &Solution,
+    exact: &dyn ExactSolution,
+) -> ExactError {
     let c = element::compliance_matrix(material);
     let t = material.thickness;
     let sing = exact.singular_point();
@@ -165,7 +199,12 @@ pub fn energy_error(mesh: &Mesh<2>, material: &Material, solution: &Solution, ex
                 sing,
                 24,
             );
-            let nrm = integrate(x, &|p| element::quadratic_form(&c, &exact.stress(p)), sing, 24);
+            let nrm = integrate(
+                x,
+                &|p| element::quadratic_form(&c, &exact.stress(p)),
+                sing,
+                24,
+            );
             ((t * err.max(0.0)).sqrt(), t * nrm)
         })
         .unzip();
@@ -219,7 +258,10 @@ impl Manufactured {
 impl ExactSolution for Manufactured {
     fn displacement(&self, x: [f64; 2]) -> [f64; 2] {
         let ([a1, b1], [a2, b2]) = (self.wave[0], self.wave[1]);
-        [self.amplitude[0] * (a1 * x[0] + b1 * x[1]).sin(), self.amplitude[1] * (a2 * x[0] + b2 * x[1]).cos()]
+        [
+            self.amplitude[0] * (a1 * x[0] + b1 * x[1]).sin(),
+            self.amplitude[1] * (a2 * x[0] + b2 * x[1]).cos(),
+        ]
     }
 
     fn stress(&self, x: [f64; 2]) -> [f64; 3] {
@@ -276,6 +318,17 @@ impl LShapeMode1 {
             amplitude: 1.0,
             kappa,
             shear: material.young / (2.0 * (1.0 + nu)),
+        }
+    }
+
+    /// The same solution at another 270° corner: `corner`, and the direction `bisector`
+    /// (radians) of the material wedge's bisector. For the L of INTERFACE.md (corner (40, 40),
+    /// the square (40, 80)² removed) the bisector is 5π/4.
+    pub fn at(material: &Material, corner: [f64; 2], bisector: f64) -> Self {
+        LShapeMode1 {
+            corner,
+            bisector,
+            ..Self::new(material)
         }
     }
 
@@ -339,7 +392,10 @@ mod tests {
             let se = exact.stress(p);
             let scale = se.iter().map(|v| v.abs()).fold(1e-12, f64::max);
             for k in 0..3 {
-                assert!((s[k] - se[k]).abs() < tol * scale, "σ = Dε fails at {p:?}: {s:?} vs {se:?}");
+                assert!(
+                    (s[k] - se[k]).abs() < tol * scale,
+                    "σ = Dε fails at {p:?}: {s:?} vs {se:?}"
+                );
             }
             // div σ + b = 0 by central differences of the exact stress.
             let ds = |k: usize, j: usize| {
@@ -351,14 +407,22 @@ mod tests {
             let b = exact.body_force(p);
             let r = [ds(0, 0) + ds(2, 1) + b[0], ds(2, 0) + ds(1, 1) + b[1]];
             let rs = scale / p[0].hypot(p[1]).max(0.1);
-            assert!(r[0].abs() < tol * rs && r[1].abs() < tol * rs, "equilibrium fails at {p:?}: {r:?}");
+            assert!(
+                r[0].abs() < tol * rs && r[1].abs() < tol * rs,
+                "equilibrium fails at {p:?}: {r:?}"
+            );
         }
     }
 
     #[test]
     fn manufactured_is_consistent() {
         for model in [PlaneModel::PlaneStress, PlaneModel::PlaneStrain] {
-            let m = Material { young: 3.0, poisson: 0.3, model, thickness: 1.0 };
+            let m = Material {
+                young: 3.0,
+                poisson: 0.3,
+                model,
+                thickness: 1.0,
+            };
             let ex = Manufactured::new(&m);
             check_consistency(&ex, &m, &[[0.1, 0.2], [0.7, 0.4], [0.5, 0.9]], 1e-6);
         }
@@ -371,16 +435,36 @@ mod tests {
         assert!(((2.0 * l * a).sin() + l * (2.0 * a).sin()).abs() < 1e-12);
         assert!((LShapeMode1::q() - 0.543_075_579).abs() < 1e-8);
         for model in [PlaneModel::PlaneStress, PlaneModel::PlaneStrain] {
-            let m = Material { young: 1.0, poisson: 0.3, model, thickness: 1.0 };
+            let m = Material {
+                young: 1.0,
+                poisson: 0.3,
+                model,
+                thickness: 1.0,
+            };
             let ex = LShapeMode1::new(&m);
-            let pts = [[-0.5, 0.3], [0.4, 0.6], [-0.2, -0.7], [0.9, 0.05], [0.05, -0.9], [-0.8, -0.8]];
+            let pts = [
+                [-0.5, 0.3],
+                [0.4, 0.6],
+                [-0.2, -0.7],
+                [0.9, 0.05],
+                [0.05, -0.9],
+                [-0.8, -0.8],
+            ];
             check_consistency(&ex, &m, &pts, 1e-6);
             // Free faces: y = 0, x > 0 (normal (0, −1)) and x = 0, y < 0 (normal (1, 0)).
             for r in [0.01, 0.3, 1.0] {
                 let s = ex.stress([r, 0.0]);
-                assert!(s[2].abs() < 1e-12 * s[0].abs().max(1.0) && s[1].abs() < 1e-12 * s[0].abs().max(1.0), "{s:?}");
+                assert!(
+                    s[2].abs() < 1e-12 * s[0].abs().max(1.0)
+                        && s[1].abs() < 1e-12 * s[0].abs().max(1.0),
+                    "{s:?}"
+                );
                 let s = ex.stress([0.0, -r]);
-                assert!(s[0].abs() < 1e-12 * s[1].abs().max(1.0) && s[2].abs() < 1e-12 * s[1].abs().max(1.0), "{s:?}");
+                assert!(
+                    s[0].abs() < 1e-12 * s[1].abs().max(1.0)
+                        && s[2].abs() < 1e-12 * s[1].abs().max(1.0),
+                    "{s:?}"
+                );
                 let u = ex.displacement([-r, r]);
                 let v = ex.displacement([-r, -r]);
                 let _ = (u, v);

@@ -2,6 +2,9 @@
 //! L u = Sᵀ D S u = f of the paper's eq. 4-5 discretised by u_h = N ū (eq. 7), assembled in
 //! parallel and solved by sparse Cholesky. `exact` holds closed-form solutions for the tests.
 
+// Small fixed-size matrix kernels read best with explicit indices.
+#![allow(clippy::needless_range_loop)]
+
 pub mod constraints;
 pub mod element;
 pub mod exact;
@@ -42,7 +45,12 @@ pub struct Material {
 impl Default for Material {
     /// The defaults of INTERFACE.md: E = 1e5, ν = 0.3, plane stress, thickness 1.
     fn default() -> Self {
-        Material { young: 1.0e5, poisson: 0.3, model: PlaneModel::PlaneStress, thickness: 1.0 }
+        Material {
+            young: 1.0e5,
+            poisson: 0.3,
+            model: PlaneModel::PlaneStress,
+            thickness: 1.0,
+        }
     }
 }
 
@@ -50,7 +58,10 @@ impl Material {
     /// Checks the constants (E > 0, −1 < ν < 1/2, thickness > 0) with `[material]` messages.
     pub fn validate(&self) -> Result<(), Error> {
         if !(self.young > 0.0 && self.young.is_finite()) {
-            return Err(Error::input(format!("[material] young = {}: must be positive", self.young)));
+            return Err(Error::input(format!(
+                "[material] young = {}: must be positive",
+                self.young
+            )));
         }
         if !(self.poisson > -1.0 && self.poisson < 0.5) {
             return Err(Error::input(format!(
@@ -180,11 +191,13 @@ pub fn solve(mesh: &Mesh<2>, problem: &Problem2) -> Result<Solution, Error> {
         return Err(Error::input("the mesh has no elements"));
     }
     if let Some(v) = mesh.elements.iter().find(|&&v| v as usize >= n_nodes) {
-        return Err(Error::input(format!("an element refers to node {v}, but the mesh has {n_nodes} nodes")));
+        return Err(Error::input(format!(
+            "an element refers to node {v}, but the mesh has {n_nodes} nodes"
+        )));
     }
     for e in 0..n_el {
         let a = mesh.signed_area(e);
-        if !(a > 0.0) {
+        if a.is_nan() || a <= 0.0 {
             return Err(Error::input(format!(
                 "element {e} has non-positive area {a:e}: elements must be counter-clockwise and not degenerate"
             )));
@@ -268,7 +281,7 @@ pub fn solve(mesh: &Mesh<2>, problem: &Problem2) -> Result<Solution, Error> {
     let t = mat.thickness;
     let mut opposite = None;
     for bc in &problem.bcs {
-        let load: Box<dyn Fn([f64; 2], [f64; 2]) -> [f64; 2]> = match &bc.kind {
+        let load: EdgeLoad = match &bc.kind {
             BcKind::Traction(tr) => {
                 let tr = tr.clone();
                 Box::new(move |x, _| [tr[0](x), tr[1](x)])
@@ -283,7 +296,11 @@ pub fn solve(mesh: &Mesh<2>, problem: &Problem2) -> Result<Solution, Error> {
             _ => continue,
         };
         let opp = opposite.get_or_insert_with(|| topology::boundary_opposite_vertices(mesh));
-        for (b, (e, &m)) in mesh.boundary_elements().zip(&mesh.boundary_markers).enumerate() {
+        for (b, (e, &m)) in mesh
+            .boundary_elements()
+            .zip(&mesh.boundary_markers)
+            .enumerate()
+        {
             if m != bc.marker {
                 continue;
             }
@@ -381,9 +398,17 @@ pub fn solve(mesh: &Mesh<2>, problem: &Problem2) -> Result<Solution, Error> {
         stress,
         energy_norm,
         dofs: n,
-        timings: Timings { setup, assembly, linear, stress: stress_time },
+        timings: Timings {
+            setup,
+            assembly,
+            linear,
+            stress: stress_time,
+        },
     })
 }
+
+/// A load on a boundary edge as a function of the point and the outward normal.
+type EdgeLoad = Box<dyn Fn([f64; 2], [f64; 2]) -> [f64; 2]>;
 
 /// One element's reduced stiffness and load on its free unknowns.
 struct ElementContribution {
@@ -433,7 +458,12 @@ fn element_contribution(
             m += 1;
         }
     }
-    let mut out = ElementContribution { m, dof: [0; 6], k: [[0.0; 6]; 6], f: [0.0; 6] };
+    let mut out = ElementContribution {
+        m,
+        dof: [0; 6],
+        k: [[0.0; 6]; 6],
+        f: [0.0; 6],
+    };
     for p in 0..m {
         let (a, va, dof) = cols[p];
         out.dof[p] = dof;

@@ -9,11 +9,22 @@ use std::collections::HashMap;
 /// Interior nodes move by up to `perturb` times the cell size (a fixed-seed pseudo-random shift),
 /// for meshes without the superconvergence of a regular grid. Markers: 1 bottom, 2 right,
 /// 3 top, 4 left.
-pub fn rectangle(nx: usize, ny: usize, lo: [f64; 2], hi: [f64; 2], perturb: f64, seed: u64) -> Mesh<2> {
+pub fn rectangle(
+    nx: usize,
+    ny: usize,
+    lo: [f64; 2],
+    hi: [f64; 2],
+    perturb: f64,
+    seed: u64,
+) -> Mesh<2> {
     let (hx, hy) = ((hi[0] - lo[0]) / nx as f64, (hi[1] - lo[1]) / ny as f64);
-    let mut rng = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+    let mut rng = seed
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
     let mut next = move || {
-        rng = rng.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        rng = rng
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         ((rng >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
     };
     let mut nodes = Vec::with_capacity((nx + 1) * (ny + 1));
@@ -54,7 +65,13 @@ pub fn rectangle(nx: usize, ny: usize, lo: [f64; 2], hi: [f64; 2], perturb: f64,
         boundary_markers.push(4);
     }
     let n_el = elements.len() / 3;
-    Mesh { nodes, elements, element_tags: vec![1; n_el], boundary, boundary_markers }
+    Mesh {
+        nodes,
+        elements,
+        element_tags: vec![1; n_el],
+        boundary,
+        boundary_markers,
+    }
 }
 
 /// The L-shape [−1, 1]² minus (0, 1) × (−1, 0), with `n` cells per unit length, re-entrant corner
@@ -88,7 +105,11 @@ pub fn lshape(n: usize) -> Mesh<2> {
             count.entry((a.min(b), a.max(b))).or_insert((a, b, 0)).2 += 1;
         }
     }
-    let mut edges: Vec<(u32, u32)> = count.values().filter(|c| c.2 == 1).map(|c| (c.0, c.1)).collect();
+    let mut edges: Vec<(u32, u32)> = count
+        .values()
+        .filter(|c| c.2 == 1)
+        .map(|c| (c.0, c.1))
+        .collect();
     edges.sort_unstable();
     let mut boundary = Vec::new();
     let mut boundary_markers = Vec::new();
@@ -112,5 +133,11 @@ pub fn lshape(n: usize) -> Mesh<2> {
         boundary_markers.push(marker);
     }
     let n_el = keep.len() / 3;
-    Mesh { nodes, elements: keep, element_tags: vec![1; n_el], boundary, boundary_markers }
+    Mesh {
+        nodes,
+        elements: keep,
+        element_tags: vec![1; n_el],
+        boundary,
+        boundary_markers,
+    }
 }

@@ -1,0 +1,163 @@
+//! The Zienkiewicz–Zhu estimator against exact errors: effectivity θ = ‖e‖_est / ‖e‖_exact of
+//! both recoveries under uniform refinement (smooth field on regular and perturbed meshes, and
+//! the L-shape), the default's θ near 1 on the finest mesh, and the adapt sizes it leads to.
+
+use bubblemesh::adapt::{new_element_sizes, refinement_indices, SizeParams};
+use bubblemesh::estimate::{estimate, Recovery};
+use bubblemesh::fem::exact::{self, ExactSolution, LShapeMode1, Manufactured};
+use bubblemesh::fem::testmesh::{lshape, rectangle};
+use bubblemesh::fem::{solve, Material, PlaneModel};
+use bubblemesh::Mesh;
+use std::sync::Arc;
+
+fn effectivities(
+    meshes: &[Mesh<2>],
+    m: &Material,
+    ex: Arc<dyn ExactSolution>,
+    p: &bubblemesh::fem::Problem2,
+    recovery: Recovery,
+    label: &str,
+) -> Vec<f64> {
+    meshes
+        .iter()
+        .map(|mesh| {
+            let sol = solve(mesh, p).unwrap();
+            let exact = exact::energy_error(mesh, m, &sol, ex.as_ref());
+            let est = estimate(mesh, m, &sol, recovery).unwrap();
+            let theta = est.error_norm / exact.error_norm;
+            println!(
+                "{label} {recovery:?}: dofs={} eta={:.4} exact rel={:.4} theta={theta:.4}",
+                sol.dofs,
+                est.eta,
+                exact.relative()
+            );
+            theta
+        })
+        .collect()
+}
+
+fn smooth_case(
+    perturb: f64,
+) -> (
+    Material,
+    Arc<dyn ExactSolution>,
+    bubblemesh::fem::Problem2,
+    Vec<Mesh<2>>,
+) {
+    let m = Material {
+        young: 200.0,
+        poisson: 0.3,
+        model: PlaneModel::PlaneStrain,
+        thickness: 1.0,
+    };
+    let ex: Arc<dyn ExactSolution> = Arc::new(Manufactured::new(&m));
+    let p = exact::problem(ex.clone(), m, &[1, 4], &[(2, [1.0, 0.0]), (3, [0.0, 1.0])]);
+    let meshes = [8, 16, 32, 64, 128]
+        .iter()
+        .map(|&n| rectangle(n, n, [0.0, 0.0], [1.0, 1.0], perturb, 7))
+        .collect();
+    (m, ex, p, meshes)
+}
+
+#[test]
+fn default_recovery_effectivity_tends_to_one() {
+    assert_eq!(Recovery::default(), Recovery::Spr);
+    for perturb in [0.0, 0.25] {
+        let (m, ex, p, meshes) = smooth_case(perturb);
+        let th = effectivities(
+            &meshes,
+            &m,
+            ex,
+            &p,
+            Recovery::default(),
+            &format!("smooth perturb={perturb}"),
+        );
+        let last = *th.last().unwrap();
+        assert!((0.9..=1.15).contains(&last), "theta {th:?}");
+        assert!((last - 1.0).abs() < (th[0] - 1.0).abs(), "theta {th:?}");
+    }
+}
+
+#[test]
+fn compare_recoveries() {
+    for perturb in [0.0, 0.25] {
+        let (m, ex, p, meshes) = smooth_case(perturb);
+        let spr = effectivities(
+            &meshes,
+            &m,
+            ex.clone(),
+            &p,
+            Recovery::Spr,
+            &format!("smooth perturb={perturb}"),
+        );
+        let l2 = effectivities(
+            &meshes,
+            &m,
+            ex,
+            &p,
+            Recovery::L2Projection,
+            &format!("smooth perturb={perturb}"),
+        );
+        // The measurement behind the default: SPR is nearer 1 on the finest mesh.
+        assert!(
+            (spr[4] - 1.0).abs() <= (l2[4] - 1.0).abs(),
+            "spr {spr:?} l2 {l2:?}"
+        );
+    }
+    let m = Material {
+        young: 1.0,
+        poisson: 0.3,
+        model: PlaneModel::PlaneStrain,
+        thickness: 1.0,
+    };
+    let ex: Arc<dyn ExactSolution> = Arc::new(LShapeMode1::new(&m));
+    let p = exact::problem(
+        ex.clone(),
+        m,
+        &[6],
+        &[(1, [0.0, -1.0]), (4, [1.0, 0.0]), (5, [0.0, 1.0])],
+    );
+    let meshes: Vec<Mesh<2>> = [4, 8, 16, 32, 64].iter().map(|&n| lshape(n)).collect();
+    for r in [Recovery::Spr, Recovery::L2Projection] {
+        let th = effectivities(&meshes, &m, ex.clone(), &p, r, "L-shape");
+        assert!(th.iter().all(|t| (0.5..2.0).contains(t)), "{th:?}");
+    }
+}
+
+#[test]
+fn lshape_sizes_refine_at_the_corner_and_coarsen_away() {
+    let m = Material {
+        young: 1.0,
+        poisson: 0.3,
+        model: PlaneModel::PlaneStrain,
+        thickness: 1.0,
+    };
+    let ex: Arc<dyn ExactSolution> = Arc::new(LShapeMode1::new(&m));
+    let p = exact::problem(
+        ex,
+        m,
+        &[6],
+        &[(1, [0.0, -1.0]), (4, [1.0, 0.0]), (5, [0.0, 1.0])],
+    );
+    let mesh = lshape(8);
+    let sol = solve(&mesh, &p).unwrap();
+    let est = estimate(&mesh, &m, &sol, Recovery::default()).unwrap();
+    let xi = refinement_indices(&est, 0.05);
+    let h = new_element_sizes(&mesh, &est, 0.05, &SizeParams::default());
+    let h0 = bubblemesh::adapt::element_size(&mesh, 0);
+    let at_corner = (0..mesh.n_elements())
+        .filter(|&e| {
+            mesh.element(e)
+                .iter()
+                .any(|&v| mesh.nodes[v as usize] == [0.0, 0.0])
+        })
+        .collect::<Vec<_>>();
+    for &e in &at_corner {
+        assert!(
+            xi[e] > 1.0 && (h[e] / h0 - 0.25).abs() < 1e-12,
+            "corner element {e}: xi {}",
+            xi[e]
+        );
+    }
+    assert!(h.iter().any(|&x| x > h0), "no coarsening anywhere");
+}
