@@ -242,7 +242,7 @@ fn lshape_converges_like_n_to_minus_lambda_over_two() {
 fn thread_count_never_changes_a_bit() {
     let m = material(PlaneModel::PlaneStress);
     let (_, p) = manufactured_problem(m);
-    let mesh = rectangle(60, 50, [0.0, 0.0], [1.0, 1.0], 0.25, 9);
+    let mesh = rectangle(120, 120, [0.0, 0.0], [1.0, 1.0], 0.25, 9);
     let run = |threads| {
         rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
@@ -316,6 +316,56 @@ fn free_rigid_body_motion_is_a_user_error() {
             .contains("a translation along (0.000000, 1.000000)"),
         "{err}"
     );
+}
+
+#[test]
+fn a_hinge_is_a_mechanism() {
+    // Two unit squares touching at one corner: the upper one may rotate about (1, 1).
+    let mut mesh = rectangle(2, 2, [0.0, 0.0], [1.0, 1.0], 0.0, 0);
+    let off = mesh.nodes.len() as u32;
+    let upper = rectangle(2, 2, [1.0, 1.0], [2.0, 2.0], 0.0, 0);
+    mesh.nodes.extend(&upper.nodes);
+    mesh.elements.extend(
+        upper
+            .elements
+            .iter()
+            .map(|&v| if v == 0 { 8 } else { v + off }),
+    );
+    mesh.boundary.extend(
+        upper
+            .boundary
+            .iter()
+            .map(|&v| if v == 0 { 8 } else { v + off }),
+    );
+    mesh.boundary_markers
+        .extend(upper.boundary_markers.iter().map(|m| m + 10));
+    let p = Problem2 {
+        material: material(PlaneModel::PlaneStress),
+        bcs: vec![BoundaryCondition {
+            marker: 1,
+            kind: BcKind::Fixed,
+        }],
+        body_force: None,
+    };
+    let err = solve(&mesh, &p).unwrap_err();
+    assert!(
+        err.to_string().starts_with("rigid-body motion is free"),
+        "{err}"
+    );
+    let both = Problem2 {
+        bcs: vec![
+            BoundaryCondition {
+                marker: 1,
+                kind: BcKind::Fixed,
+            },
+            BoundaryCondition {
+                marker: 13,
+                kind: BcKind::Fixed,
+            },
+        ],
+        ..p
+    };
+    solve(&mesh, &both).unwrap();
 }
 
 #[test]

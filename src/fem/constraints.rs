@@ -6,7 +6,9 @@
 // Small fixed-size matrix kernels read best with explicit indices.
 #![allow(clippy::needless_range_loop)]
 
+use super::topology::NodeElements;
 use crate::error::Error;
+use crate::mesh::Mesh;
 
 /// Below this ratio of the two eigenvalues of Σ d dᵀ, the constrained directions of a node are
 /// taken as one (the averaged normal of a polyline that bends by less than about 5 degrees);
@@ -99,18 +101,18 @@ fn sym2_eigen(a: f64, b: f64, c: f64) -> (f64, f64, [f64; 2]) {
     (l1, l2, [v[0] / l, v[1] / l])
 }
 
-/// Checks that the held directions of every connected piece of the mesh stop its three
-/// rigid-body motions, and names the free motion otherwise.
+/// Checks that the held directions of every piece of the mesh stop its three rigid-body
+/// motions, and names the free motion otherwise. Pieces are connected through edges: two
+/// pieces that share only a vertex form a hinge, so each needs supports of its own.
 pub fn check_rigid_body(
-    nodes: &[[f64; 2]],
-    elements: &[u32],
+    mesh: &Mesh<2>,
     dofs: &[NodeDofs],
-    used: &[bool],
     supported_markers: &[i32],
 ) -> Result<(), Error> {
-    // Connected pieces by union-find over element vertices.
-    let n = nodes.len();
-    let mut parent: Vec<u32> = (0..n as u32).collect();
+    let nodes = &mesh.nodes;
+    let n_el = mesh.n_elements();
+    let adj = NodeElements::new(mesh);
+    let mut parent: Vec<u32> = (0..n_el as u32).collect();
     fn find(p: &mut [u32], mut x: u32) -> u32 {
         while p[x as usize] != x {
             p[x as usize] = p[p[x as usize] as usize];
@@ -118,21 +120,30 @@ pub fn check_rigid_body(
         }
         x
     }
-    for t in elements.chunks_exact(3) {
-        let r0 = find(&mut parent, t[0]);
-        for &v in &t[1..] {
-            let r = find(&mut parent, v);
-            if r != r0 {
-                parent[r as usize] = r0;
+    for (e, t) in mesh.elements().enumerate() {
+        for i in 0..3 {
+            let (a, b) = (t[i], t[(i + 1) % 3]);
+            for &f in adj.of(a as usize) {
+                if f as usize != e && mesh.element(f as usize).contains(&b) {
+                    let (r, s) = (find(&mut parent, e as u32), find(&mut parent, f));
+                    if r != s {
+                        parent[r.max(s) as usize] = r.min(s);
+                    }
+                }
             }
         }
     }
     let mut pieces: std::collections::BTreeMap<u32, Vec<usize>> = Default::default();
-    for v in 0..n {
-        if used[v] {
-            let r = find(&mut parent, v as u32);
-            pieces.entry(r).or_default().push(v);
-        }
+    for (e, t) in mesh.elements().enumerate() {
+        let r = find(&mut parent, e as u32);
+        pieces
+            .entry(r)
+            .or_default()
+            .extend(t.iter().map(|&v| v as usize));
+    }
+    for members in pieces.values_mut() {
+        members.sort_unstable();
+        members.dedup();
     }
     for members in pieces.values() {
         let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
@@ -271,7 +282,11 @@ mod tests {
 
     #[test]
     fn one_held_point_leaves_rotation_free() {
-        let nodes = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]];
+        let mesh = Mesh {
+            nodes: vec![[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]],
+            elements: vec![0, 1, 2],
+            ..Default::default()
+        };
         let held = NodeDofs {
             u0: [0.0; 2],
             dirs: [[0.0; 2]; 2],
@@ -284,15 +299,14 @@ mod tests {
             n_free: 2,
             first: 0,
         };
-        let err = check_rigid_body(&nodes, &[0, 1, 2], &[held, free, free], &[true; 3], &[1])
-            .unwrap_err();
+        let err = check_rigid_body(&mesh, &[held, free, free], &[1]).unwrap_err();
         assert_eq!(
             err.to_string(),
             "rigid-body motion is free: the supports on markers 1 leave a rotation about (0.000000, 0.000000) \
              unconstrained; add supports"
         );
         // Two held points stop everything.
-        check_rigid_body(&nodes, &[0, 1, 2], &[held, held, free], &[true; 3], &[1]).unwrap();
+        check_rigid_body(&mesh, &[held, held, free], &[1]).unwrap();
     }
 
     #[test]

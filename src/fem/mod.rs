@@ -273,7 +273,7 @@ pub fn solve(mesh: &Mesh<2>, problem: &Problem2) -> Result<Solution, Error> {
         d.first = n_dofs;
         n_dofs += d.n_free as u32;
     }
-    constraints::check_rigid_body(&mesh.nodes, &mesh.elements, &dofs, &used, &supported)?;
+    constraints::check_rigid_body(mesh, &dofs, &supported)?;
     let n = n_dofs as usize;
 
     // Loads as nodal forces in global axes.
