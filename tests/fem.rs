@@ -408,3 +408,10 @@ fn unknown_marker_and_bad_material_are_user_errors() {
         "[material] poisson = 0.5: must lie strictly between -1 and 0.5"
     );
 }
+
+#[test]
+fn von_mises_of_uniaxial_and_shear() {
+    let m = material(PlaneModel::PlaneStress);
+    assert!((bubblemesh::fem::von_mises([2.0, 0.0, 0.0], &m) - 2.0).abs() < 1e-15);
+    assert!((bubblemesh::fem::von_mises([0.0, 0.0, 1.0], &m) - 3f64.sqrt()).abs() < 1e-15);
+}

@@ -173,7 +173,38 @@ pub struct Solution {
     pub timings: Timings,
 }
 
+/// The von Mises stress of an in-plane stress (σxx, σyy, σxy); in plane strain σzz = ν (σxx + σyy)
+/// enters, in plane stress σzz = 0.
+pub fn von_mises(s: [f64; 3], material: &Material) -> f64 {
+    let szz = match material.model {
+        PlaneModel::PlaneStress => 0.0,
+        PlaneModel::PlaneStrain => material.poisson * (s[0] + s[1]),
+    };
+    let (a, b, c) = (s[0] - s[1], s[1] - szz, szz - s[0]);
+    (0.5 * (a * a + b * b + c * c) + 3.0 * s[2] * s[2]).sqrt()
+}
+
 /// Solves the problem on the mesh.
+///
+/// ```
+/// use bubblemesh::estimate::{estimate, Recovery};
+/// use bubblemesh::fem::{constant, solve, testmesh, BcKind, BoundaryCondition, Material, Problem2};
+///
+/// // A unit square fixed at the bottom (marker 1) and pulled up at the top (marker 3).
+/// let mesh = testmesh::rectangle(8, 8, [0.0, 0.0], [1.0, 1.0], 0.0, 0);
+/// let problem = Problem2 {
+///     material: Material::default(),
+///     bcs: vec![
+///         BoundaryCondition { marker: 1, kind: BcKind::Fixed },
+///         BoundaryCondition { marker: 3, kind: BcKind::Traction([constant(0.0), constant(1.0)]) },
+///     ],
+///     body_force: None,
+/// };
+/// let solution = solve(&mesh, &problem)?;
+/// let est = estimate(&mesh, &problem.material, &solution, Recovery::default())?;
+/// assert!(est.eta > 0.0 && est.eta < 0.5);
+/// # Ok::<(), bubblemesh::Error>(())
+/// ```
 ///
 /// Errors are the user's (`Error::input`): bad material constants, a marker no boundary edge
 /// carries, an inverted element, supports that leave rigid-body motion free.
