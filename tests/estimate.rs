@@ -161,3 +161,59 @@ fn lshape_sizes_refine_at_the_corner_and_coarsen_away() {
     }
     assert!(h.iter().any(|&x| x > h0), "no coarsening anywhere");
 }
+
+/// The L-shape mesh with nodes pulled towards the corner: ρ → ρ^γ along rays, ρ the max-norm
+/// distance, so the straight edges stay straight. γ > 1/λ gives the optimal rate of an adapted mesh.
+fn graded_lshape(n: usize, gamma: f64) -> Mesh<2> {
+    let mut mesh = lshape(n);
+    for p in &mut mesh.nodes {
+        let rho = p[0].abs().max(p[1].abs());
+        if rho > 0.0 {
+            let s = rho.powf(gamma - 1.0);
+            *p = [p[0] * s, p[1] * s];
+        }
+    }
+    mesh
+}
+
+#[test]
+fn graded_lshape_recovers_the_optimal_rate() {
+    let m = Material {
+        young: 1.0,
+        poisson: 0.3,
+        model: PlaneModel::PlaneStrain,
+        thickness: 1.0,
+    };
+    let ex: Arc<dyn ExactSolution> = Arc::new(LShapeMode1::new(&m));
+    let p = exact::problem(
+        ex.clone(),
+        m,
+        &[6],
+        &[(1, [0.0, -1.0]), (4, [1.0, 0.0]), (5, [0.0, 1.0])],
+    );
+    let mut points = Vec::new();
+    for n in [8, 16, 32, 64] {
+        let mesh = graded_lshape(n, 2.5);
+        let sol = solve(&mesh, &p).unwrap();
+        let exact = exact::energy_error(&mesh, &m, &sol, ex.as_ref());
+        let spr = estimate(&mesh, &m, &sol, Recovery::Spr).unwrap();
+        let l2 = estimate(&mesh, &m, &sol, Recovery::L2Projection).unwrap();
+        println!(
+            "graded L-shape n={n} dofs={} exact rel={:.4} theta spr={:.4} l2={:.4}",
+            sol.dofs,
+            exact.relative(),
+            spr.error_norm / exact.error_norm,
+            l2.error_norm / exact.error_norm
+        );
+        points.push((
+            sol.dofs as f64,
+            exact.error_norm,
+            spr.error_norm / exact.error_norm,
+        ));
+    }
+    let [(n1, e1, _), (n2, e2, t2)] = [points[2], points[3]];
+    let rate = (e2 / e1).ln() / (n2 / n1).ln();
+    println!("graded L-shape: rate {rate:.4}");
+    assert!((rate + 0.5).abs() < 0.1, "rate {rate}");
+    assert!((0.85..1.15).contains(&t2), "theta {t2}");
+}

@@ -482,6 +482,31 @@ mod tests {
     }
 
     #[test]
+    fn lshape_mode1_at_the_interface_example_corner() {
+        // The L of INTERFACE.md: (0,0)-(80,0)-(80,40)-(40,40)-(40,80)-(0,80), corner (40, 40).
+        let m = Material {
+            young: 1.0e5,
+            poisson: 0.3,
+            model: PlaneModel::PlaneStrain,
+            thickness: 1.0,
+        };
+        let ex = LShapeMode1::at(&m, [40.0, 40.0], 1.25 * PI);
+        for d in [0.5, 10.0, 40.0] {
+            let s = ex.stress([40.0 + d, 40.0]); // face y = 40, normal (0, 1)
+            assert!(
+                s[1].abs() < 1e-12 * s[0].abs() && s[2].abs() < 1e-12 * s[0].abs(),
+                "{s:?}"
+            );
+            let s = ex.stress([40.0, 40.0 + d]); // face x = 40, normal (1, 0)
+            assert!(
+                s[0].abs() < 1e-12 * s[1].abs() && s[2].abs() < 1e-12 * s[1].abs(),
+                "{s:?}"
+            );
+        }
+        check_consistency(&ex, &m, &[[10.0, 20.0], [70.0, 10.0], [20.0, 70.0]], 1e-6);
+    }
+
+    #[test]
     fn singular_quadrature_converges() {
         // ∫ r^(2λ−2) over the triangle (0,0), (1,0), (0,1) is finite; refinement must find it.
         let l = LShapeMode1::LAMBDA;
