@@ -118,7 +118,7 @@ fn patch_test_skew_rollers_and_pressure() {
         &mesh,
         &Problem2 {
             material: m,
-            bcs,
+            bcs: bcs.clone(),
             body_force: None,
         },
     )
@@ -135,6 +135,22 @@ fn patch_test_skew_rollers_and_pressure() {
             "{u:?} vs {ue:?}"
         );
     }
+    // The orientation of the boundary edges does not matter: the outward normal comes from
+    // the element behind each edge.
+    let mut flipped = mesh.clone();
+    for e in flipped.boundary.chunks_exact_mut(2) {
+        e.swap(0, 1);
+    }
+    let again = solve(
+        &flipped,
+        &Problem2 {
+            material: m,
+            bcs: bcs.clone(),
+            body_force: None,
+        },
+    )
+    .unwrap();
+    assert_eq!(again.displacement, sol.displacement);
     // Thickness scales stiffness and load alike: the energy is that of the plate.
     let area = mesh.measure();
     let want = (m.thickness * area * sigma * sigma / m.young).sqrt();
@@ -251,6 +267,21 @@ fn thread_count_never_changes_a_bit() {
             .install(|| solve(&mesh, &p).unwrap())
     };
     let (a, b) = (run(1), run(2));
+    for r in [
+        bubblemesh::estimate::Recovery::Spr,
+        bubblemesh::estimate::Recovery::L2Projection,
+    ] {
+        let est = |threads, sol| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| bubblemesh::estimate::estimate(&mesh, &m, sol, r).unwrap())
+        };
+        let (ea, eb) = (est(1, &a), est(2, &a));
+        assert_eq!(ea.recovered, eb.recovered);
+        assert_eq!(ea.element_errors, eb.element_errors);
+    }
     assert_eq!(a.displacement, b.displacement);
     assert_eq!(a.stress, b.stress);
     assert_eq!(a.energy_norm.to_bits(), b.energy_norm.to_bits());
