@@ -315,6 +315,12 @@ mod tests {
         let mut s = vals;
         s.sort_by(f64::total_cmp);
         assert!((s[0]).abs() < 1e-12 && (s[1] - 1.0).abs() < 1e-12 && (s[2] - 3.0).abs() < 1e-12);
-        let _ = v;
+        // The eigenvectors (columns) are orthonormal.
+        for a in 0..3 {
+            for b in 0..3 {
+                let d: f64 = (0..3).map(|k| v[k][a] * v[k][b]).sum();
+                assert!((d - if a == b { 1.0 } else { 0.0 }).abs() < 1e-12);
+            }
+        }
     }
 }

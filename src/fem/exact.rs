@@ -465,9 +465,6 @@ mod tests {
                         && s[2].abs() < 1e-12 * s[1].abs().max(1.0),
                     "{s:?}"
                 );
-                let u = ex.displacement([-r, r]);
-                let v = ex.displacement([-r, -r]);
-                let _ = (u, v);
             }
             // Mode I is symmetric about the bisector: mirrored points have mirrored displacements.
             let b = [-(0.5f64.sqrt()), 0.5f64.sqrt()];
