@@ -118,7 +118,7 @@ fn patch_test_skew_rollers_and_pressure() {
         &mesh,
         &Problem2 {
             material: m,
-            bcs,
+            bcs: bcs.clone(),
             body_force: None,
         },
     )
@@ -135,6 +135,22 @@ fn patch_test_skew_rollers_and_pressure() {
             "{u:?} vs {ue:?}"
         );
     }
+    // The orientation of the boundary edges does not matter: the outward normal comes from
+    // the element behind each edge.
+    let mut flipped = mesh.clone();
+    for e in flipped.boundary.chunks_exact_mut(2) {
+        e.swap(0, 1);
+    }
+    let again = solve(
+        &flipped,
+        &Problem2 {
+            material: m,
+            bcs: bcs.clone(),
+            body_force: None,
+        },
+    )
+    .unwrap();
+    assert_eq!(again.displacement, sol.displacement);
     // Thickness scales stiffness and load alike: the energy is that of the plate.
     let area = mesh.measure();
     let want = (m.thickness * area * sigma * sigma / m.young).sqrt();
@@ -242,7 +258,7 @@ fn lshape_converges_like_n_to_minus_lambda_over_two() {
 fn thread_count_never_changes_a_bit() {
     let m = material(PlaneModel::PlaneStress);
     let (_, p) = manufactured_problem(m);
-    let mesh = rectangle(60, 50, [0.0, 0.0], [1.0, 1.0], 0.25, 9);
+    let mesh = rectangle(120, 120, [0.0, 0.0], [1.0, 1.0], 0.25, 9);
     let run = |threads| {
         rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
@@ -251,6 +267,21 @@ fn thread_count_never_changes_a_bit() {
             .install(|| solve(&mesh, &p).unwrap())
     };
     let (a, b) = (run(1), run(2));
+    for r in [
+        bubblemesh::estimate::Recovery::Spr,
+        bubblemesh::estimate::Recovery::L2Projection,
+    ] {
+        let est = |threads, sol| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| bubblemesh::estimate::estimate(&mesh, &m, sol, r).unwrap())
+        };
+        let (ea, eb) = (est(1, &a), est(2, &a));
+        assert_eq!(ea.recovered, eb.recovered);
+        assert_eq!(ea.element_errors, eb.element_errors);
+    }
     assert_eq!(a.displacement, b.displacement);
     assert_eq!(a.stress, b.stress);
     assert_eq!(a.energy_norm.to_bits(), b.energy_norm.to_bits());
@@ -319,6 +350,56 @@ fn free_rigid_body_motion_is_a_user_error() {
 }
 
 #[test]
+fn a_hinge_is_a_mechanism() {
+    // Two unit squares touching at one corner: the upper one may rotate about (1, 1).
+    let mut mesh = rectangle(2, 2, [0.0, 0.0], [1.0, 1.0], 0.0, 0);
+    let off = mesh.nodes.len() as u32;
+    let upper = rectangle(2, 2, [1.0, 1.0], [2.0, 2.0], 0.0, 0);
+    mesh.nodes.extend(&upper.nodes);
+    mesh.elements.extend(
+        upper
+            .elements
+            .iter()
+            .map(|&v| if v == 0 { 8 } else { v + off }),
+    );
+    mesh.boundary.extend(
+        upper
+            .boundary
+            .iter()
+            .map(|&v| if v == 0 { 8 } else { v + off }),
+    );
+    mesh.boundary_markers
+        .extend(upper.boundary_markers.iter().map(|m| m + 10));
+    let p = Problem2 {
+        material: material(PlaneModel::PlaneStress),
+        bcs: vec![BoundaryCondition {
+            marker: 1,
+            kind: BcKind::Fixed,
+        }],
+        body_force: None,
+    };
+    let err = solve(&mesh, &p).unwrap_err();
+    assert!(
+        err.to_string().starts_with("rigid-body motion is free"),
+        "{err}"
+    );
+    let both = Problem2 {
+        bcs: vec![
+            BoundaryCondition {
+                marker: 1,
+                kind: BcKind::Fixed,
+            },
+            BoundaryCondition {
+                marker: 13,
+                kind: BcKind::Fixed,
+            },
+        ],
+        ..p
+    };
+    solve(&mesh, &both).unwrap();
+}
+
+#[test]
 fn unknown_marker_and_bad_material_are_user_errors() {
     let mesh = rectangle(2, 2, [0.0, 0.0], [1.0, 1.0], 0.0, 0);
     let bcs = vec![
@@ -357,4 +438,11 @@ fn unknown_marker_and_bad_material_are_user_errors() {
         solve(&mesh, &bad).unwrap_err().to_string(),
         "[material] poisson = 0.5: must lie strictly between -1 and 0.5"
     );
+}
+
+#[test]
+fn von_mises_of_uniaxial_and_shear() {
+    let m = material(PlaneModel::PlaneStress);
+    assert!((bubblemesh::fem::von_mises([2.0, 0.0, 0.0], &m) - 2.0).abs() < 1e-15);
+    assert!((bubblemesh::fem::von_mises([0.0, 0.0, 1.0], &m) - 3f64.sqrt()).abs() < 1e-15);
 }

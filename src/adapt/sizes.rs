@@ -2,6 +2,9 @@
 //! (eq. 15, ē the permissible error of eq. 14), h_new = h_i / ξ_i^(1/p) (eq. 16) with the change
 //! per step bounded, and nodal values of the new size for a background size field.
 
+// Small fixed-size matrix kernels read best with explicit indices.
+#![allow(clippy::needless_range_loop)]
+
 use crate::estimate::ErrorEstimate;
 use crate::fem::topology::NodeElements;
 use crate::mesh::Mesh;

@@ -2,6 +2,9 @@
 //! stresses (eq. 10-11, or by superconvergent patch recovery), the element errors ‖e_i‖ in
 //! energy norm (eq. 9), and the relative error η (eq. 12) of the whole mesh.
 
+// Small fixed-size matrix kernels read best with explicit indices.
+#![allow(clippy::needless_range_loop)]
+
 mod projection;
 mod spr;
 

@@ -1,6 +1,9 @@
 //! The global L2 projection of eq. 10-11 with P = N: M σ̄* = ∫ Nᵀ σ_h, M the consistent scalar
 //! mass matrix (A/12)(1 + δ_ab) per element, solved once for the three stress components.
 
+// Small fixed-size matrix kernels read best with explicit indices.
+#![allow(clippy::needless_range_loop)]
+
 use crate::error::Error;
 use crate::fem::linsolve::{solve_spd, SpdError};
 use crate::mesh::Mesh;

@@ -3,6 +3,9 @@
 //! (their superconvergent points) by least squares; interior nodes take their own patch's value,
 //! boundary nodes the mean of the fits of the interior patches that contain them.
 
+// Small fixed-size matrix kernels read best with explicit indices.
+#![allow(clippy::needless_range_loop)]
+
 use super::nodal_average;
 use crate::fem::topology::{boundary_nodes, NodeElements};
 use crate::mesh::Mesh;
@@ -67,7 +70,7 @@ fn fit(mesh: &Mesh<2>, adj: &NodeElements, stress: &[[f64; 3]], v: usize) -> Opt
         - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0])
         + a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0]);
     // The scaled normal matrix has entries of order n; a tiny determinant means collinear centroids.
-    if !(det > 1e-8 * (patch.len() as f64).powi(3)) {
+    if det.is_nan() || det <= 1e-8 * (patch.len() as f64).powi(3) {
         return None;
     }
     let inv = |r: [f64; 3]| {

@@ -2,6 +2,9 @@
 //! stiffness t·A·BᵀDB and the constant element stress σ = D B u (eq. 4-5 of the paper).
 //! Stress and strain are in Voigt order (xx, yy, xy) with engineering shear strain γxy.
 
+// Small fixed-size matrix kernels read best with explicit indices.
+#![allow(clippy::needless_range_loop)]
+
 use super::{Material, PlaneModel};
 
 /// The 3×3 elasticity matrix D of the material (σ = D ε, ε = (εxx, εyy, γxy)).

@@ -2,6 +2,9 @@
 //! quadrature, to measure convergence rates and estimator effectivities: a smooth manufactured
 //! field and the Szabo–Babuska L-shape (Williams mode I eigenfunction at a 270° re-entrant corner).
 
+// Small fixed-size matrix kernels read best with explicit indices.
+#![allow(clippy::needless_range_loop)]
+
 use super::{element, BcKind, BoundaryCondition, Field, Material, PlaneModel, Problem2, Solution};
 use crate::mesh::Mesh;
 use rayon::prelude::*;
@@ -318,6 +321,17 @@ impl LShapeMode1 {
         }
     }
 
+    /// The same solution at another 270° corner: `corner`, and the direction `bisector`
+    /// (radians) of the material wedge's bisector. For the L of INTERFACE.md (corner (40, 40),
+    /// the square (40, 80)² removed) the bisector is 5π/4.
+    pub fn at(material: &Material, corner: [f64; 2], bisector: f64) -> Self {
+        LShapeMode1 {
+            corner,
+            bisector,
+            ..Self::new(material)
+        }
+    }
+
     // Local polar coordinates about the corner, angle measured from the bisector.
     fn polar(&self, x: [f64; 2]) -> (f64, f64) {
         let (dx, dy) = (x[0] - self.corner[0], x[1] - self.corner[1]);
@@ -451,9 +465,6 @@ mod tests {
                         && s[2].abs() < 1e-12 * s[1].abs().max(1.0),
                     "{s:?}"
                 );
-                let u = ex.displacement([-r, r]);
-                let v = ex.displacement([-r, -r]);
-                let _ = (u, v);
             }
             // Mode I is symmetric about the bisector: mirrored points have mirrored displacements.
             let b = [-(0.5f64.sqrt()), 0.5f64.sqrt()];
@@ -465,6 +476,31 @@ mod tests {
             let ur = [2.0 * ud * b[0] - u[0], 2.0 * ud * b[1] - u[1]];
             assert!((ur[0] - um[0]).abs() < 1e-12 && (ur[1] - um[1]).abs() < 1e-12);
         }
+    }
+
+    #[test]
+    fn lshape_mode1_at_the_interface_example_corner() {
+        // The L of INTERFACE.md: (0,0)-(80,0)-(80,40)-(40,40)-(40,80)-(0,80), corner (40, 40).
+        let m = Material {
+            young: 1.0e5,
+            poisson: 0.3,
+            model: PlaneModel::PlaneStrain,
+            thickness: 1.0,
+        };
+        let ex = LShapeMode1::at(&m, [40.0, 40.0], 1.25 * PI);
+        for d in [0.5, 10.0, 40.0] {
+            let s = ex.stress([40.0 + d, 40.0]); // face y = 40, normal (0, 1)
+            assert!(
+                s[1].abs() < 1e-12 * s[0].abs() && s[2].abs() < 1e-12 * s[0].abs(),
+                "{s:?}"
+            );
+            let s = ex.stress([40.0, 40.0 + d]); // face x = 40, normal (1, 0)
+            assert!(
+                s[0].abs() < 1e-12 * s[1].abs() && s[2].abs() < 1e-12 * s[1].abs(),
+                "{s:?}"
+            );
+        }
+        check_consistency(&ex, &m, &[[10.0, 20.0], [70.0, 10.0], [20.0, 70.0]], 1e-6);
     }
 
     #[test]

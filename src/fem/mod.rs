@@ -2,6 +2,9 @@
 //! L u = Sᵀ D S u = f of the paper's eq. 4-5 discretised by u_h = N ū (eq. 7), assembled in
 //! parallel and solved by sparse Cholesky. `exact` holds closed-form solutions for the tests.
 
+// Small fixed-size matrix kernels read best with explicit indices.
+#![allow(clippy::needless_range_loop)]
+
 pub mod constraints;
 pub mod element;
 pub mod exact;
@@ -170,7 +173,38 @@ pub struct Solution {
     pub timings: Timings,
 }
 
+/// The von Mises stress of an in-plane stress (σxx, σyy, σxy); in plane strain σzz = ν (σxx + σyy)
+/// enters, in plane stress σzz = 0.
+pub fn von_mises(s: [f64; 3], material: &Material) -> f64 {
+    let szz = match material.model {
+        PlaneModel::PlaneStress => 0.0,
+        PlaneModel::PlaneStrain => material.poisson * (s[0] + s[1]),
+    };
+    let (a, b, c) = (s[0] - s[1], s[1] - szz, szz - s[0]);
+    (0.5 * (a * a + b * b + c * c) + 3.0 * s[2] * s[2]).sqrt()
+}
+
 /// Solves the problem on the mesh.
+///
+/// ```
+/// use bubblemesh::estimate::{estimate, Recovery};
+/// use bubblemesh::fem::{constant, solve, testmesh, BcKind, BoundaryCondition, Material, Problem2};
+///
+/// // A unit square fixed at the bottom (marker 1) and pulled up at the top (marker 3).
+/// let mesh = testmesh::rectangle(8, 8, [0.0, 0.0], [1.0, 1.0], 0.0, 0);
+/// let problem = Problem2 {
+///     material: Material::default(),
+///     bcs: vec![
+///         BoundaryCondition { marker: 1, kind: BcKind::Fixed },
+///         BoundaryCondition { marker: 3, kind: BcKind::Traction([constant(0.0), constant(1.0)]) },
+///     ],
+///     body_force: None,
+/// };
+/// let solution = solve(&mesh, &problem)?;
+/// let est = estimate(&mesh, &problem.material, &solution, Recovery::default())?;
+/// assert!(est.eta > 0.0 && est.eta < 0.5);
+/// # Ok::<(), bubblemesh::Error>(())
+/// ```
 ///
 /// Errors are the user's (`Error::input`): bad material constants, a marker no boundary edge
 /// carries, an inverted element, supports that leave rigid-body motion free.
@@ -194,7 +228,7 @@ pub fn solve(mesh: &Mesh<2>, problem: &Problem2) -> Result<Solution, Error> {
     }
     for e in 0..n_el {
         let a = mesh.signed_area(e);
-        if !(a > 0.0) {
+        if a.is_nan() || a <= 0.0 {
             return Err(Error::input(format!(
                 "element {e} has non-positive area {a:e}: elements must be counter-clockwise and not degenerate"
             )));
@@ -270,7 +304,7 @@ pub fn solve(mesh: &Mesh<2>, problem: &Problem2) -> Result<Solution, Error> {
         d.first = n_dofs;
         n_dofs += d.n_free as u32;
     }
-    constraints::check_rigid_body(&mesh.nodes, &mesh.elements, &dofs, &used, &supported)?;
+    constraints::check_rigid_body(mesh, &dofs, &supported)?;
     let n = n_dofs as usize;
 
     // Loads as nodal forces in global axes.
@@ -278,7 +312,7 @@ pub fn solve(mesh: &Mesh<2>, problem: &Problem2) -> Result<Solution, Error> {
     let t = mat.thickness;
     let mut opposite = None;
     for bc in &problem.bcs {
-        let load: Box<dyn Fn([f64; 2], [f64; 2]) -> [f64; 2]> = match &bc.kind {
+        let load: EdgeLoad = match &bc.kind {
             BcKind::Traction(tr) => {
                 let tr = tr.clone();
                 Box::new(move |x, _| [tr[0](x), tr[1](x)])
@@ -403,6 +437,9 @@ pub fn solve(mesh: &Mesh<2>, problem: &Problem2) -> Result<Solution, Error> {
         },
     })
 }
+
+/// A load on a boundary edge as a function of the point and the outward normal.
+type EdgeLoad = Box<dyn Fn([f64; 2], [f64; 2]) -> [f64; 2]>;
 
 /// One element's reduced stiffness and load on its free unknowns.
 struct ElementContribution {
