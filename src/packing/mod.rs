@@ -168,6 +168,9 @@ struct Neighbours<const D: usize> {
 
 const SKIN: f64 = 0.1;
 
+/// Fewest bubbles per parallel task: below this, waking threads costs more than it saves.
+const PAR_MIN: usize = 2048;
+
 impl<const D: usize> Neighbours<D> {
     fn build(b: &Bubbles<D>) -> Self {
         let tree = KdTree::new(&b.pos);
@@ -175,6 +178,7 @@ impl<const D: usize> Neighbours<D> {
         // reaches the smaller, since RANGE (r_i + r_j) <= 2 RANGE r_i when r_j <= r_i
         let half: Vec<Vec<u32>> = (0..b.len())
             .into_par_iter()
+            .with_min_len(PAR_MIN)
             .map(|i| {
                 let ri = b.radius[i];
                 let mut out = Vec::new();
@@ -221,7 +225,9 @@ impl<const D: usize> Neighbours<D> {
             rows.push(a);
             rest = r;
         }
-        rows.par_iter_mut().for_each(|r| r.sort_unstable());
+        rows.par_iter_mut()
+            .with_min_len(PAR_MIN)
+            .for_each(|r| r.sort_unstable());
         Neighbours {
             start: count,
             list,
@@ -234,7 +240,7 @@ impl<const D: usize> Neighbours<D> {
     }
 
     fn stale(&self, b: &Bubbles<D>) -> bool {
-        (0..b.len()).into_par_iter().any(|i| {
+        (0..b.len()).into_par_iter().with_min_len(PAR_MIN).any(|i| {
             let d2 = crate::geometry::dist2(b.pos[i], self.anchor[i]);
             let lim = 0.5 * SKIN * RANGE * b.radius[i];
             d2 > lim * lim
@@ -349,6 +355,7 @@ pub fn relax<const D: usize, G: PackingDomain<D>>(
             // stage positions and velocities of the integrated bubbles
             let stage: Vec<([f64; D], [f64; D])> = (0..m)
                 .into_par_iter()
+                .with_min_len(PAR_MIN)
                 .map(|t| {
                     let i = idx[t] as usize;
                     let (mut x, mut v) = (b.pos[i], b.vel[i]);
@@ -370,6 +377,7 @@ pub fn relax<const D: usize, G: PackingDomain<D>>(
                 .zip(ov.par_iter_mut())
                 .zip(f0.par_iter_mut())
                 .enumerate()
+                .with_min_len(PAR_MIN)
                 .for_each(|(t, ((dx, dv), fmag))| {
                     let i = idx[t] as usize;
                     let f = force_on(i, xs_ref, b, &nb, dom);
@@ -386,6 +394,7 @@ pub fn relax<const D: usize, G: PackingDomain<D>>(
         let w = dt / 6.0;
         let results: Vec<Result<([f64; D], [f64; D], f64, bool)>> = (0..m)
             .into_par_iter()
+            .with_min_len(PAR_MIN)
             .map(|t| {
                 let i = idx[t] as usize;
                 let old = b.pos[i];
@@ -453,6 +462,7 @@ pub fn population_control<const D: usize, G: PackingDomain<D>>(
     // (at r0) but not the next ring (at sqrt(3) r0)
     let near: Vec<Vec<(u32, f64)>> = (0..n)
         .into_par_iter()
+        .with_min_len(PAR_MIN)
         .map(|i| {
             let mut out = Vec::new();
             let ri = b.radius[i];
