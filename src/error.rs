@@ -52,7 +52,9 @@ impl Error {
         match self {
             Error::Input(m) => Error::Input(format!("{context}: {m}")),
             Error::Internal(m) => Error::Internal(format!("{context}: {m}")),
-            e @ Error::Io { .. } => e,
+            Error::Io { path, source } => {
+                Error::Input(format!("{context}: {}: {source}", path.display()))
+            }
         }
     }
 }

@@ -232,3 +232,96 @@ fn bad_input_exits_2_with_one_line_and_no_file() {
         assert!(leftovers.is_empty(), "{leftovers:?}");
     }
 }
+
+#[test]
+fn more_bad_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let sq = "outer = [[0,0],[1,0],[1,1],[0,1]]";
+    let cases: Vec<(String, &str)> = vec![
+        (format!("dimension = 2\n[geometry]\nouter = [[0,0],[1,0],[0.5,0.5],[1,1],[0,1],[0.5,0.5]]\n[size]\nh = 0.1\n"), "p.toml: geometry.outer: vertices 2 and 5 coincide at (0.5, 0.5)"),
+        (format!("dimension = 2\n[geometry]\n{sq}\nholes = [[[0.1,0.1],[0.5,0.1],[0.5,0.5]], [[0.3,0.05],[0.6,0.3],[0.3,0.3]]]\n[size]\nh = 0.1\n"), "p.toml: geometry.holes[1] edge 0 crosses geometry.holes[0] edge 0"),
+        (format!("dimension = 2\n[geometry]\nouter = [[0,0],[1,nan],[1,1],[0,1]]\n[size]\nh = 0.1\n"), "p.toml: geometry.outer: vertex 1 has a non-finite coordinate"),
+        (format!("dimension = 2\n[geometry]\n{sq}\nmarkers = [1, 2]\n[size]\nh = 0.1\n"), "p.toml: geometry.markers: 2 markers for 4 edges"),
+        (format!("dimension = 2\n[geometry]\n{sq}\n[size]\nh = 0.1\ngrading = -1\n"), "p.toml: size.grading = -1: must be positive"),
+        (format!("dimension = 2\n[geometry]\n{sq}\n[size]\nexpr = \"0.1 + foo(x)\"\n"), "p.toml: size.expr: unknown name 'foo'"),
+        (format!("dimension = 2\n[geometry]\n{sq}\n[size]\nbackground = \"missing.msh\"\n"), "p.toml: missing.msh"),
+        (format!("dimension = 2\n[geometry]\nfile = \"bad.poly\"\n[size]\nh = 0.1\n"), "p.toml: "),
+        (format!("dimension = 2\n[geometry]\n{sq}\n[size]\nh = 0.1\n[packing]\niterations = -3\n"), "p.toml:7:"),
+    ];
+    std::fs::write(
+        dir.path().join("bad.poly"),
+        "4 2 0 0\n1 0 0\n2 1 0\n3 1 1\n4 0 1\n4 1\n1 1 2 1\n2 2 3 1\n3 3 4\n",
+    )
+    .unwrap();
+    for (text, want) in &cases {
+        std::fs::write(dir.path().join("p.toml"), text).unwrap();
+        let o = bin()
+            .current_dir(dir.path())
+            .args(["mesh", "p.toml", "-o", "out.vtu"])
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{text}: {err}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(
+            err.starts_with(&format!("bubblemesh: {want}")),
+            "got: {err}\nwant: {want}"
+        );
+        assert!(!dir.path().join("out.vtu").exists());
+    }
+}
+
+#[test]
+fn poly_geometry_and_background_size() {
+    let dir = tempfile::tempdir().unwrap();
+    // a square with a square hole, segments in mixed directions, one hole point
+    std::fs::write(
+        dir.path().join("d.poly"),
+        "# square with a hole\n8 2 0 1\n1 0 0 1\n2 2 0 1\n3 2 2 1\n4 0 2 1\n5 0.5 0.5 2\n6 1.5 0.5 2\n7 1.5 1.5 2\n8 0.5 1.5 2\n\
+         8 1\n1 1 2 11\n2 3 2 12\n3 3 4 13\n4 4 1 14\n5 5 6 20\n6 6 7 20\n7 7 8 20\n8 8 5 20\n1\n1 1.0 1.0\n",
+    )
+    .unwrap();
+    std::fs::write(
+        dir.path().join("p.toml"),
+        "dimension = 2\n[geometry]\nfile = \"d.poly\"\n[size]\nexpr = \"0.05 + 0.05*x\"\n",
+    )
+    .unwrap();
+    let st = bin()
+        .current_dir(dir.path())
+        .args(["mesh", "p.toml", "-o", "m.msh", "--quiet"])
+        .status()
+        .unwrap();
+    assert!(st.success());
+    let (m, _) = bubblemesh::io::read_mesh::<2>(&dir.path().join("m.msh")).unwrap();
+    assert!((m.measure() - 3.0).abs() < 1e-9, "{}", m.measure());
+    let markers: HashSet<i32> = m.boundary_markers.iter().copied().collect();
+    assert_eq!(markers, [11, 12, 13, 14, 20].into_iter().collect());
+    // that mesh, with nodal sizes h = 0.04 + 0.02 y, as a background field for the next one
+    let data = bubblemesh::io::MeshData {
+        point_data: vec![bubblemesh::io::DataArray::scalar(
+            "size",
+            m.nodes.iter().map(|p| 0.04 + 0.02 * p[1]).collect(),
+        )],
+        cell_data: vec![],
+    };
+    bubblemesh::io::write_mesh(&dir.path().join("bg.msh"), &m, &data).unwrap();
+    std::fs::write(
+        dir.path().join("q.toml"),
+        "dimension = 2\n[geometry]\nfile = \"d.poly\"\n[size]\nbackground = \"bg.msh\"\n",
+    )
+    .unwrap();
+    let o = bin()
+        .current_dir(dir.path())
+        .args(["mesh", "q.toml", "-o", "n.vtu", "--json"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (n, _) = bubblemesh::io::read_mesh::<2>(&dir.path().join("n.vtu")).unwrap();
+    assert!((n.measure() - 3.0).abs() < 1e-9);
+    // the edges follow the background's sizes
+    let rep =
+        bubblemesh::mesh::quality::QualityReport::new(&n, Some(&|p: &[f64; 2]| 0.04 + 0.02 * p[1]));
+    let sr = rep.size_ratio.unwrap();
+    assert!(sr.frac_in_07_14 > 0.9, "{sr:?}");
+    assert!((sr.mean - 1.0).abs() < 0.1, "{sr:?}");
+}
