@@ -237,6 +237,37 @@ fn write_v22<const D: usize>(
     write_data(w, mesh, data, &groups)
 }
 
+/// The domain element each boundary element bounds (`usize::MAX` if none).
+fn boundary_owners<const D: usize>(mesh: &Mesh<D>) -> Vec<usize> {
+    let key = |nodes: &[u32]| {
+        let mut k = [u32::MAX; 3];
+        k[..nodes.len()].copy_from_slice(nodes);
+        k[..nodes.len()].sort_unstable();
+        k
+    };
+    let mut at: HashMap<[u32; 3], usize> = HashMap::with_capacity(mesh.n_boundary());
+    for (b, nodes) in mesh.boundary_elements().enumerate() {
+        at.insert(key(nodes), b);
+    }
+    let mut owner = vec![usize::MAX; mesh.n_boundary()];
+    let mut facet = [0u32; 3];
+    for (e, el) in mesh.elements().enumerate() {
+        for skip in 0..el.len() {
+            let mut n = 0;
+            for (k, &v) in el.iter().enumerate() {
+                if k != skip {
+                    facet[n] = v;
+                    n += 1;
+                }
+            }
+            if let Some(&b) = at.get(&key(&facet[..n])) {
+                owner[b] = e;
+            }
+        }
+    }
+    owner
+}
+
 fn write_data<const D: usize>(
     w: &mut dyn Write,
     mesh: &Mesh<D>,
@@ -270,12 +301,22 @@ fn write_data<const D: usize>(
         }
         writeln!(w, "$EndNodeData")?;
     }
+    let owner = if data.cell_data.is_empty() {
+        Vec::new()
+    } else {
+        boundary_owners(mesh)
+    };
     for a in &data.cell_data {
-        header(w, "ElementData", a, mesh.n_elements())?;
-        // In block order, since meshio ignores the ids and takes the rows in file order.
-        for g in groups.iter().filter(|g| !g.boundary) {
-            for &e in &g.members {
-                row(w, e + 1, a.item(e))?;
+        header(w, "ElementData", a, mesh.n_elements() + mesh.n_boundary())?;
+        // Every element, in block order: meshio ignores the ids, takes the rows in file order
+        // and wants one per element. A boundary element repeats the value of its element.
+        for g in groups {
+            for &i in &g.members {
+                let e = if g.boundary { owner[i] } else { i };
+                match e {
+                    usize::MAX => row(w, element_id(mesh, g, i), &vec![0.0; a.components])?,
+                    e => row(w, element_id(mesh, g, i), a.item(e))?,
+                }
             }
         }
         writeln!(w, "$EndElementData")?;
@@ -349,6 +390,20 @@ fn parse_msh(name: &str, text: &str) -> Result<RawMesh> {
     }
     if !saw_nodes {
         return Err(Error::input(format!("{name}: no $Nodes section")));
+    }
+    // 4.1 groups elements by entity; their ids give back the order they were written in.
+    for block in &mut r.raw.cells {
+        let k = block.nodes_per;
+        let mut order: Vec<usize> = (0..block.ids.len()).collect();
+        order.sort_by_key(|&i| block.ids[i]);
+        if order.iter().enumerate().any(|(a, &b)| a != b) {
+            block.conn = order
+                .iter()
+                .flat_map(|&i| block.conn[i * k..(i + 1) * k].to_vec())
+                .collect();
+            block.tags = order.iter().map(|&i| block.tags[i]).collect();
+            block.ids = order.iter().map(|&i| block.ids[i]).collect();
+        }
     }
     Ok(r.raw)
 }

@@ -1,0 +1,551 @@
+//! Mesh formats: round trips through every writer and reader, meshio and gmsh reading what we
+//! write, malformed files reported by file and line, and atomic writes.
+
+mod io_support;
+
+use std::path::{Path, PathBuf};
+
+use bubblemesh::io::{
+    read_mesh, read_mesh_any, read_node, read_poly, write_atomic, write_mesh, write_mesh_with,
+    AnyMesh, DataArray, MeshData, MshVersion, WriteOptions,
+};
+use bubblemesh::{Mesh, Mesh2, Mesh3};
+use io_support::{grid2, grid3, python, run_python};
+
+fn data_for<const D: usize>(m: &Mesh<D>) -> MeshData {
+    let n = m.nodes.len();
+    let ne = m.n_elements();
+    MeshData {
+        point_data: vec![
+            DataArray::scalar("size", (0..n).map(|i| 0.5 + i as f64 / 7.0).collect()),
+            DataArray::new(
+                "displacement",
+                D,
+                (0..n * D).map(|i| (i as f64).sin()).collect(),
+            ),
+        ],
+        cell_data: vec![DataArray::scalar(
+            "error",
+            (0..ne).map(|e| 1e-3 * (e + 1) as f64).collect(),
+        )],
+    }
+}
+
+fn close(a: &[f64], b: &[f64]) -> bool {
+    a.len() == b.len()
+        && a.iter()
+            .zip(b)
+            .all(|(x, y)| x == y || (x - y).abs() <= 1e-15 * x.abs().max(1.0))
+}
+
+fn check_same<const D: usize>(a: &Mesh<D>, b: &Mesh<D>, markers: bool) {
+    assert_eq!(a.nodes, b.nodes, "nodes");
+    assert_eq!(a.elements, b.elements, "elements");
+    if markers {
+        assert_eq!(a.element_tags, b.element_tags, "element tags");
+        assert_eq!(a.boundary, b.boundary, "boundary");
+        assert_eq!(a.boundary_markers, b.boundary_markers, "markers");
+    }
+}
+
+/// Reads back `path` and compares the mesh (markers unless VTU) and, where kept, the data.
+fn round_trip<const D: usize>(
+    dir: &Path,
+    name: &str,
+    m: &Mesh<D>,
+    data: &MeshData,
+    options: WriteOptions,
+) {
+    let path = dir.join(name);
+    write_mesh_with(&path, m, data, options).unwrap();
+    let (back, bdata) = read_mesh::<D>(&path).unwrap();
+    let vtu = name.ends_with(".vtu");
+    check_same(m, &back, !vtu);
+    if name.ends_with(".msh") || vtu {
+        let size = bdata.point("size").expect("size read back");
+        assert!(
+            close(&size.values, &data.point("size").unwrap().values),
+            "{name}: size"
+        );
+        let err = bdata.cell("error").expect("error read back");
+        assert!(
+            close(&err.values, &data.cell("error").unwrap().values),
+            "{name}: error"
+        );
+        let disp = bdata.point("displacement").unwrap();
+        if vtu || D == 3 {
+            assert!(close(
+                &disp.values,
+                &data.point("displacement").unwrap().values
+            ));
+        } else {
+            // .msh pads 2D vectors with z = 0 so that Gmsh shows them as vectors.
+            assert_eq!(disp.components, 3);
+        }
+    }
+}
+
+#[test]
+fn round_trip_every_format_2d_and_3d() {
+    let dir = tempfile::tempdir().unwrap();
+    let m2 = grid2(5, 4, 2.0, 1.0, 0.3);
+    let m3 = grid3(3, 1.0, 0.3);
+    let (d2, d3) = (data_for(&m2), data_for(&m3));
+    let v22 = WriteOptions {
+        msh_version: MshVersion::V22,
+    };
+    for name in ["a.msh", "a.vtu", "a.mesh", "a.node"] {
+        round_trip(dir.path(), name, &m2, &d2, WriteOptions::default());
+        round_trip(
+            dir.path(),
+            &format!("b{name}"),
+            &m3,
+            &d3,
+            WriteOptions::default(),
+        );
+    }
+    round_trip(dir.path(), "c22.msh", &m2, &d2, v22);
+    round_trip(dir.path(), "d22.msh", &m3, &d3, v22);
+    // The dimension is found from the file.
+    assert!(matches!(
+        read_mesh_any(&dir.path().join("ba.msh")).unwrap().0,
+        AnyMesh::Three(_)
+    ));
+    assert!(matches!(
+        read_mesh_any(&dir.path().join("a.vtu")).unwrap().0,
+        AnyMesh::Two(_)
+    ));
+    let e = read_mesh::<2>(&dir.path().join("ba.vtu"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.ends_with("ba.vtu: the file holds tetrahedra where a 2D mesh was expected"),
+        "{e}"
+    );
+}
+
+#[test]
+fn triangle_files_and_poly() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = grid2(3, 2, 3.0, 2.0, 0.0);
+    let node = dir.path().join("t.node");
+    write_mesh(&node, &m, &MeshData::none()).unwrap();
+    assert!(dir.path().join("t.ele").exists() && dir.path().join("t.poly").exists());
+    let pts = read_node(&node).unwrap();
+    assert_eq!((pts.dim, pts.len(), pts.first_index), (2, 12, 1));
+    assert_eq!(pts.points::<2>().unwrap(), m.nodes);
+    let poly = read_poly(&dir.path().join("t.poly")).unwrap();
+    assert_eq!(poly.vertices, m.nodes);
+    assert_eq!(poly.segment_markers, m.boundary_markers);
+
+    // A hand-written 0-based .poly with its own vertices, comments, a hole and region lines.
+    let p = dir.path().join("h.poly");
+    std::fs::write(
+        &p,
+        "# square with a square hole\n8 2 0 1\n0 0 0 1\n1 4 0 1\n2 4 4 1\n3 0 4 1\n\
+         4 1 1 2\n5 2 1 2\n6 2 2 2\n7 1 2 2\n8 1\n0 0 1 1\n1 1 2 1\n2 2 3 1\n3 3 0 1\n\
+         4 4 5 7\n5 5 6 7\n6 6 7 7\n7 7 4 7\n1\n0 1.5 1.5\n1\n0 3 3 5 0.1\n",
+    )
+    .unwrap();
+    let poly = read_poly(&p).unwrap();
+    assert_eq!(poly.vertices.len(), 8);
+    assert_eq!(poly.vertex_markers[4], 2);
+    assert_eq!(poly.segments[4], [4, 5]);
+    assert_eq!(poly.segment_markers, vec![1, 1, 1, 1, 7, 7, 7, 7]);
+    assert_eq!(poly.holes, vec![[1.5, 1.5]]);
+
+    // A TetGen-style 3D .node with an attribute and no markers.
+    let p = dir.path().join("p3.node");
+    std::fs::write(&p, "3 3 1 0\n1 0 0 0 9\n2 1 0 0 9\n3 0 1 0.5 9\n").unwrap();
+    let pts = read_node(&p).unwrap();
+    assert_eq!(
+        pts.points::<3>().unwrap(),
+        vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.5]]
+    );
+}
+
+fn err_of(dir: &Path, name: &str, text: &str) -> String {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    let e = if name.ends_with(".poly") {
+        read_poly(&p).map(|_| ()).unwrap_err()
+    } else if name.ends_with(".node") && !dir.join(name).with_extension("ele").exists() {
+        read_node(&p).map(|_| ()).unwrap_err()
+    } else {
+        read_mesh_any(&p).map(|_| ()).unwrap_err()
+    };
+    assert!(e.is_input(), "{e}");
+    let s = e.to_string();
+    // Messages start with the path as given; compare what follows the directory.
+    s.strip_prefix(&format!("{}/", dir.display()))
+        .unwrap_or(&s)
+        .to_string()
+}
+
+#[test]
+fn malformed_files_name_file_and_line() {
+    let d = tempfile::tempdir().unwrap();
+    let d = d.path();
+    let head = "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n";
+    let cases: Vec<(&str, String, &str)> = vec![
+        (
+            "short.msh",
+            format!("{head}$Nodes\n1 3 1 3\n2 1 0 3\n1\n2\n3\n0 0 0\n1 0\n"),
+            "short.msh:11: expected 3 numbers, found 2",
+        ),
+        (
+            "count.msh",
+            format!("{head}$Nodes\n1 3 1 3\n"),
+            "count.msh: unexpected end of file, expected a node block header",
+        ),
+        (
+            "bin.msh",
+            "$MeshFormat\n4.1 1 8\n$EndMeshFormat\n".into(),
+            "bin.msh:2: binary .msh files are not supported; save as ASCII (Gmsh: -save_all -format msh41)",
+        ),
+        (
+            "ver.msh",
+            "$MeshFormat\n3.0 0 8\n$EndMeshFormat\n".into(),
+            "ver.msh:2: MSH version 3.0 is not supported; write 4.1 or 2.2 ASCII",
+        ),
+        (
+            "undef.msh",
+            format!(
+                "{head}$Nodes\n1 3 1 3\n2 1 0 3\n1\n2\n3\n0 0 0\n1 0 0\n0 1 0\n$EndNodes\n\
+                 $Elements\n1 1 1 1\n2 1 2 1\n1 1 2 9\n$EndElements\n"
+            ),
+            "undef.msh:17: element refers to undefined node 9",
+        ),
+        (
+            "word.msh",
+            "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n1\n1 0 zero 0\n$EndNodes\n".into(),
+            "word.msh:6: 'zero' is not a valid number",
+        ),
+        (
+            "noend.msh",
+            format!("{head}$Nodes\n0 0 0 0\n$Elements\n"),
+            "noend.msh:6: expected $EndNodes, found '$Elements'",
+        ),
+        ("garbage.msh", "hello\n".into(), "garbage.msh:1: expected a section like $Nodes, found 'hello'"),
+        ("bad.node", "3 2 0 0\n1 0 0\n2 1\n".into(), "bad.node:3: expected 3 numbers, found 2"),
+        ("dim.node", "3 4 0 0\n".into(), "dim.node:1: dimension 4: expected 2 or 3"),
+        ("order.node", "2 2 0 0\n1 0 0\n3 1 1\n".into(), "order.node:3: vertex numbered 3, expected 2"),
+        (
+            "seg.poly",
+            "3 2 0 0\n1 0 0\n2 1 0\n3 0 1\n2 0\n1 1 2\n2 2 4\n".into(),
+            "seg.poly:7: vertex 4 does not exist (vertices are 1..=3)",
+        ),
+        (
+            "bin.vtu",
+            "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\">\n<UnstructuredGrid>\n\
+             <Piece NumberOfPoints=\"1\" NumberOfCells=\"0\">\n<Points>\n\
+             <DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"binary\">AAAA</DataArray>\n"
+                .into(),
+            "bin.vtu:6: DataArray format \"binary\" is not supported; write ASCII (meshio: binary=False)",
+        ),
+        (
+            "nan.vtu",
+            "<VTKFile type=\"UnstructuredGrid\"><UnstructuredGrid>\n<Piece NumberOfPoints=\"1\" NumberOfCells=\"0\">\n<Points>\n\
+             <DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n0 0\nx\n</DataArray>\n"
+                .into(),
+            "nan.vtu:6: 'x' is not a number in DataArray \"\"",
+        ),
+        (
+            "pts.vtu",
+            "<VTKFile type=\"UnstructuredGrid\"><UnstructuredGrid>\n<Piece NumberOfPoints=\"2\" NumberOfCells=\"0\">\n<Points>\n\
+             <DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">0 0 0</DataArray></Points></Piece></UnstructuredGrid></VTKFile>\n"
+                .into(),
+            "pts.vtu:4: <Points> has 3 values of 3 components, expected 2 points of 3",
+        ),
+        (
+            "kw.mesh",
+            "MeshVersionFormatted 2\nDimension 2\nQuadrilaterals\n0\n".into(),
+            "kw.mesh:3: unsupported keyword 'Quadrilaterals' (expected Vertices, Edges, Triangles, Tetrahedra or End)",
+        ),
+        ("x.stl", "solid\n".into(), "x.stl: cannot read this mesh format ('.stl'); use .msh, .vtu, .mesh or .node"),
+    ];
+    for (name, text, want) in cases {
+        assert_eq!(err_of(d, name, &text), want, "{name}");
+    }
+}
+
+#[test]
+fn ele_errors_name_the_ele_file() {
+    let d = tempfile::tempdir().unwrap();
+    std::fs::write(d.path().join("m.node"), "3 2 0 0\n0 0 0\n1 1 0\n2 0 1\n").unwrap();
+    std::fs::write(d.path().join("m.ele"), "1 3 0\n0 0 1 3\n").unwrap();
+    let e = read_mesh_any(&d.path().join("m.node"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.ends_with("m.ele:2: vertex 3 does not exist (vertices are 0..=2)"),
+        "{e}"
+    );
+}
+
+#[test]
+fn atomic_write_leaves_nothing_on_error() {
+    let d = tempfile::tempdir().unwrap();
+    let p = d.path().join("out.msh");
+    let r = write_atomic(&p, |w| {
+        w.write_all(b"partial")?;
+        Err(std::io::Error::other("disk full"))
+    });
+    assert!(r.is_err());
+    assert_eq!(
+        std::fs::read_dir(d.path()).unwrap().count(),
+        0,
+        "no file, no temporary"
+    );
+    // An existing file survives a failed rewrite untouched.
+    std::fs::write(&p, "old").unwrap();
+    let _ = write_atomic(&p, |_| Err(std::io::Error::other("no")));
+    assert_eq!(std::fs::read_to_string(&p).unwrap(), "old");
+    assert_eq!(std::fs::read_dir(d.path()).unwrap().count(), 1);
+    // A missing directory is an I/O error naming the file, not a panic.
+    let e = write_mesh(
+        &d.path().join("no/such/x.vtu"),
+        &grid2(1, 1, 1.0, 1.0, 0.0),
+        &MeshData::none(),
+    );
+    assert!(e.unwrap_err().to_string().contains("x.vtu"));
+    let e = write_mesh(
+        &d.path().join("x.obj"),
+        &grid2(1, 1, 1.0, 1.0, 0.0),
+        &MeshData::none(),
+    );
+    assert!(e
+        .unwrap_err()
+        .to_string()
+        .ends_with("x.obj: unknown mesh format ('.obj'); use .msh, .vtu, .mesh, .node or .svg"));
+}
+
+const MESHIO_COUNTS: &str = r#"
+import json, sys, meshio
+m = meshio.read(sys.argv[1])
+out = {"points": len(m.points), "cells": {}, "point_data": sorted(m.point_data), "cell_data": sorted(m.cell_data)}
+for b in m.cells:
+    out["cells"][b.type] = out["cells"].get(b.type, 0) + len(b.data)
+print(json.dumps(out))
+"#;
+
+const GMSH_COUNTS: &str = r#"
+import json, sys, gmsh
+gmsh.initialize()
+gmsh.option.setNumber("General.Verbosity", 0)
+gmsh.open(sys.argv[1])
+types, tags, _ = gmsh.model.mesh.getElements()
+nodes, _, _ = gmsh.model.mesh.getNodes()
+groups = sorted(gmsh.model.getPhysicalGroups())
+views = len(gmsh.view.getTags())
+print(json.dumps({"nodes": len(nodes), "elements": {str(t): len(x) for t, x in zip(types, tags)}, "groups": groups, "views": views}))
+gmsh.finalize()
+"#;
+
+/// meshio 5.3 cannot read `$ElementData` in MSH 2.2 (it splits the rows by the length of a
+/// tuple), even from its own writer: 2.2 files for meshio carry point data only.
+fn data_22<const D: usize>(m: &Mesh<D>, v: MshVersion) -> MeshData {
+    let mut d = data_for(m);
+    if v == MshVersion::V22 {
+        d.cell_data.clear();
+    }
+    d
+}
+
+fn write_all_formats(dir: &Path) -> Vec<(PathBuf, usize, usize, usize)> {
+    let m2 = grid2(6, 5, 3.0, 2.0, 0.3);
+    let m3 = grid3(3, 2.0, 0.2);
+    let mut out = Vec::new();
+    for name in ["m2.msh", "m2.vtu", "m2.mesh", "m2_22.msh"] {
+        let p = dir.join(name);
+        let v = if name.contains("22") {
+            MshVersion::V22
+        } else {
+            MshVersion::V41
+        };
+        write_mesh_with(&p, &m2, &data_22(&m2, v), WriteOptions { msh_version: v }).unwrap();
+        out.push((p, 2, m2.n_elements(), m2.n_boundary()));
+    }
+    for name in ["m3.msh", "m3.vtu", "m3.mesh", "m3_22.msh"] {
+        let p = dir.join(name);
+        let v = if name.contains("22") {
+            MshVersion::V22
+        } else {
+            MshVersion::V41
+        };
+        write_mesh_with(&p, &m3, &data_22(&m3, v), WriteOptions { msh_version: v }).unwrap();
+        out.push((p, 3, m3.n_elements(), m3.n_boundary()));
+    }
+    out
+}
+
+#[test]
+fn meshio_reads_what_we_write() {
+    let Some(py) = python() else { return };
+    let d = tempfile::tempdir().unwrap();
+    for (p, dim, ne, nb) in write_all_formats(d.path()) {
+        let js: serde_json::Value =
+            serde_json::from_str(&run_python(&py, MESHIO_COUNTS, &[p.to_str().unwrap()])).unwrap();
+        let name = p.file_name().unwrap().to_string_lossy().to_string();
+        let (dom, bnd) = if dim == 2 {
+            ("triangle", "line")
+        } else {
+            ("tetra", "triangle")
+        };
+        assert_eq!(js["cells"][dom], ne, "{name}: {js}");
+        if !name.ends_with(".vtu") {
+            assert_eq!(js["cells"][bnd], nb, "{name}: {js}");
+        }
+        if name.ends_with(".vtu") || name.ends_with(".msh") {
+            let pd: Vec<&str> = js["point_data"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|v| v.as_str().unwrap())
+                .collect();
+            assert!(
+                pd.contains(&"size") && pd.contains(&"displacement"),
+                "{name}: {js}"
+            );
+            let cd: Vec<&str> = js["cell_data"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|v| v.as_str().unwrap())
+                .collect();
+            assert!(cd.contains(&"error") || name.contains("22"), "{name}: {js}");
+        }
+    }
+}
+
+#[test]
+fn gmsh_reads_what_we_write() {
+    let Some(py) = python() else { return };
+    let d = tempfile::tempdir().unwrap();
+    for (p, dim, ne, nb) in write_all_formats(d.path()) {
+        let name = p.file_name().unwrap().to_string_lossy().to_string();
+        if !name.ends_with(".msh") {
+            continue;
+        }
+        let js: serde_json::Value = serde_json::from_str(
+            run_python(&py, GMSH_COUNTS, &[p.to_str().unwrap()])
+                .lines()
+                .last()
+                .unwrap(),
+        )
+        .unwrap();
+        let (dom, bnd) = if dim == 2 { ("2", "1") } else { ("4", "2") };
+        assert_eq!(js["elements"][dom], ne, "{name}: {js}");
+        assert_eq!(js["elements"][bnd], nb, "{name}: {js}");
+        let groups = js["groups"].as_array().unwrap().len();
+        assert_eq!(
+            groups,
+            if dim == 2 { 5 } else { 7 },
+            "{name}: physical groups {js}"
+        );
+        let views = if name.contains("22") { 2 } else { 3 };
+        assert_eq!(
+            js["views"], views,
+            "{name}: NodeData/ElementData views {js}"
+        );
+    }
+}
+
+#[test]
+fn we_read_what_meshio_writes() {
+    let Some(py) = python() else { return };
+    let d = tempfile::tempdir().unwrap();
+    let src = d.path().join("src.msh");
+    let m3 = grid3(2, 1.0, 0.2);
+    write_mesh(&src, &m3, &data_for(&m3)).unwrap();
+    let script = r#"
+import sys, meshio
+m = meshio.read(sys.argv[1])
+meshio.write(sys.argv[2], m, binary=False)
+# meshio 5.3 with numpy 2 writes ASCII NodeData / ElementData rows as "1 np.float64(0.5)"
+# (a meshio bug: Gmsh cannot read them either), so its .msh files get no data.
+m.point_data = {"gmsh:dim_tags": m.point_data["gmsh:dim_tags"]}
+m.cell_data = {k: m.cell_data[k] for k in ("gmsh:physical", "gmsh:geometrical")}
+m.cell_sets = {}
+meshio.write(sys.argv[3], m, file_format="gmsh", binary=False)
+meshio.write(sys.argv[4], m, file_format="gmsh22", binary=False)
+"#;
+    let (a, b, c) = (
+        d.path().join("mio.vtu"),
+        d.path().join("mio.msh"),
+        d.path().join("mio22.msh"),
+    );
+    run_python(
+        &py,
+        script,
+        &[
+            src.to_str().unwrap(),
+            a.to_str().unwrap(),
+            b.to_str().unwrap(),
+            c.to_str().unwrap(),
+        ],
+    );
+    for p in [a, b, c] {
+        let (m, data) = read_mesh::<3>(&p).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(m.elements, m3.elements, "{}", p.display());
+        // meshio's ASCII writers round to 12 significant digits or so.
+        if p.to_string_lossy().ends_with(".vtu") {
+            let want = data_for(&m3);
+            let (a, b) = (
+                &data.point("size").unwrap().values,
+                &want.point("size").unwrap().values,
+            );
+            assert!(a.len() == b.len() && a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-10));
+        } else {
+            // meshio renumbers the elements block by block: compare (face, marker) sets.
+            let faces = |m: &Mesh3| {
+                let mut v: Vec<(Vec<u32>, i32)> = m
+                    .boundary_elements()
+                    .map(|f| f.to_vec())
+                    .zip(m.boundary_markers.iter().copied())
+                    .collect();
+                v.sort_unstable();
+                v
+            };
+            assert_eq!(faces(&m), faces(&m3), "{}", p.display());
+        }
+    }
+}
+
+#[test]
+fn medit_and_msh_text_is_what_gmsh_users_expect() {
+    let d = tempfile::tempdir().unwrap();
+    let mut m = Mesh2::default();
+    m.nodes = vec![[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]];
+    m.elements = vec![0, 1, 2];
+    m.element_tags = vec![1];
+    m.boundary = vec![0, 1, 1, 2, 2, 0];
+    m.boundary_markers = vec![3, 4, 3];
+    let p = d.path().join("t.mesh");
+    write_mesh(&p, &m, &MeshData::none()).unwrap();
+    let s = std::fs::read_to_string(&p).unwrap();
+    assert!(
+        s.contains("Triangles\n1\n1 2 3 1\n") && s.contains("Edges\n3\n1 2 3\n2 3 4\n3 1 3\n"),
+        "{s}"
+    );
+    let p = d.path().join("t.msh");
+    write_mesh(&p, &m, &MeshData::none()).unwrap();
+    let s = std::fs::read_to_string(&p).unwrap();
+    assert!(
+        s.starts_with("$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Entities\n0 2 1 0\n"),
+        "{s}"
+    );
+    assert!(
+        s.contains("$Elements\n3 4 1 4\n2 1 2 1\n1 1 2 3\n1 1 1 2\n2 1 2\n4 3 1\n1 2 1 1\n3 2 3\n"),
+        "{s}"
+    );
+    let _: Mesh3 = Mesh3::default();
+}
+
+#[test]
+#[ignore]
+fn dump_formats_for_inspection() {
+    let d = Path::new("/tmp/iot");
+    std::fs::create_dir_all(d).unwrap();
+    write_all_formats(d);
+}
