@@ -515,12 +515,13 @@ meshio.write(sys.argv[4], m, file_format="gmsh22", binary=False)
 #[test]
 fn medit_and_msh_text_is_what_gmsh_users_expect() {
     let d = tempfile::tempdir().unwrap();
-    let mut m = Mesh2::default();
-    m.nodes = vec![[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]];
-    m.elements = vec![0, 1, 2];
-    m.element_tags = vec![1];
-    m.boundary = vec![0, 1, 1, 2, 2, 0];
-    m.boundary_markers = vec![3, 4, 3];
+    let m = Mesh2 {
+        nodes: vec![[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]],
+        elements: vec![0, 1, 2],
+        element_tags: vec![1],
+        boundary: vec![0, 1, 1, 2, 2, 0],
+        boundary_markers: vec![3, 4, 3],
+    };
     let p = d.path().join("t.mesh");
     write_mesh(&p, &m, &MeshData::none()).unwrap();
     let s = std::fs::read_to_string(&p).unwrap();
@@ -539,7 +540,6 @@ fn medit_and_msh_text_is_what_gmsh_users_expect() {
         s.contains("$Elements\n3 4 1 4\n2 1 2 1\n1 1 2 3\n1 1 1 2\n2 1 2\n4 3 1\n1 2 1 1\n3 2 3\n"),
         "{s}"
     );
-    let _: Mesh3 = Mesh3::default();
 }
 
 #[test]

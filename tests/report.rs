@@ -78,3 +78,48 @@ fn plots() {
     well_formed(&svg_convergence(&[], None));
     well_formed(&svg_error_distribution(&[]));
 }
+
+#[test]
+#[ignore]
+fn dump_pictures_for_inspection() {
+    let d = std::path::Path::new("/tmp/iot");
+    std::fs::create_dir_all(d).unwrap();
+    let m = grid2(20, 10, 2.0, 1.0, 0.6);
+    std::fs::write(d.join("q2.svg"), svg_mesh_quality(&m)).unwrap();
+    let err: Vec<f64> = (0..m.n_elements())
+        .map(|e| 10f64.powf(-3.0 + 2.0 * ((e * 37) % 400) as f64 / 400.0))
+        .collect();
+    std::fs::write(
+        d.join("err2.svg"),
+        svg_mesh_scalar(&m, &err, "element error", true),
+    )
+    .unwrap();
+    std::fs::write(d.join("q3.svg"), svg_mesh_quality(&grid3(6, 1.0, 0.3))).unwrap();
+    std::fs::write(
+        d.join("big.svg"),
+        svg_mesh_quality(&grid2(250, 200, 1.25, 1.0, 0.3)),
+    )
+    .unwrap();
+    let steps: Vec<(String, Vec<f64>)> = (0..4)
+        .map(|k| {
+            let n = 200 * (k + 1);
+            let spread = 2.0 / (k + 1) as f64;
+            let v = (0..n)
+                .map(|i| 10f64.powf(-2.0 - k as f64 * 0.3 + spread * (i as f64 / n as f64 - 0.5)))
+                .collect();
+            (format!("step {k}"), v)
+        })
+        .collect();
+    std::fs::write(d.join("dist.svg"), svg_error_distribution(&steps)).unwrap();
+    let series = vec![
+        (
+            "bubble".to_string(),
+            vec![(100.0, 0.2), (400.0, 0.1), (1600.0, 0.05), (6400.0, 0.026)],
+        ),
+        (
+            "uniform".to_string(),
+            vec![(100.0, 0.25), (400.0, 0.16), (1600.0, 0.1)],
+        ),
+    ];
+    std::fs::write(d.join("conv.svg"), svg_convergence(&series, Some(-0.5))).unwrap();
+}

@@ -9,6 +9,9 @@ use serde::Serialize;
 
 use super::Mesh;
 
+/// A target edge length h(x), as the size ratio takes it (shareable across threads).
+pub type SizeFn<'a, const D: usize> = dyn Fn(&[f64; D]) -> f64 + Sync + 'a;
+
 /// Elements per rayon task: below this, threads cost more than they save.
 const PAR_CHUNK: usize = 4096;
 
@@ -247,10 +250,7 @@ pub fn unique_edges<const D: usize>(mesh: &Mesh<D>) -> Vec<[u32; 2]> {
 }
 
 /// `length / h(midpoint)` of every unique edge, in the order of [`unique_edges`].
-pub fn edge_size_ratios<const D: usize>(
-    mesh: &Mesh<D>,
-    h: &(dyn Fn(&[f64; D]) -> f64 + Sync),
-) -> Vec<f64> {
+pub fn edge_size_ratios<const D: usize>(mesh: &Mesh<D>, h: &SizeFn<'_, D>) -> Vec<f64> {
     unique_edges(mesh)
         .par_iter()
         .with_min_len(PAR_CHUNK)
@@ -444,10 +444,7 @@ fn histogram01(sorted: &[f64]) -> Vec<usize> {
 
 impl QualityReport {
     /// The report of `mesh`, with the size ratio when `h` is given.
-    pub fn new<const D: usize>(
-        mesh: &Mesh<D>,
-        h: Option<&(dyn Fn(&[f64; D]) -> f64 + Sync)>,
-    ) -> Self {
+    pub fn new<const D: usize>(mesh: &Mesh<D>, h: Option<&SizeFn<'_, D>>) -> Self {
         let eq = element_qualities(mesh);
         let pick = |f: fn(&ElementQuality) -> f64| -> Vec<f64> {
             let mut v: Vec<f64> = eq.iter().map(f).collect();

@@ -50,7 +50,7 @@ pub fn svg_mesh_scalar<const D: usize>(
             (a.min(v), b.max(v))
         });
     let caption = format!(
-        "nodes {}   elements {}   min {}   max {}",
+        "nodes {}, elements {}, min {}, max {}",
         mesh.nodes.len(),
         mesh.n_elements(),
         tick_label(lo),
@@ -81,7 +81,7 @@ pub fn svg_mesh_quality<const D: usize>(mesh: &Mesh<D>) -> String {
     let pic = MeshPicture {
         title: format!("{}D mesh shaded by element quality q", D),
         caption: format!(
-            "nodes {}   elements {}   mean q {:.4}   min q {:.4}",
+            "nodes {}, elements {}, mean q {:.4}, min q {:.4}",
             mesh.nodes.len(),
             mesh.n_elements(),
             if q.is_empty() { f64::NAN } else { mean },

@@ -86,12 +86,28 @@ impl Axes {
 fn ticks(range: (f64, f64), log: bool) -> Vec<(f64, String)> {
     let (a, b) = range;
     if log {
-        let (lo, hi) = (a.ceil() as i32, b.floor() as i32);
-        let step = ((hi - lo) / 8 + 1).max(1);
-        return (lo..=hi)
-            .step_by(step as usize)
-            .map(|k| (10f64.powi(k), format!("1e{k}")))
-            .collect();
+        // Decades; with fewer than two in view, 2 and 5 times them as well.
+        let mults: &[f64] = if b - a < 2.5 {
+            &[1.0, 2.0, 5.0]
+        } else {
+            &[1.0]
+        };
+        let step = ((b - a) / 8.0).floor() as usize + 1;
+        let mut out = Vec::new();
+        for k in (a.floor() as i32..=b.ceil() as i32).step_by(step) {
+            for m in mults {
+                let v = m * 10f64.powi(k);
+                if (a..=b).contains(&v.log10()) {
+                    let label = if (-3..=4).contains(&k) {
+                        tick_label(v)
+                    } else {
+                        format!("{m}e{k}")
+                    };
+                    out.push((v, label));
+                }
+            }
+        }
+        return out;
     }
     let raw = (b - a) / 6.0;
     let mag = 10f64.powf(raw.log10().floor());
@@ -279,11 +295,13 @@ pub fn svg_convergence(
             axes.sx(xb),
             axes.sy(y(xb))
         );
-        let (lx, ly) = (axes.sx(xb) - 6.0, axes.sy(y(xb)) - 8.0);
+        // The label sits above the line, two thirds along, clear of the first points.
+        let xl = 10f64.powf(axes.x.0 + 0.7 * (axes.x.1 - axes.x.0));
+        let (lx, ly) = (axes.sx(xl), axes.sy(y(xl)) - 10.0);
         let ly = ly.clamp(TOP + 14.0, H - BOTTOM - 6.0);
         let _ = writeln!(
             s,
-            "<text x=\"{lx:.1}\" y=\"{ly:.1}\" text-anchor=\"end\" fill=\"#555\" font-size=\"12\">slope {}</text>",
+            "<text x=\"{lx:.1}\" y=\"{ly:.1}\" text-anchor=\"start\" fill=\"#555\" font-size=\"12\">slope {}</text>",
             slope_label(m)
         );
         let _ = writeln!(
