@@ -549,3 +549,74 @@ fn dump_formats_for_inspection() {
     std::fs::create_dir_all(d).unwrap();
     write_all_formats(d);
 }
+
+#[test]
+fn msh_with_sparse_node_tags_and_foreign_elements() {
+    // Node tags with gaps, a point element and a quadrangle (skipped), physical names, and
+    // an entity without a physical group (its entity tag stands in).
+    let text = "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$PhysicalNames\n1\n2 5 \"plate\"\n$EndPhysicalNames\n\
+                $Entities\n1 1 1 0\n1 0 0 0 0\n7 0 0 0 1 1 0 0 0\n3 0 0 0 1 1 0 1 5 0\n$EndEntities\n\
+                $Nodes\n1 4 10 40\n2 3 0 4\n10\n20\n30\n40\n0 0 0\n1 0 0\n0 1 0\n1 1 0\n$EndNodes\n\
+                $Elements\n4 5 1 9\n0 1 15 1\n9 10\n1 7 1 1\n2 10 20\n2 3 2 2\n3 10 20 30\n4 20 40 30\n2 3 3 1\n5 10 20 40 30\n$EndElements\n\
+                $NodeData\n1\n\"size\"\n1\n0.0\n3\n0\n1\n2\n40 0.5\n10 0.25\n$EndNodeData\n";
+    let d = tempfile::tempdir().unwrap();
+    let p = d.path().join("g.msh");
+    std::fs::write(&p, text).unwrap();
+    let (m, data) = read_mesh::<2>(&p).unwrap();
+    assert_eq!(m.nodes.len(), 4);
+    assert_eq!(m.elements, vec![0, 1, 2, 1, 3, 2]);
+    assert_eq!(m.element_tags, vec![5, 5]);
+    assert_eq!((m.boundary.clone(), m.boundary_markers.clone()), (vec![0, 1], vec![7]));
+    let size = &data.point("size").unwrap().values;
+    assert_eq!((size[0], size[3]), (0.25, 0.5));
+    assert!(size[1].is_nan());
+}
+
+#[test]
+fn we_read_what_gmsh_generates() {
+    let Some(py) = python() else { return };
+    let d = tempfile::tempdir().unwrap();
+    let script = r#"
+import sys, gmsh
+gmsh.initialize()
+gmsh.option.setNumber("General.Verbosity", 0)
+for dim, out in ((2, sys.argv[1]), (3, sys.argv[2])):
+    gmsh.model.add(f"m{dim}")
+    if dim == 2:
+        gmsh.model.occ.addRectangle(0, 0, 0, 2, 1)
+    else:
+        gmsh.model.occ.addBox(0, 0, 0, 1, 1, 1)
+    gmsh.model.occ.synchronize()
+    for e in gmsh.model.getEntities(dim - 1):
+        gmsh.model.addPhysicalGroup(dim - 1, [e[1]], 10 + e[1])
+    gmsh.model.addPhysicalGroup(dim, [1], 1)
+    gmsh.option.setNumber("Mesh.MeshSizeMax", 0.25)
+    gmsh.model.mesh.generate(dim)
+    for version, path in ((4.1, out), (2.2, out.replace(".msh", "_22.msh"))):
+        gmsh.option.setNumber("Mesh.MshFileVersion", version)
+        gmsh.write(path)
+    types, tags, _ = gmsh.model.mesh.getElements(dim)
+    btypes, btags, _ = gmsh.model.mesh.getElements(dim - 1)
+    print(len(tags[0]), sum(len(t) for t in btags))
+gmsh.finalize()
+"#;
+    let (a, b) = (d.path().join("g2.msh"), d.path().join("g3.msh"));
+    let out = run_python(&py, script, &[a.to_str().unwrap(), b.to_str().unwrap()]);
+    let counts: Vec<Vec<usize>> = out
+        .lines()
+        .filter(|l| !l.is_empty())
+        .map(|l| l.split_whitespace().map(|x| x.parse().unwrap()).collect())
+        .collect();
+    for p in [&a, &d.path().join("g2_22.msh")] {
+        let (m, _) = read_mesh::<2>(p).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!((m.n_elements(), m.n_boundary()), (counts[0][0], counts[0][1]), "{}", p.display());
+        assert!(m.boundary_markers.iter().all(|&k| (11..=14).contains(&k)));
+        assert!((m.measure() - 2.0).abs() < 1e-12, "Gmsh's triangles are counter-clockwise");
+    }
+    for p in [&b, &d.path().join("g3_22.msh")] {
+        let (m, _) = read_mesh::<3>(p).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!((m.n_elements(), m.n_boundary()), (counts[1][0], counts[1][1]), "{}", p.display());
+        assert!(m.boundary_markers.iter().all(|&k| (11..=16).contains(&k)));
+        assert!((m.measure() - 1.0).abs() < 1e-12);
+    }
+}

@@ -261,3 +261,27 @@ fn agrees_with_the_referee() {
     let ours = QualityReport::new(&m3, Some(&h3));
     check_against_referee(&ours, &run(&p3, "0.1 + 0.2*z"), 3);
 }
+
+#[test]
+#[ignore]
+fn print_table_and_time() {
+    let m = grid2(8, 8, 1.0, 1.0, 0.4);
+    let h = |_: &[f64; 2]| 0.125;
+    println!("{}", QualityReport::new(&m, Some(&h)));
+    println!("{}", QualityReport::new(&grid3(4, 1.0, 0.3), None));
+    let big = grid2(700, 700, 1.0, 1.0, 0.3);
+    let t = std::time::Instant::now();
+    let r = QualityReport::new(&big, Some(&h));
+    println!("{} elements: quality {:?}", r.n_elements, t.elapsed());
+    let d = tempfile::tempdir().unwrap();
+    for name in ["big.msh", "big.vtu", "big.svg"] {
+        let t = std::time::Instant::now();
+        write_mesh(&d.path().join(name), &big, &MeshData::none()).unwrap();
+        println!("write {name}: {:?}", t.elapsed());
+    }
+    for name in ["big.msh", "big.vtu"] {
+        let t = std::time::Instant::now();
+        bubblemesh::io::read_mesh::<2>(&d.path().join(name)).unwrap();
+        println!("read {name}: {:?}", t.elapsed());
+    }
+}

@@ -340,6 +340,8 @@ struct MshReader<'a> {
     /// Physical tags of (dim, entity tag), from `$Entities`.
     physical: HashMap<(usize, i64), i32>,
     node_index: HashMap<u64, u32>,
+    /// True while the node tags are 1..=n in order, so that `node_index` is not needed.
+    dense: bool,
     raw: RawMesh,
     /// Cell blocks by nodes-per-cell and tag, merged as they come.
     cell_ids: Vec<Vec<u64>>,
@@ -351,6 +353,7 @@ fn parse_msh(name: &str, text: &str) -> Result<RawMesh> {
         version: None,
         physical: HashMap::new(),
         node_index: HashMap::new(),
+        dense: true,
         raw: RawMesh::default(),
         cell_ids: Vec::new(),
     };
@@ -486,11 +489,28 @@ impl<'a> MshReader<'a> {
 
     fn add_node(&mut self, tag: u64, p: [f64; 3]) -> Result<()> {
         let i = self.raw.points.len() as u32;
+        // Tags 1, 2, 3, ... (nearly every file) need no map; the first gap starts one.
+        if self.dense && tag == i as u64 + 1 {
+            self.raw.points.push(p);
+            return Ok(());
+        }
+        if self.dense {
+            self.dense = false;
+            self.node_index = (0..i).map(|k| (k as u64 + 1, k)).collect();
+        }
         if self.node_index.insert(tag, i).is_some() {
             return Err(self.lines.err(format!("node {tag} is defined twice")));
         }
         self.raw.points.push(p);
         Ok(())
+    }
+
+    fn node_of_tag(&self, tag: u64) -> Option<u32> {
+        if self.dense {
+            (tag >= 1 && tag <= self.raw.points.len() as u64).then(|| (tag - 1) as u32)
+        } else {
+            self.node_index.get(&tag).copied()
+        }
     }
 
     fn nodes(&mut self) -> Result<()> {
@@ -528,7 +548,7 @@ impl<'a> MshReader<'a> {
     }
 
     fn node(&self, tag: u64) -> Result<u32> {
-        self.node_index.get(&tag).copied().ok_or_else(|| {
+        self.node_of_tag(tag).ok_or_else(|| {
             self.lines
                 .err(format!("element refers to undefined node {tag}"))
         })
@@ -643,7 +663,7 @@ impl<'a> MshReader<'a> {
         if nodal {
             let mut values = vec![f64::NAN; self.raw.points.len() * c];
             for (i, id) in ids.iter().enumerate() {
-                let Some(&n) = self.node_index.get(id) else {
+                let Some(n) = self.node_of_tag(*id) else {
                     return Err(self
                         .lines
                         .err(format!("${section} refers to undefined node {id}")));

@@ -50,10 +50,14 @@ fn norm3(a: [f64; 3]) -> f64 {
     dot3(a, a).sqrt()
 }
 
-fn pad3<const D: usize>(p: &[f64; D]) -> [f64; 3] {
-    let mut out = [0.0; 3];
-    out[..D.min(3)].copy_from_slice(&p[..D.min(3)]);
-    out
+/// The vertices padded to 3D on the stack (no allocation in the per-element hot loop).
+fn pad3<const D: usize>(p: &[[f64; D]]) -> ([[f64; 3]; 4], usize) {
+    assert!(p.len() <= 4, "a simplex of at most 4 vertices, got {}", p.len());
+    let mut out = [[0.0; 3]; 4];
+    for (o, v) in out.iter_mut().zip(p) {
+        o[..D.min(3)].copy_from_slice(&v[..D.min(3)]);
+    }
+    (out, p.len())
 }
 
 fn dist<const D: usize>(a: &[f64; D], b: &[f64; D]) -> f64 {
@@ -84,8 +88,8 @@ pub fn element_tau<const D: usize>(p: &[[f64; D]]) -> f64 {
 /// Radius ratio of a triangle (2D, 3 vertices) or tetrahedron (3D, 4 vertices), normalised to 1
 /// for the regular simplex; 0 for a degenerate one. The orientation does not matter.
 pub fn element_q<const D: usize>(p: &[[f64; D]]) -> f64 {
-    let v: Vec<[f64; 3]> = p.iter().map(pad3).collect();
-    match v.len() {
+    let (v, n) = pad3(p);
+    match n {
         3 => tri_q(&v),
         4 => tet_q(&v),
         n => panic!("element_q: a simplex has 3 or 4 vertices here, got {n}"),
@@ -146,7 +150,7 @@ fn tet_face_normals(v: &[[f64; 3]]) -> [[f64; 3]; 4] {
 /// Smallest and largest interior angle of a triangle (2D) or dihedral angle of a tetrahedron
 /// (3D), in degrees.
 pub fn element_angles<const D: usize>(p: &[[f64; D]]) -> (f64, f64) {
-    let v: Vec<[f64; 3]> = p.iter().map(pad3).collect();
+    let (v, n) = pad3(p);
     let mut lo = f64::INFINITY;
     let mut hi = f64::NEG_INFINITY;
     let mut push = |c: f64| {
@@ -155,7 +159,7 @@ pub fn element_angles<const D: usize>(p: &[[f64; D]]) -> (f64, f64) {
         lo = lo.min(a);
         hi = hi.max(a);
     };
-    match v.len() {
+    match n {
         3 => {
             let la = norm3(sub3(v[2], v[1]));
             let lb = norm3(sub3(v[0], v[2]));
@@ -182,8 +186,8 @@ pub fn element_angles<const D: usize>(p: &[[f64; D]]) -> (f64, f64) {
 
 /// Signed area (3 vertices in 2D) or volume (4 vertices in 3D) of a simplex.
 pub fn element_signed_measure<const D: usize>(p: &[[f64; D]]) -> f64 {
-    let v: Vec<[f64; 3]> = p.iter().map(pad3).collect();
-    match v.len() {
+    let (v, n) = pad3(p);
+    match n {
         3 => {
             0.5 * ((v[1][0] - v[0][0]) * (v[2][1] - v[0][1])
                 - (v[1][1] - v[0][1]) * (v[2][0] - v[0][0]))
@@ -552,7 +556,8 @@ impl fmt::Display for QualityReport {
             )?;
         }
         writeln!(f)?;
-        writeln!(f, "{:<12}{:<34}{:<12}q", "", "tau", "")?;
+        // Columns: range (8), count (8), bar (30) for tau, then the same for q.
+        writeln!(f, "{:17}{:<40}q", "", "tau")?;
         let width = 30usize;
         let peak = self
             .tau_histogram
@@ -569,14 +574,14 @@ impl fmt::Display for QualityReport {
         for b in 0..self.tau_histogram.len().min(self.q_histogram.len()) {
             let lo = b as f64 / HIST_BINS as f64;
             let hi = (b + 1) as f64 / HIST_BINS as f64;
-            writeln!(
-                f,
+            let line = format!(
                 "{lo:.1}-{hi:.1} {:>8} {} {:>8} {}",
                 self.tau_histogram[b],
                 bar(self.tau_histogram[b]),
                 self.q_histogram[b],
-                bar(self.q_histogram[b]).trim_end()
-            )?;
+                bar(self.q_histogram[b])
+            );
+            writeln!(f, "{}", line.trim_end())?;
         }
         Ok(())
     }
