@@ -259,8 +259,18 @@ fn malformed_files_name_file_and_line() {
         ),
         (
             "kw.mesh",
-            "MeshVersionFormatted 2\nDimension 2\nQuadrilaterals\n0\n".into(),
-            "kw.mesh:3: unsupported keyword 'Quadrilaterals' (expected Vertices, Edges, Triangles, Tetrahedra or End)",
+            "MeshVersionFormatted 2\nDimension 2\nCorners 1\n1\nPyramids\n0\n".into(),
+            "kw.mesh:5: unsupported keyword 'Pyramids' (expected Vertices, Edges, Triangles, Tetrahedra or End)",
+        ),
+        (
+            "huge.node",
+            "99999999999999 2 0 0\n1 0 0\n".into(),
+            "huge.node: unexpected end of file, expected a vertex",
+        ),
+        (
+            "comp.msh",
+            format!("{head}$NodeData\n1\n\"s\"\n0\n3\n0\n1000000000000\n0\n$EndNodeData\n"),
+            "comp.msh:11: $NodeData with 1000000000000 components per item (at most 64)",
         ),
         ("x.stl", "solid\n".into(), "x.stl: cannot read this mesh format ('.stl'); use .msh, .vtu, .mesh or .node"),
     ];
@@ -469,12 +479,15 @@ m.cell_data = {k: m.cell_data[k] for k in ("gmsh:physical", "gmsh:geometrical")}
 m.cell_sets = {}
 meshio.write(sys.argv[3], m, file_format="gmsh", binary=False)
 meshio.write(sys.argv[4], m, file_format="gmsh22", binary=False)
+m.point_data = {}  # meshio would take gmsh:dim_tags as vertex references
+meshio.write(sys.argv[5], m)
 "#;
     let (a, b, c) = (
         d.path().join("mio.vtu"),
         d.path().join("mio.msh"),
         d.path().join("mio22.msh"),
     );
+    let e = d.path().join("mio.mesh");
     run_python(
         &py,
         script,
@@ -483,9 +496,10 @@ meshio.write(sys.argv[4], m, file_format="gmsh22", binary=False)
             a.to_str().unwrap(),
             b.to_str().unwrap(),
             c.to_str().unwrap(),
+            e.to_str().unwrap(),
         ],
     );
-    for p in [a, b, c] {
+    for p in [a, b, c, e] {
         let (m, data) = read_mesh::<3>(&p).unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(m.elements, m3.elements, "{}", p.display());
         // meshio's ASCII writers round to 12 significant digits or so.
@@ -496,7 +510,7 @@ meshio.write(sys.argv[4], m, file_format="gmsh22", binary=False)
                 &want.point("size").unwrap().values,
             );
             assert!(a.len() == b.len() && a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-10));
-        } else {
+        } else if p.to_string_lossy().ends_with(".msh") {
             // meshio renumbers the elements block by block: compare (face, marker) sets.
             let faces = |m: &Mesh3| {
                 let mut v: Vec<(Vec<u32>, i32)> = m
@@ -566,7 +580,10 @@ fn msh_with_sparse_node_tags_and_foreign_elements() {
     assert_eq!(m.nodes.len(), 4);
     assert_eq!(m.elements, vec![0, 1, 2, 1, 3, 2]);
     assert_eq!(m.element_tags, vec![5, 5]);
-    assert_eq!((m.boundary.clone(), m.boundary_markers.clone()), (vec![0, 1], vec![7]));
+    assert_eq!(
+        (m.boundary.clone(), m.boundary_markers.clone()),
+        (vec![0, 1], vec![7])
+    );
     let size = &data.point("size").unwrap().values;
     assert_eq!((size[0], size[3]), (0.25, 0.5));
     assert!(size[1].is_nan());
@@ -609,13 +626,26 @@ gmsh.finalize()
         .collect();
     for p in [&a, &d.path().join("g2_22.msh")] {
         let (m, _) = read_mesh::<2>(p).unwrap_or_else(|e| panic!("{e}"));
-        assert_eq!((m.n_elements(), m.n_boundary()), (counts[0][0], counts[0][1]), "{}", p.display());
+        assert_eq!(
+            (m.n_elements(), m.n_boundary()),
+            (counts[0][0], counts[0][1]),
+            "{}",
+            p.display()
+        );
         assert!(m.boundary_markers.iter().all(|&k| (11..=14).contains(&k)));
-        assert!((m.measure() - 2.0).abs() < 1e-12, "Gmsh's triangles are counter-clockwise");
+        assert!(
+            (m.measure() - 2.0).abs() < 1e-12,
+            "Gmsh's triangles are counter-clockwise"
+        );
     }
     for p in [&b, &d.path().join("g3_22.msh")] {
         let (m, _) = read_mesh::<3>(p).unwrap_or_else(|e| panic!("{e}"));
-        assert_eq!((m.n_elements(), m.n_boundary()), (counts[1][0], counts[1][1]), "{}", p.display());
+        assert_eq!(
+            (m.n_elements(), m.n_boundary()),
+            (counts[1][0], counts[1][1]),
+            "{}",
+            p.display()
+        );
         assert!(m.boundary_markers.iter().all(|&k| (11..=16).contains(&k)));
         assert!((m.measure() - 1.0).abs() < 1e-12);
     }

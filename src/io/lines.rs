@@ -64,7 +64,7 @@ impl<'a> Lines<'a> {
         n: usize,
         at_least: bool,
     ) -> Result<Vec<T>, Error> {
-        let mut out = Vec::with_capacity(n);
+        let mut out = Vec::with_capacity(n.min(64));
         for tok in line.split_whitespace() {
             match tok.parse::<T>() {
                 Ok(v) => out.push(v),

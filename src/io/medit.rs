@@ -99,7 +99,7 @@ pub(super) fn read_medit_raw(path: &Path) -> Result<RawMesh> {
                     return Err(l.err("Vertices before Dimension"));
                 }
                 let n = count(&mut l, "the vertex count")?;
-                raw.points.reserve(n);
+                raw.points.reserve(n.min(1 << 20)); // a count is only a claim
                 for _ in 0..n {
                     let v: Vec<f64> = l.next_numbers(dim + 1, "a vertex")?;
                     raw.points.push([v[0], v[1], if dim == 3 { v[2] } else { 0.0 }]);
@@ -126,6 +126,15 @@ pub(super) fn read_medit_raw(path: &Path) -> Result<RawMesh> {
                 raw.cells.push(block);
             }
             "End" => break,
+            // Sections of one entity per line that carry nothing we keep.
+            "Corners" | "RequiredVertices" | "Ridges" | "RequiredEdges" | "RequiredTriangles"
+            | "RequiredTetrahedra" | "Normals" | "NormalAtVertices" | "Tangents"
+            | "TangentAtVertices" | "Quadrilaterals" | "Hexahedra" | "Prisms" => {
+                let n = count(&mut l, "the entry count")?;
+                for _ in 0..n {
+                    l.expect(key)?;
+                }
+            }
             other => {
                 return Err(l.err(format!(
                     "unsupported keyword '{other}' (expected Vertices, Edges, Triangles, Tetrahedra or End)"

@@ -21,6 +21,9 @@ pub enum MshVersion {
     V22,
 }
 
+/// More values per node or element than any field of ours (a 3x3 tensor has 9).
+const MAX_COMPONENTS: usize = 64;
+
 /// Gmsh element type codes.
 const GMSH_POINT: u32 = 15;
 const GMSH_LINE: u32 = 1;
@@ -526,7 +529,7 @@ impl<'a> MshReader<'a> {
             for _ in 0..h[0] {
                 let b: Vec<i64> = self.lines.next_numbers(4, "a node block header")?;
                 let (parametric, count) = (b[2] != 0, b[3].max(0) as usize);
-                let mut tags = Vec::with_capacity(count);
+                let mut tags = Vec::with_capacity(count.min(1 << 20));
                 for _ in 0..count {
                     tags.push(self.lines.next_numbers::<u64>(1, "a node tag")?[0]);
                 }
@@ -651,8 +654,13 @@ impl<'a> MshReader<'a> {
             )));
         }
         let (c, count) = (ints[1] as usize, ints[2] as usize);
-        let mut ids = Vec::with_capacity(count);
-        let mut rows = Vec::with_capacity(count * c);
+        if c > MAX_COMPONENTS {
+            return Err(self.lines.err(format!(
+                "${section} with {c} components per item (at most {MAX_COMPONENTS})"
+            )));
+        }
+        let mut ids = Vec::with_capacity(count.min(1 << 20));
+        let mut rows = Vec::with_capacity(count.min(1 << 20) * c);
         for _ in 0..count {
             let l = self.lines.expect("a data row")?;
             let v: Vec<f64> = self.lines.numbers(l, c + 1, false)?;

@@ -171,9 +171,9 @@ fn read_vertices(
     let (dim, n, nattr, nmark) = (dim as usize, n as usize, nattr as usize, nmark as usize);
     let mut out = NodePoints {
         dim,
-        coords: Vec::with_capacity(n * dim),
+        coords: Vec::with_capacity(n.min(1 << 20) * dim),
         first_index: 0,
-        markers: Vec::with_capacity(n),
+        markers: Vec::with_capacity(n.min(1 << 20)),
     };
     let width = 1 + dim + nattr + nmark;
     for i in 0..n {

@@ -52,7 +52,11 @@ fn norm3(a: [f64; 3]) -> f64 {
 
 /// The vertices padded to 3D on the stack (no allocation in the per-element hot loop).
 fn pad3<const D: usize>(p: &[[f64; D]]) -> ([[f64; 3]; 4], usize) {
-    assert!(p.len() <= 4, "a simplex of at most 4 vertices, got {}", p.len());
+    assert!(
+        p.len() <= 4,
+        "a simplex of at most 4 vertices, got {}",
+        p.len()
+    );
     let mut out = [[0.0; 3]; 4];
     for (o, v) in out.iter_mut().zip(p) {
         o[..D.min(3)].copy_from_slice(&v[..D.min(3)]);
