@@ -241,7 +241,7 @@ fn malformed_files_name_file_and_line() {
              <Piece NumberOfPoints=\"1\" NumberOfCells=\"0\">\n<Points>\n\
              <DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"binary\">AAAA</DataArray>\n"
                 .into(),
-            "bin.vtu:6: DataArray format \"binary\" is not supported; write ASCII (meshio: binary=False)",
+            "bin.vtu:6: DataArray \"\": binary data ends inside its header",
         ),
         (
             "nan.vtu",
@@ -466,12 +466,15 @@ fn we_read_what_meshio_writes() {
     let Some(py) = python() else { return };
     let d = tempfile::tempdir().unwrap();
     let src = d.path().join("src.msh");
-    let m3 = grid3(2, 1.0, 0.2);
+    // Big enough for several 32 KiB zlib blocks with dynamic Huffman codes.
+    let m3 = grid3(7, 1.0, 0.2);
     write_mesh(&src, &m3, &data_for(&m3)).unwrap();
     let script = r#"
 import sys, meshio
 m = meshio.read(sys.argv[1])
 meshio.write(sys.argv[2], m, binary=False)
+meshio.write(sys.argv[2].replace(".vtu", "_zlib.vtu"), m)
+meshio.write(sys.argv[2].replace(".vtu", "_raw64.vtu"), m, compression=None, header_type="UInt64")
 # meshio 5.3 with numpy 2 writes ASCII NodeData / ElementData rows as "1 np.float64(0.5)"
 # (a meshio bug: Gmsh cannot read them either), so its .msh files get no data.
 m.point_data = {"gmsh:dim_tags": m.point_data["gmsh:dim_tags"]}
@@ -499,7 +502,11 @@ meshio.write(sys.argv[5], m)
             e.to_str().unwrap(),
         ],
     );
-    for p in [a, b, c, e] {
+    let (z, r) = (
+        d.path().join("mio_zlib.vtu"),
+        d.path().join("mio_raw64.vtu"),
+    );
+    for p in [a, b, c, e, z, r] {
         let (m, data) = read_mesh::<3>(&p).unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(m.elements, m3.elements, "{}", p.display());
         // meshio's ASCII writers round to 12 significant digits or so.

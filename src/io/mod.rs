@@ -7,6 +7,7 @@ pub mod medit;
 pub mod msh;
 pub mod svg;
 pub mod triangle;
+mod vtk_binary;
 pub mod vtu;
 
 use std::fs::File;

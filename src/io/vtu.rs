@@ -1,11 +1,12 @@
 //! VTK XML UnstructuredGrid (`.vtu`), ASCII: the domain elements with point and cell data, for
-//! ParaView and meshio. The reader takes ASCII files (ours, meshio's `binary=False`, ParaView's
-//! ASCII) and says plainly when a file is binary or compressed.
+//! ParaView and meshio. The reader takes ASCII and inline binary arrays, raw or zlib-compressed
+//! (ours, meshio's default and `binary=False`, ParaView's non-appended output), and says
+//! plainly when a file is in appended form.
 
 use std::io::Write;
 use std::path::Path;
 
-use super::{read_text, write_atomic, xyz, DataArray, MeshData, RawCells, RawMesh};
+use super::{read_text, vtk_binary, write_atomic, xyz, DataArray, MeshData, RawCells, RawMesh};
 use crate::error::{Error, Result};
 use crate::mesh::Mesh;
 
@@ -249,18 +250,27 @@ fn parse_vtu(name: &str, text: &str) -> Result<RawMesh> {
     let mut pieces = 0;
     let mut grid = false;
     let mut declared = (0usize, 0usize);
+    let (mut zlib, mut header_type) = (false, "UInt32".to_string());
     while let Some(tag) = x.next_tag()? {
         match (tag.name, tag.closing) {
             ("VTKFile", false) => {
                 if let Some(t) = tag.attr("type").filter(|t| *t != "UnstructuredGrid") {
                     return Err(x.err(tag.start, format!("a {t} file, not an UnstructuredGrid")));
                 }
-                if tag.attr("compressor").is_some() {
-                    return Err(x.err(
-                        tag.start,
-                        "compressed .vtu files are not supported; write ASCII (meshio: binary=False)",
-                    ));
+                match tag.attr("compressor") {
+                    None | Some("") => {}
+                    Some("vtkZLibDataCompressor") => zlib = true,
+                    Some(c) => {
+                        return Err(x.err(
+                            tag.start,
+                            format!("compressor {c} is not supported; use zlib or none"),
+                        ))
+                    }
                 }
+                if tag.attr("byte_order") == Some("BigEndian") {
+                    return Err(x.err(tag.start, "big-endian .vtu files are not supported"));
+                }
+                header_type = tag.attr("header_type").unwrap_or("UInt32").to_string();
             }
             ("UnstructuredGrid", false) => grid = true,
             ("Piece", false) => {
@@ -285,11 +295,11 @@ fn parse_vtu(name: &str, text: &str) -> Result<RawMesh> {
             ("Points" | "Cells" | "PointData" | "CellData", true) => section.clear(),
             ("DataArray", false) => {
                 let format = tag.attr("format").unwrap_or("ascii");
-                if format != "ascii" {
+                if format != "ascii" && format != "binary" {
                     return Err(x.err(
                         tag.start,
                         format!(
-                            "DataArray format \"{format}\" is not supported; write ASCII (meshio: binary=False)"
+                            "DataArray format \"{format}\" is not supported; write ASCII or inline binary (meshio's default)"
                         ),
                     ));
                 }
@@ -318,8 +328,17 @@ fn parse_vtu(name: &str, text: &str) -> Result<RawMesh> {
                         return Err(x.err(close.start, "expected </DataArray>"));
                     }
                     let body = &text[body_start..close.start];
-                    values.reserve(body.len() / 8);
-                    for tok in body.split_ascii_whitespace() {
+                    if format == "binary" {
+                        let dtype = tag.attr("type").unwrap_or("Float64");
+                        values = vtk_binary::decode(body, dtype, &header_type, zlib)
+                            .map_err(|e| x.err(tag.start, format!("DataArray \"{name}\": {e}")))?;
+                    }
+                    values.reserve(if format == "binary" {
+                        0
+                    } else {
+                        body.len() / 8
+                    });
+                    for tok in body.split_ascii_whitespace().filter(|_| format == "ascii") {
                         match tok.parse::<f64>() {
                             Ok(v) => values.push(v),
                             Err(_) => {
