@@ -657,3 +657,55 @@ gmsh.finalize()
         assert!((m.measure() - 1.0).abs() < 1e-12);
     }
 }
+
+#[test]
+fn vtu_appended_raw_and_base64_zlib() {
+    let Some(py) = python() else { return };
+    // ParaView's default layout: one appended section, arrays at byte offsets, each with its
+    // header, raw or base64, plain or zlib-compressed in blocks.
+    let script = r#"
+import sys, zlib, base64, struct
+import numpy as np
+pts = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0]], dtype=np.float64)
+conn = np.array([0, 1, 2, 1, 3, 2], dtype=np.int32)
+offs = np.array([3, 6], dtype=np.int32)
+types = np.array([5, 5], dtype=np.uint8)
+size = np.array([0.5, 0.25, 0.125, 1.0], dtype=np.float32)
+for path, enc, comp in ((sys.argv[1], "raw", False), (sys.argv[2], "base64", True)):
+    payload = b""
+    heads = []
+    for name, a, nc in (("size", size, 1), ("Points", pts, 3), ("connectivity", conn, 1), ("offsets", offs, 1), ("types", types, 1)):
+        raw = a.tobytes()
+        if comp:
+            blocks = [raw[i:i + 16] for i in range(0, len(raw), 16)]
+            cb = [zlib.compress(b) for b in blocks]
+            head = struct.pack("<%dQ" % (3 + len(cb)), len(cb), 16, len(blocks[-1]), *[len(c) for c in cb])
+            chunk = head + b"".join(cb)
+            if enc == "base64":
+                chunk = base64.b64encode(head) + base64.b64encode(b"".join(cb))
+        else:
+            chunk = struct.pack("<I", len(raw)) + raw
+        t = {np.float64: "Float64", np.float32: "Float32", np.int32: "Int32", np.uint8: "UInt8"}[a.dtype.type]
+        heads.append((name, t, nc, len(payload)))
+        payload += chunk
+    arr = {n: f'<DataArray type="{t}" Name="{n}" NumberOfComponents="{nc}" format="appended" offset="{o}"/>' for n, t, nc, o in heads}
+    extra = ' compressor="vtkZLibDataCompressor" header_type="UInt64"' if comp else ""
+    xml = (f'<?xml version="1.0"?>\n<VTKFile type="UnstructuredGrid" version="1.0" byte_order="LittleEndian"{extra}>\n'
+           f'<UnstructuredGrid>\n<Piece NumberOfPoints="4" NumberOfCells="2">\n<PointData>{arr["size"]}</PointData>\n'
+           f'<Points>{arr["Points"]}</Points>\n<Cells>{arr["connectivity"]}{arr["offsets"]}{arr["types"]}</Cells>\n'
+           f'</Piece>\n</UnstructuredGrid>\n<AppendedData encoding="{enc}">\n_')
+    open(path, "wb").write(xml.encode() + payload + b"\n</AppendedData>\n</VTKFile>\n")
+"#;
+    let d = tempfile::tempdir().unwrap();
+    let (a, b) = (d.path().join("raw.vtu"), d.path().join("b64.vtu"));
+    run_python(&py, script, &[a.to_str().unwrap(), b.to_str().unwrap()]);
+    for p in [a, b] {
+        let (m, data) = read_mesh::<2>(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+        assert_eq!(m.elements, vec![0, 1, 2, 1, 3, 2]);
+        assert_eq!(m.nodes[3], [1.0, 1.0]);
+        assert_eq!(
+            data.point("size").unwrap().values,
+            vec![0.5, 0.25, 0.125, 1.0]
+        );
+    }
+}

@@ -1,7 +1,7 @@
-//! The inline binary encoding of VTK XML data arrays (`format="binary"`): base64 text holding
-//! a length header and the raw little-endian values, optionally zlib-compressed in blocks
-//! (`vtkZLibDataCompressor`, meshio's default). A small inflate (RFC 1950/1951) is included so
-//! that no compression crate is needed.
+//! The binary encodings of VTK XML data arrays (inline `format="binary"` and the appended
+//! section, raw or base64): a length header and the little-endian values, optionally
+//! zlib-compressed in blocks (`vtkZLibDataCompressor`, meshio's and ParaView's default). A small
+//! inflate (RFC 1950/1951) is included so that no compression crate is needed.
 
 /// Decodes base64 text, ignoring white space and accepting padding in the middle: VTK and
 /// meshio encode the header and the data as two streams written one after the other.
@@ -280,13 +280,38 @@ pub(super) fn decode(
     header_type: &str,
     zlib: bool,
 ) -> Result<Vec<f64>, String> {
+    decode_bytes(&base64(text)?, dtype, header_type, zlib)
+}
+
+/// Decodes the bytes of one array (its header, then its data) of an appended section; a
+/// base64 section is decoded first. Bytes after the array's end are ignored.
+pub(super) fn decode_appended(
+    chunk: &[u8],
+    base64_encoded: bool,
+    dtype: &str,
+    header_type: &str,
+    zlib: bool,
+) -> Result<Vec<f64>, String> {
+    if base64_encoded {
+        let text = std::str::from_utf8(chunk).map_err(|_| "base64 data that is not text")?;
+        decode(text, dtype, header_type, zlib)
+    } else {
+        decode_bytes(chunk, dtype, header_type, zlib)
+    }
+}
+
+fn decode_bytes(
+    bytes: &[u8],
+    dtype: &str,
+    header_type: &str,
+    zlib: bool,
+) -> Result<Vec<f64>, String> {
     let size = type_size(dtype).ok_or_else(|| format!("unknown DataArray type \"{dtype}\""))?;
     let hsize = match header_type {
         "UInt32" => 4,
         "UInt64" => 8,
         h => return Err(format!("header_type \"{h}\" is not UInt32 or UInt64")),
     };
-    let bytes = base64(text)?;
     let word = |i: usize| -> Result<usize, String> {
         let b = bytes
             .get(i * hsize..(i + 1) * hsize)

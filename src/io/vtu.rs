@@ -6,7 +6,7 @@
 use std::io::Write;
 use std::path::Path;
 
-use super::{read_text, vtk_binary, write_atomic, xyz, DataArray, MeshData, RawCells, RawMesh};
+use super::{vtk_binary, write_atomic, xyz, DataArray, MeshData, RawCells, RawMesh};
 use crate::error::{Error, Result};
 use crate::mesh::Mesh;
 
@@ -235,11 +235,42 @@ struct Array {
 }
 
 pub(super) fn read_vtu_raw(path: &Path) -> Result<RawMesh> {
-    let text = read_text(path)?;
-    parse_vtu(&path.display().to_string(), &text)
+    let name = path.display().to_string();
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    // Raw appended data is binary: only the XML before it must be text.
+    let split = bytes.windows(13).position(|w| w == b"<AppendedData");
+    let (head, appended) = match split {
+        None => (&bytes[..], None),
+        Some(at) => {
+            let rest = &bytes[at..];
+            let gt = rest.iter().position(|&b| b == b'>');
+            let under = gt.and_then(|g| rest[g..].iter().position(|&b| b == b'_').map(|u| g + u));
+            let (Some(gt), Some(under)) = (gt, under) else {
+                return Err(Error::input(format!(
+                    "{name}: <AppendedData> without its '_' marker"
+                )));
+            };
+            let tag = String::from_utf8_lossy(&rest[..gt]);
+            let base64_encoded = !tag.contains("encoding=\"raw\"");
+            let end = rest
+                .windows(15)
+                .rposition(|w| w == b"</AppendedData>")
+                .unwrap_or(rest.len());
+            (
+                &bytes[..at],
+                Some((&rest[under + 1..end.max(under + 1)], base64_encoded)),
+            )
+        }
+    };
+    let text = std::str::from_utf8(head)
+        .map_err(|_| Error::input(format!("{name}: the XML part is not UTF-8 text")))?;
+    parse_vtu(&name, text, appended)
 }
 
-fn parse_vtu(name: &str, text: &str) -> Result<RawMesh> {
+fn parse_vtu(name: &str, text: &str, appended: Option<(&[u8], bool)>) -> Result<RawMesh> {
+    // Arrays in the appended section: (index in `arrays`, offset, type), decoded at the end
+    // when every offset, and so every array's extent, is known.
+    let mut pending: Vec<(usize, usize, String)> = Vec::new();
     let mut x = Xml {
         name: name.to_string(),
         text,
@@ -285,17 +316,23 @@ fn parse_vtu(name: &str, text: &str) -> Result<RawMesh> {
                 };
                 declared = (get("NumberOfPoints")?, get("NumberOfCells")?);
             }
-            ("AppendedData", false) => return Err(x.err(
-                tag.start,
-                "appended binary .vtu data is not supported; write ASCII (meshio: binary=False)",
-            )),
+
             ("Points" | "Cells" | "PointData" | "CellData", false) if !tag.self_closing => {
                 section = tag.name.to_string()
             }
             ("Points" | "Cells" | "PointData" | "CellData", true) => section.clear(),
             ("DataArray", false) => {
                 let format = tag.attr("format").unwrap_or("ascii");
-                if format != "ascii" && format != "binary" {
+                if format == "appended" {
+                    let Some(off) = tag.attr("offset").and_then(|o| o.trim().parse().ok()) else {
+                        return Err(x.err(tag.start, "appended DataArray without a valid offset"));
+                    };
+                    if appended.is_none() {
+                        return Err(x.err(tag.start, "appended DataArray but no <AppendedData>"));
+                    }
+                    let dtype = tag.attr("type").unwrap_or("Float64").to_string();
+                    pending.push((arrays.len(), off, dtype));
+                } else if format != "ascii" && format != "binary" {
                     return Err(x.err(
                         tag.start,
                         format!(
@@ -373,6 +410,25 @@ fn parse_vtu(name: &str, text: &str) -> Result<RawMesh> {
                 ));
             }
             _ => {}
+        }
+    }
+    if let Some((data, base64_encoded)) = appended {
+        let mut offsets: Vec<usize> = pending.iter().map(|p| p.1).collect();
+        offsets.sort_unstable();
+        for (i, off, dtype) in &pending {
+            let next = offsets
+                .iter()
+                .copied()
+                .find(|&o| o > *off)
+                .unwrap_or(data.len());
+            let (at, a) = &mut arrays[*i];
+            let chunk = data.get(*off..next.min(data.len())).unwrap_or(&[]);
+            a.values =
+                vtk_binary::decode_appended(chunk, base64_encoded, dtype, &header_type, zlib)
+                    .map_err(|e| x.err(*at, format!("DataArray \"{}\": {e}", a.name)))?;
+            if a.values.len() % a.components != 0 {
+                return Err(x.err(*at, format!("DataArray \"{}\": not whole tuples", a.name)));
+            }
         }
     }
     if !grid || pieces == 0 {
