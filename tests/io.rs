@@ -709,3 +709,58 @@ for path, enc, comp in ((sys.argv[1], "raw", False), (sys.argv[2], "base64", Tru
         );
     }
 }
+
+/// Truncations and byte flips of valid files: the readers answer with an error or a mesh,
+/// never a panic.
+#[test]
+fn damaged_files_never_panic() {
+    let d = tempfile::tempdir().unwrap();
+    let m2 = grid2(3, 2, 1.0, 1.0, 0.2);
+    let m3 = grid3(2, 1.0, 0.2);
+    let mut rng = io_support::Lcg(3);
+    let mut files = Vec::new();
+    for name in ["a.msh", "a.vtu", "a.mesh", "a.node"] {
+        let p = d.path().join(format!("2{name}"));
+        write_mesh(&p, &m2, &data_for(&m2)).unwrap();
+        files.push(p);
+        let p = d.path().join(format!("3{name}"));
+        write_mesh(&p, &m3, &data_for(&m3)).unwrap();
+        files.push(p);
+    }
+    let v22 = d.path().join("22.msh");
+    write_mesh_with(
+        &v22,
+        &m2,
+        &data_for(&m2),
+        WriteOptions {
+            msh_version: MshVersion::V22,
+        },
+    )
+    .unwrap();
+    files.push(v22);
+    for p in files {
+        let good = std::fs::read(&p).unwrap();
+        let ext = p.extension().unwrap().to_string_lossy().to_string();
+        let bad = d.path().join(format!("bad.{ext}"));
+        if ext == "node" {
+            // The .ele beside it stays intact; the .node is damaged.
+            std::fs::copy(p.with_extension("ele"), bad.with_extension("ele")).unwrap();
+        }
+        for trial in 0..60 {
+            let mut b = good.clone();
+            if trial % 2 == 0 {
+                b.truncate((rng.next() * b.len() as f64) as usize);
+            } else {
+                for _ in 0..3 {
+                    let i = (rng.next() * b.len() as f64) as usize;
+                    b[i] = b"0123456789 -.e\n$<>\"x"[(rng.next() * 20.0) as usize];
+                }
+            }
+            std::fs::write(&bad, &b).unwrap();
+            let _ = read_mesh_any(&bad);
+            if ext == "node" {
+                let _ = read_node(&bad);
+            }
+        }
+    }
+}

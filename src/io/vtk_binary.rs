@@ -139,7 +139,7 @@ fn inflate_zlib(data: &[u8], expected: usize) -> Result<Vec<u8>, String> {
     if data[1] & 0x20 != 0 {
         return Err("zlib preset dictionaries are not supported".into());
     }
-    let mut out = Vec::with_capacity(expected);
+    let mut out = Vec::with_capacity(expected.min(1 << 24));
     let mut b = Bits {
         data: &data[2..],
         pos: 0,
@@ -324,12 +324,12 @@ fn decode_bytes(
     };
     let raw = if zlib {
         let (nblocks, block, last) = (word(0)?, word(1)?, word(2)?);
-        let mut pos = (3 + nblocks) * hsize;
-        let mut out = Vec::with_capacity((nblocks * block).min(1 << 28));
+        let mut pos = nblocks.saturating_add(3).saturating_mul(hsize);
+        let mut out = Vec::with_capacity(nblocks.saturating_mul(block).min(1 << 24));
         for k in 0..nblocks {
             let c = word(3 + k)?;
             let chunk = bytes
-                .get(pos..pos + c)
+                .get(pos..pos.saturating_add(c))
                 .ok_or("binary data shorter than its header says")?;
             let want = if k + 1 == nblocks && last > 0 {
                 last
@@ -344,13 +344,13 @@ fn decode_bytes(
                 ));
             }
             out.extend_from_slice(&d);
-            pos += c;
+            pos = pos.saturating_add(c);
         }
         out
     } else {
         let n = word(0)?;
         bytes
-            .get(hsize..hsize + n)
+            .get(hsize..hsize.saturating_add(n))
             .ok_or("binary data shorter than its header says")?
             .to_vec()
     };
