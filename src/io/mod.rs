@@ -1,10 +1,11 @@
-//! Mesh file formats: writers picked by extension (`.msh`, `.vtu`, `.mesh`, `.node`/`.ele`,
-//! `.svg`), readers of `.msh`, `.vtu`, `.mesh` and the Triangle/TetGen files, and
-//! [`write_atomic`], which every writer of the crate uses so that no partial file is left behind.
+//! File formats: mesh writers picked by extension (`.msh`, `.vtu`, `.mesh`, `.node`/`.ele`,
+//! `.svg`), mesh readers (`.msh`, `.vtu`, `.mesh`, `.node`/`.ele`), geometry inputs (`.poly`,
+//! OFF, STL), and [`write_atomic`], which every writer uses so that no partial file is left.
 
 mod lines;
 pub mod medit;
 pub mod msh;
+pub mod surface;
 pub mod svg;
 pub mod triangle;
 mod vtk_binary;
@@ -19,6 +20,7 @@ use crate::error::{Error, Result};
 use crate::mesh::Mesh;
 
 pub use msh::MshVersion;
+pub use surface::{read_off, read_poly3, read_stl, Facet, Poly3File, SurfaceFile};
 pub use triangle::{read_node, read_poly, NodePoints, PolyFile};
 
 /// A named array of values attached to the nodes or the elements of a mesh.

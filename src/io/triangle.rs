@@ -149,7 +149,7 @@ fn write_boundary<const D: usize>(w: &mut dyn Write, mesh: &Mesh<D>) -> std::io:
 }
 
 /// Reads the vertex list that starts at the header line `header` (already read).
-fn read_vertices(
+pub(super) fn read_vertices(
     l: &mut Lines<'_>,
     header: &str,
     dim_expected: Option<usize>,
