@@ -88,8 +88,13 @@ fn round_trip<const D: usize>(
 #[test]
 fn round_trip_every_format_2d_and_3d() {
     let dir = tempfile::tempdir().unwrap();
-    let m2 = grid2(5, 4, 2.0, 1.0, 0.3);
-    let m3 = grid3(3, 1.0, 0.3);
+    let mut m2 = grid2(5, 4, 2.0, 1.0, 0.3);
+    let mut m3 = grid3(3, 1.0, 0.3);
+    // Marker 0 (the default of hole edges) and a second element tag must survive too.
+    m2.boundary_markers[0] = 0;
+    m3.boundary_markers[1] = 0;
+    m2.element_tags[3] = 2;
+    m3.element_tags[5] = 7;
     let (d2, d3) = (data_for(&m2), data_for(&m3));
     let v22 = WriteOptions {
         msh_version: MshVersion::V22,
@@ -363,7 +368,10 @@ fn data_22<const D: usize>(m: &Mesh<D>, v: MshVersion) -> MeshData {
 }
 
 fn write_all_formats(dir: &Path) -> Vec<(PathBuf, usize, usize, usize)> {
-    let m2 = grid2(6, 5, 3.0, 2.0, 0.3);
+    let mut m2 = grid2(6, 5, 3.0, 2.0, 0.3);
+    // An unmarked edge (no physical group) and a second domain tag (a group of its own).
+    m2.boundary_markers[0] = 0;
+    m2.element_tags[0] = 2;
     let m3 = grid3(3, 2.0, 0.2);
     let mut out = Vec::new();
     for name in ["m2.msh", "m2.vtu", "m2.mesh", "m2_22.msh"] {
@@ -448,11 +456,14 @@ fn gmsh_reads_what_we_write() {
         assert_eq!(js["elements"][dom], ne, "{name}: {js}");
         assert_eq!(js["elements"][bnd], nb, "{name}: {js}");
         let groups = js["groups"].as_array().unwrap().len();
-        assert_eq!(
-            groups,
-            if dim == 2 { 5 } else { 7 },
-            "{name}: physical groups {js}"
-        );
+        // 2D: markers 0..=4 and tags 1, 2; Gmsh reads physical 0 of MSH 2.2 as "none".
+        // 3D: markers 1..=6 and tag 1.
+        let want = match (dim, name.contains("22")) {
+            (2, false) => 7,
+            (2, true) => 6,
+            _ => 7,
+        };
+        assert_eq!(groups, want, "{name}: physical groups {js}");
         let views = if name.contains("22") { 2 } else { 3 };
         assert_eq!(
             js["views"], views,
@@ -574,7 +585,7 @@ fn dump_formats_for_inspection() {
 #[test]
 fn msh_with_sparse_node_tags_and_foreign_elements() {
     // Node tags with gaps, a point element and a quadrangle (skipped), physical names, and
-    // an entity without a physical group (its entity tag stands in).
+    // an entity without a physical group.
     let text = "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$PhysicalNames\n1\n2 5 \"plate\"\n$EndPhysicalNames\n\
                 $Entities\n1 1 1 0\n1 0 0 0 0\n7 0 0 0 1 1 0 0 0\n3 0 0 0 1 1 0 1 5 0\n$EndEntities\n\
                 $Nodes\n1 4 10 40\n2 3 0 4\n10\n20\n30\n40\n0 0 0\n1 0 0\n0 1 0\n1 1 0\n$EndNodes\n\
@@ -587,9 +598,10 @@ fn msh_with_sparse_node_tags_and_foreign_elements() {
     assert_eq!(m.nodes.len(), 4);
     assert_eq!(m.elements, vec![0, 1, 2, 1, 3, 2]);
     assert_eq!(m.element_tags, vec![5, 5]);
+    // Entity 7 is listed without a physical group: unmarked.
     assert_eq!(
         (m.boundary.clone(), m.boundary_markers.clone()),
-        (vec![0, 1], vec![7])
+        (vec![0, 1], vec![0])
     );
     let size = &data.point("size").unwrap().values;
     assert_eq!((size[0], size[3]), (0.25, 0.5));

@@ -150,12 +150,9 @@ fn write_v41<const D: usize>(
     writeln!(w, "$Entities\n0 {} {} {}", count(1), count(2), count(3))?;
     for dim in 1..=3 {
         for g in groups.iter().filter(|g| g.dim == dim) {
-            // Physical tag 0 would mean "no group" to Gmsh: such an entity has none.
-            let phys = if g.physical == 0 {
-                "0".to_string()
-            } else {
-                format!("1 {}", g.physical)
-            };
+            // Every entity gets its group, 0 included: meshio rejects a file where some
+            // element blocks have a physical tag and others none.
+            let phys = format!("1 {}", g.physical);
             writeln!(
                 w,
                 "{} {} {} {} {} {} {} {phys} 0",
@@ -341,7 +338,7 @@ struct MshReader<'a> {
     lines: Lines<'a>,
     version: Option<u32>,
     /// Physical tags of (dim, entity tag), from `$Entities`.
-    physical: HashMap<(usize, i64), i32>,
+    physical: HashMap<(usize, i64), Option<i32>>,
     node_index: HashMap<u64, u32>,
     /// True while the node tags are 1..=n in order, so that `node_index` is not needed.
     dense: bool,
@@ -478,13 +475,15 @@ impl<'a> MshReader<'a> {
                 }
                 let tag: i64 = parse_one(&self.lines, t[0])?;
                 let nphys: usize = parse_one(&self.lines, t[at])?;
-                if nphys > 0 {
+                let phys = if nphys > 0 {
                     let Some(p) = t.get(at + 1) else {
                         return Err(self.lines.err("missing physical tag"));
                     };
-                    let p: i32 = parse_one(&self.lines, p)?;
-                    self.physical.insert((dim, tag), p);
-                }
+                    Some(parse_one(&self.lines, p)?)
+                } else {
+                    None
+                };
+                self.physical.insert((dim, tag), phys);
             }
         }
         self.end("Entities")
@@ -609,12 +608,13 @@ impl<'a> MshReader<'a> {
             for _ in 0..h[0] {
                 let b: Vec<i64> = self.lines.next_numbers(4, "an element block header")?;
                 let (dim, entity, gmsh_type) = (b[0] as usize, b[1], b[2] as u32);
-                // Without a physical group, the entity tag stands in (meshio's gmsh:geometrical).
-                let tag = self
-                    .physical
-                    .get(&(dim, entity))
-                    .copied()
-                    .unwrap_or(entity as i32);
+                // An entity listed without a physical group is unmarked (0), as we write
+                // marker 0; one missing from $Entities (meshio writes such files) is known by
+                // its own tag, like meshio's gmsh:geometrical.
+                let tag = match self.physical.get(&(dim, entity)) {
+                    Some(&p) => p.unwrap_or(0),
+                    None => entity as i32,
+                };
                 let want = nodes_of_type(gmsh_type).map(|k| k + 1);
                 for _ in 0..b[3].max(0) {
                     let l = self.lines.expect("an element")?;
