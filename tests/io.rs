@@ -73,14 +73,17 @@ fn round_trip<const D: usize>(
             "{name}: error"
         );
         let disp = bdata.point("displacement").unwrap();
-        if vtu || D == 3 {
+        if D == 3 {
             assert!(close(
                 &disp.values,
                 &data.point("displacement").unwrap().values
             ));
         } else {
-            // .msh pads 2D vectors with z = 0 so that Gmsh shows them as vectors.
+            // 2D vectors are padded with z = 0 so that Gmsh and ParaView see vectors.
             assert_eq!(disp.components, 3);
+            let xy: Vec<f64> = disp.values.chunks(3).flat_map(|c| [c[0], c[1]]).collect();
+            assert!(close(&xy, &data.point("displacement").unwrap().values));
+            assert!(disp.values.chunks(3).all(|c| c[2] == 0.0));
         }
     }
 }

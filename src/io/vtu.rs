@@ -28,17 +28,23 @@ fn xml_name(s: &str) -> String {
 }
 
 fn write_array(w: &mut dyn Write, a: &DataArray) -> std::io::Result<()> {
+    // ParaView's vector filters (Warp By Vector, Glyph) want 3 components: a 2D vector gets
+    // z = 0, as in the .msh writer.
+    let pad = a.components == 2;
     writeln!(
         w,
         "<DataArray type=\"Float64\" Name=\"{}\" NumberOfComponents=\"{}\" format=\"ascii\">",
         xml_name(&a.name),
-        a.components
+        if pad { 3 } else { a.components }
     )?;
     for i in 0..a.len() {
         let mut sep = "";
         for x in a.item(i) {
             write!(w, "{sep}{x}")?;
             sep = " ";
+        }
+        if pad {
+            write!(w, " 0")?;
         }
         writeln!(w)?;
     }
