@@ -387,6 +387,10 @@ fn write_all_formats(dir: &Path) -> Vec<(PathBuf, usize, usize, usize)> {
         write_mesh_with(&p, &m2, &data_22(&m2, v), WriteOptions { msh_version: v }).unwrap();
         out.push((p, 2, m2.n_elements(), m2.n_boundary()));
     }
+    // meshio's tetgen reader takes the 3D .node/.ele pair (it has no 2D Triangle reader).
+    let p = dir.join("m3.node");
+    write_mesh(&p, &m3, &MeshData::none()).unwrap();
+    out.push((p, 3, m3.n_elements(), 0));
     for name in ["m3.msh", "m3.vtu", "m3.mesh", "m3_22.msh"] {
         let p = dir.join(name);
         let v = if name.contains("22") {
@@ -414,7 +418,7 @@ fn meshio_reads_what_we_write() {
             ("tetra", "triangle")
         };
         assert_eq!(js["cells"][dom], ne, "{name}: {js}");
-        if !name.ends_with(".vtu") {
+        if !name.ends_with(".vtu") && !name.ends_with(".node") {
             assert_eq!(js["cells"][bnd], nb, "{name}: {js}");
         }
         if name.ends_with(".vtu") || name.ends_with(".msh") {
@@ -778,4 +782,17 @@ fn damaged_files_never_panic() {
             }
         }
     }
+}
+
+#[test]
+#[ignore]
+fn dump_triangle_files_for_inspection() {
+    let d = Path::new("/tmp/iot");
+    write_mesh(
+        &d.join("t2.node"),
+        &grid2(3, 2, 1.0, 1.0, 0.0),
+        &MeshData::none(),
+    )
+    .unwrap();
+    write_mesh(&d.join("t3.node"), &grid3(2, 1.0, 0.0), &MeshData::none()).unwrap();
 }
