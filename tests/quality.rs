@@ -271,6 +271,12 @@ fn print_table_and_time() {
     println!("{}", QualityReport::new(&grid3(4, 1.0, 0.3), None));
     let big = grid2(700, 700, 1.0, 1.0, 0.3);
     let t = std::time::Instant::now();
+    let eq = bubblemesh::mesh::quality::element_qualities(&big);
+    println!("element_qualities {:?}", t.elapsed());
+    let t = std::time::Instant::now();
+    let r = bubblemesh::mesh::quality::edge_size_ratios(&big, &h);
+    println!("edge ratios {:?} ({} edges, {} elements)", t.elapsed(), r.len(), eq.len());
+    let t = std::time::Instant::now();
     let r = QualityReport::new(&big, Some(&h));
     println!("{} elements: quality {:?}", r.n_elements, t.elapsed());
     let d = tempfile::tempdir().unwrap();
