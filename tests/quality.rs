@@ -275,7 +275,12 @@ fn print_table_and_time() {
     println!("element_qualities {:?}", t.elapsed());
     let t = std::time::Instant::now();
     let r = bubblemesh::mesh::quality::edge_size_ratios(&big, &h);
-    println!("edge ratios {:?} ({} edges, {} elements)", t.elapsed(), r.len(), eq.len());
+    println!(
+        "edge ratios {:?} ({} edges, {} elements)",
+        t.elapsed(),
+        r.len(),
+        eq.len()
+    );
     let t = std::time::Instant::now();
     let r = QualityReport::new(&big, Some(&h));
     println!("{} elements: quality {:?}", r.n_elements, t.elapsed());

@@ -156,6 +156,11 @@ pub fn write_atomic(
     })
 }
 
+/// Writes `text` (an SVG picture, a JSON report) to `path` atomically.
+pub fn write_text(path: &Path, text: &str) -> Result<()> {
+    write_atomic(path, |w| w.write_all(text.as_bytes()))
+}
+
 /// The lower-case extension of `path`, or "".
 fn extension(path: &Path) -> String {
     path.extension()

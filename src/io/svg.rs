@@ -3,13 +3,12 @@
 
 use std::path::Path;
 
-use super::write_atomic;
+use super::write_text;
 use crate::error::Result;
 use crate::mesh::Mesh;
 use crate::report::svg_mesh_quality;
 
 /// Writes the picture of `mesh` shaded by element quality q.
 pub fn write_svg<const D: usize>(path: &Path, mesh: &Mesh<D>) -> Result<()> {
-    let svg = svg_mesh_quality(mesh);
-    write_atomic(path, |w| w.write_all(svg.as_bytes()))
+    write_text(path, &svg_mesh_quality(mesh))
 }
