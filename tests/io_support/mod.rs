@@ -157,8 +157,18 @@ pub fn grid3(n: usize, l: f64, jitter: f64) -> Mesh3 {
     m
 }
 
-/// The referee venv's Python: `None` (skip) when missing, a failure when `CI` is set.
+/// The referee venv's Python: `$BUBBLEMESH_REFEREE_PYTHON` (set by `.ci/run`), else the
+/// default venv; `None` (skip) when neither exists, a failure when `CI` is set.
 pub fn python() -> Option<PathBuf> {
+    if let Some(p) = std::env::var_os("BUBBLEMESH_REFEREE_PYTHON") {
+        let p = PathBuf::from(p);
+        assert!(
+            p.exists(),
+            "BUBBLEMESH_REFEREE_PYTHON={} does not exist",
+            p.display()
+        );
+        return Some(p);
+    }
     let p = PathBuf::from("/root/.cache/referee-venv/bin/python");
     if p.exists() {
         Some(p)
