@@ -79,7 +79,11 @@ pub fn svg_mesh_quality<const D: usize>(mesh: &Mesh<D>) -> String {
         0.0
     };
     let pic = MeshPicture {
-        title: format!("{}D mesh shaded by element quality q", D),
+        title: if D == 2 {
+            "Triangles shaded by element quality q".into()
+        } else {
+            "Boundary of the tetrahedral mesh, each face shaded by q of its tetrahedron".into()
+        },
         caption: format!(
             "nodes {}, elements {}, mean q {:.4}, min q {:.4}",
             mesh.nodes.len(),
