@@ -796,3 +796,28 @@ fn dump_triangle_files_for_inspection() {
     .unwrap();
     write_mesh(&d.join("t3.node"), &grid3(2, 1.0, 0.0), &MeshData::none()).unwrap();
 }
+
+#[test]
+fn bare_meshes_without_tags_or_boundary() {
+    // What `delaunay` produces: elements only, no tags, no boundary.
+    let d = tempfile::tempdir().unwrap();
+    let mut m = grid2(3, 3, 1.0, 1.0, 0.2);
+    m.element_tags.clear();
+    m.boundary.clear();
+    m.boundary_markers.clear();
+    for name in ["b.msh", "b.vtu", "b.mesh", "b.node", "b.svg"] {
+        let p = d.path().join(name);
+        write_mesh(&p, &m, &MeshData::none()).unwrap();
+        if name.ends_with(".svg") {
+            continue;
+        }
+        let (back, _) = read_mesh::<2>(&p).unwrap();
+        assert_eq!(back.elements, m.elements, "{name}");
+        assert_eq!(
+            back.element_tags,
+            vec![1; m.n_elements()],
+            "{name}: default tag 1"
+        );
+        assert!(back.boundary.is_empty(), "{name}");
+    }
+}
