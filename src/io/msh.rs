@@ -21,6 +21,9 @@ pub enum MshVersion {
     V22,
 }
 
+/// More values per node or element than any field of ours (a 3x3 tensor has 9).
+const MAX_COMPONENTS: usize = 64;
+
 /// Gmsh element type codes.
 const GMSH_POINT: u32 = 15;
 const GMSH_LINE: u32 = 1;
@@ -147,12 +150,9 @@ fn write_v41<const D: usize>(
     writeln!(w, "$Entities\n0 {} {} {}", count(1), count(2), count(3))?;
     for dim in 1..=3 {
         for g in groups.iter().filter(|g| g.dim == dim) {
-            // Physical tag 0 would mean "no group" to Gmsh: such an entity has none.
-            let phys = if g.physical == 0 {
-                "0".to_string()
-            } else {
-                format!("1 {}", g.physical)
-            };
+            // Every entity gets its group, 0 included: meshio rejects a file where some
+            // element blocks have a physical tag and others none.
+            let phys = format!("1 {}", g.physical);
             writeln!(
                 w,
                 "{} {} {} {} {} {} {} {phys} 0",
@@ -237,6 +237,37 @@ fn write_v22<const D: usize>(
     write_data(w, mesh, data, &groups)
 }
 
+/// The domain element each boundary element bounds (`usize::MAX` if none).
+fn boundary_owners<const D: usize>(mesh: &Mesh<D>) -> Vec<usize> {
+    let key = |nodes: &[u32]| {
+        let mut k = [u32::MAX; 3];
+        k[..nodes.len()].copy_from_slice(nodes);
+        k[..nodes.len()].sort_unstable();
+        k
+    };
+    let mut at: HashMap<[u32; 3], usize> = HashMap::with_capacity(mesh.n_boundary());
+    for (b, nodes) in mesh.boundary_elements().enumerate() {
+        at.insert(key(nodes), b);
+    }
+    let mut owner = vec![usize::MAX; mesh.n_boundary()];
+    let mut facet = [0u32; 3];
+    for (e, el) in mesh.elements().enumerate() {
+        for skip in 0..el.len() {
+            let mut n = 0;
+            for (k, &v) in el.iter().enumerate() {
+                if k != skip {
+                    facet[n] = v;
+                    n += 1;
+                }
+            }
+            if let Some(&b) = at.get(&key(&facet[..n])) {
+                owner[b] = e;
+            }
+        }
+    }
+    owner
+}
+
 fn write_data<const D: usize>(
     w: &mut dyn Write,
     mesh: &Mesh<D>,
@@ -270,12 +301,22 @@ fn write_data<const D: usize>(
         }
         writeln!(w, "$EndNodeData")?;
     }
+    let owner = if data.cell_data.is_empty() {
+        Vec::new()
+    } else {
+        boundary_owners(mesh)
+    };
     for a in &data.cell_data {
-        header(w, "ElementData", a, mesh.n_elements())?;
-        // In block order, since meshio ignores the ids and takes the rows in file order.
-        for g in groups.iter().filter(|g| !g.boundary) {
-            for &e in &g.members {
-                row(w, e + 1, a.item(e))?;
+        header(w, "ElementData", a, mesh.n_elements() + mesh.n_boundary())?;
+        // Every element, in block order: meshio ignores the ids, takes the rows in file order
+        // and wants one per element. A boundary element repeats the value of its element.
+        for g in groups {
+            for &i in &g.members {
+                let e = if g.boundary { owner[i] } else { i };
+                match e {
+                    usize::MAX => row(w, element_id(mesh, g, i), &vec![0.0; a.components])?,
+                    e => row(w, element_id(mesh, g, i), a.item(e))?,
+                }
             }
         }
         writeln!(w, "$EndElementData")?;
@@ -297,8 +338,10 @@ struct MshReader<'a> {
     lines: Lines<'a>,
     version: Option<u32>,
     /// Physical tags of (dim, entity tag), from `$Entities`.
-    physical: HashMap<(usize, i64), i32>,
+    physical: HashMap<(usize, i64), Option<i32>>,
     node_index: HashMap<u64, u32>,
+    /// True while the node tags are 1..=n in order, so that `node_index` is not needed.
+    dense: bool,
     raw: RawMesh,
     /// Cell blocks by nodes-per-cell and tag, merged as they come.
     cell_ids: Vec<Vec<u64>>,
@@ -310,6 +353,7 @@ fn parse_msh(name: &str, text: &str) -> Result<RawMesh> {
         version: None,
         physical: HashMap::new(),
         node_index: HashMap::new(),
+        dense: true,
         raw: RawMesh::default(),
         cell_ids: Vec::new(),
     };
@@ -349,6 +393,20 @@ fn parse_msh(name: &str, text: &str) -> Result<RawMesh> {
     }
     if !saw_nodes {
         return Err(Error::input(format!("{name}: no $Nodes section")));
+    }
+    // 4.1 groups elements by entity; their ids give back the order they were written in.
+    for block in &mut r.raw.cells {
+        let k = block.nodes_per;
+        let mut order: Vec<usize> = (0..block.ids.len()).collect();
+        order.sort_by_key(|&i| block.ids[i]);
+        if order.iter().enumerate().any(|(a, &b)| a != b) {
+            block.conn = order
+                .iter()
+                .flat_map(|&i| block.conn[i * k..(i + 1) * k].to_vec())
+                .collect();
+            block.tags = order.iter().map(|&i| block.tags[i]).collect();
+            block.ids = order.iter().map(|&i| block.ids[i]).collect();
+        }
     }
     Ok(r.raw)
 }
@@ -417,13 +475,15 @@ impl<'a> MshReader<'a> {
                 }
                 let tag: i64 = parse_one(&self.lines, t[0])?;
                 let nphys: usize = parse_one(&self.lines, t[at])?;
-                if nphys > 0 {
+                let phys = if nphys > 0 {
                     let Some(p) = t.get(at + 1) else {
                         return Err(self.lines.err("missing physical tag"));
                     };
-                    let p: i32 = parse_one(&self.lines, p)?;
-                    self.physical.insert((dim, tag), p);
-                }
+                    Some(parse_one(&self.lines, p)?)
+                } else {
+                    None
+                };
+                self.physical.insert((dim, tag), phys);
             }
         }
         self.end("Entities")
@@ -431,11 +491,28 @@ impl<'a> MshReader<'a> {
 
     fn add_node(&mut self, tag: u64, p: [f64; 3]) -> Result<()> {
         let i = self.raw.points.len() as u32;
+        // Tags 1, 2, 3, ... (nearly every file) need no map; the first gap starts one.
+        if self.dense && tag == i as u64 + 1 {
+            self.raw.points.push(p);
+            return Ok(());
+        }
+        if self.dense {
+            self.dense = false;
+            self.node_index = (0..i).map(|k| (k as u64 + 1, k)).collect();
+        }
         if self.node_index.insert(tag, i).is_some() {
             return Err(self.lines.err(format!("node {tag} is defined twice")));
         }
         self.raw.points.push(p);
         Ok(())
+    }
+
+    fn node_of_tag(&self, tag: u64) -> Option<u32> {
+        if self.dense {
+            (tag >= 1 && tag <= self.raw.points.len() as u64).then(|| (tag - 1) as u32)
+        } else {
+            self.node_index.get(&tag).copied()
+        }
     }
 
     fn nodes(&mut self) -> Result<()> {
@@ -451,7 +528,7 @@ impl<'a> MshReader<'a> {
             for _ in 0..h[0] {
                 let b: Vec<i64> = self.lines.next_numbers(4, "a node block header")?;
                 let (parametric, count) = (b[2] != 0, b[3].max(0) as usize);
-                let mut tags = Vec::with_capacity(count);
+                let mut tags = Vec::with_capacity(count.min(1 << 20));
                 for _ in 0..count {
                     tags.push(self.lines.next_numbers::<u64>(1, "a node tag")?[0]);
                 }
@@ -473,7 +550,7 @@ impl<'a> MshReader<'a> {
     }
 
     fn node(&self, tag: u64) -> Result<u32> {
-        self.node_index.get(&tag).copied().ok_or_else(|| {
+        self.node_of_tag(tag).ok_or_else(|| {
             self.lines
                 .err(format!("element refers to undefined node {tag}"))
         })
@@ -531,12 +608,13 @@ impl<'a> MshReader<'a> {
             for _ in 0..h[0] {
                 let b: Vec<i64> = self.lines.next_numbers(4, "an element block header")?;
                 let (dim, entity, gmsh_type) = (b[0] as usize, b[1], b[2] as u32);
-                // Without a physical group, the entity tag stands in (meshio's gmsh:geometrical).
-                let tag = self
-                    .physical
-                    .get(&(dim, entity))
-                    .copied()
-                    .unwrap_or(entity as i32);
+                // An entity listed without a physical group is unmarked (0), as we write
+                // marker 0; one missing from $Entities (meshio writes such files) is known by
+                // its own tag, like meshio's gmsh:geometrical.
+                let tag = match self.physical.get(&(dim, entity)) {
+                    Some(&p) => p.unwrap_or(0),
+                    None => entity as i32,
+                };
                 let want = nodes_of_type(gmsh_type).map(|k| k + 1);
                 for _ in 0..b[3].max(0) {
                     let l = self.lines.expect("an element")?;
@@ -576,8 +654,13 @@ impl<'a> MshReader<'a> {
             )));
         }
         let (c, count) = (ints[1] as usize, ints[2] as usize);
-        let mut ids = Vec::with_capacity(count);
-        let mut rows = Vec::with_capacity(count * c);
+        if c > MAX_COMPONENTS {
+            return Err(self.lines.err(format!(
+                "${section} with {c} components per item (at most {MAX_COMPONENTS})"
+            )));
+        }
+        let mut ids = Vec::with_capacity(count.min(1 << 20));
+        let mut rows = Vec::with_capacity(count.min(1 << 20) * c);
         for _ in 0..count {
             let l = self.lines.expect("a data row")?;
             let v: Vec<f64> = self.lines.numbers(l, c + 1, false)?;
@@ -588,7 +671,7 @@ impl<'a> MshReader<'a> {
         if nodal {
             let mut values = vec![f64::NAN; self.raw.points.len() * c];
             for (i, id) in ids.iter().enumerate() {
-                let Some(&n) = self.node_index.get(id) else {
+                let Some(n) = self.node_of_tag(*id) else {
                     return Err(self
                         .lines
                         .err(format!("${section} refers to undefined node {id}")));

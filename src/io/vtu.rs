@@ -1,11 +1,12 @@
 //! VTK XML UnstructuredGrid (`.vtu`), ASCII: the domain elements with point and cell data, for
-//! ParaView and meshio. The reader takes ASCII files (ours, meshio's `binary=False`, ParaView's
-//! ASCII) and says plainly when a file is binary or compressed.
+//! ParaView and meshio. The reader takes ASCII and inline binary arrays, raw or zlib-compressed
+//! (ours, meshio's default and `binary=False`, ParaView's non-appended output), and says
+//! plainly when a file is in appended form.
 
 use std::io::Write;
 use std::path::Path;
 
-use super::{read_text, write_atomic, xyz, DataArray, MeshData, RawCells, RawMesh};
+use super::{vtk_binary, write_atomic, xyz, DataArray, MeshData, RawCells, RawMesh};
 use crate::error::{Error, Result};
 use crate::mesh::Mesh;
 
@@ -27,17 +28,23 @@ fn xml_name(s: &str) -> String {
 }
 
 fn write_array(w: &mut dyn Write, a: &DataArray) -> std::io::Result<()> {
+    // ParaView's vector filters (Warp By Vector, Glyph) want 3 components: a 2D vector gets
+    // z = 0, as in the .msh writer.
+    let pad = a.components == 2;
     writeln!(
         w,
         "<DataArray type=\"Float64\" Name=\"{}\" NumberOfComponents=\"{}\" format=\"ascii\">",
         xml_name(&a.name),
-        a.components
+        if pad { 3 } else { a.components }
     )?;
     for i in 0..a.len() {
         let mut sep = "";
         for x in a.item(i) {
             write!(w, "{sep}{x}")?;
             sep = " ";
+        }
+        if pad {
+            write!(w, " 0")?;
         }
         writeln!(w)?;
     }
@@ -234,11 +241,42 @@ struct Array {
 }
 
 pub(super) fn read_vtu_raw(path: &Path) -> Result<RawMesh> {
-    let text = read_text(path)?;
-    parse_vtu(&path.display().to_string(), &text)
+    let name = path.display().to_string();
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    // Raw appended data is binary: only the XML before it must be text.
+    let split = bytes.windows(13).position(|w| w == b"<AppendedData");
+    let (head, appended) = match split {
+        None => (&bytes[..], None),
+        Some(at) => {
+            let rest = &bytes[at..];
+            let gt = rest.iter().position(|&b| b == b'>');
+            let under = gt.and_then(|g| rest[g..].iter().position(|&b| b == b'_').map(|u| g + u));
+            let (Some(gt), Some(under)) = (gt, under) else {
+                return Err(Error::input(format!(
+                    "{name}: <AppendedData> without its '_' marker"
+                )));
+            };
+            let tag = String::from_utf8_lossy(&rest[..gt]);
+            let base64_encoded = !tag.contains("encoding=\"raw\"");
+            let end = rest
+                .windows(15)
+                .rposition(|w| w == b"</AppendedData>")
+                .unwrap_or(rest.len());
+            (
+                &bytes[..at],
+                Some((&rest[under + 1..end.max(under + 1)], base64_encoded)),
+            )
+        }
+    };
+    let text = std::str::from_utf8(head)
+        .map_err(|_| Error::input(format!("{name}: the XML part is not UTF-8 text")))?;
+    parse_vtu(&name, text, appended)
 }
 
-fn parse_vtu(name: &str, text: &str) -> Result<RawMesh> {
+fn parse_vtu(name: &str, text: &str, appended: Option<(&[u8], bool)>) -> Result<RawMesh> {
+    // Arrays in the appended section: (index in `arrays`, offset, type), decoded at the end
+    // when every offset, and so every array's extent, is known.
+    let mut pending: Vec<(usize, usize, String)> = Vec::new();
     let mut x = Xml {
         name: name.to_string(),
         text,
@@ -249,18 +287,27 @@ fn parse_vtu(name: &str, text: &str) -> Result<RawMesh> {
     let mut pieces = 0;
     let mut grid = false;
     let mut declared = (0usize, 0usize);
+    let (mut zlib, mut header_type) = (false, "UInt32".to_string());
     while let Some(tag) = x.next_tag()? {
         match (tag.name, tag.closing) {
             ("VTKFile", false) => {
                 if let Some(t) = tag.attr("type").filter(|t| *t != "UnstructuredGrid") {
                     return Err(x.err(tag.start, format!("a {t} file, not an UnstructuredGrid")));
                 }
-                if tag.attr("compressor").is_some() {
-                    return Err(x.err(
-                        tag.start,
-                        "compressed .vtu files are not supported; write ASCII (meshio: binary=False)",
-                    ));
+                match tag.attr("compressor") {
+                    None | Some("") => {}
+                    Some("vtkZLibDataCompressor") => zlib = true,
+                    Some(c) => {
+                        return Err(x.err(
+                            tag.start,
+                            format!("compressor {c} is not supported; use zlib or none"),
+                        ))
+                    }
                 }
+                if tag.attr("byte_order") == Some("BigEndian") {
+                    return Err(x.err(tag.start, "big-endian .vtu files are not supported"));
+                }
+                header_type = tag.attr("header_type").unwrap_or("UInt32").to_string();
             }
             ("UnstructuredGrid", false) => grid = true,
             ("Piece", false) => {
@@ -275,21 +322,27 @@ fn parse_vtu(name: &str, text: &str) -> Result<RawMesh> {
                 };
                 declared = (get("NumberOfPoints")?, get("NumberOfCells")?);
             }
-            ("AppendedData", false) => return Err(x.err(
-                tag.start,
-                "appended binary .vtu data is not supported; write ASCII (meshio: binary=False)",
-            )),
+
             ("Points" | "Cells" | "PointData" | "CellData", false) if !tag.self_closing => {
                 section = tag.name.to_string()
             }
             ("Points" | "Cells" | "PointData" | "CellData", true) => section.clear(),
             ("DataArray", false) => {
                 let format = tag.attr("format").unwrap_or("ascii");
-                if format != "ascii" {
+                if format == "appended" {
+                    let Some(off) = tag.attr("offset").and_then(|o| o.trim().parse().ok()) else {
+                        return Err(x.err(tag.start, "appended DataArray without a valid offset"));
+                    };
+                    if appended.is_none() {
+                        return Err(x.err(tag.start, "appended DataArray but no <AppendedData>"));
+                    }
+                    let dtype = tag.attr("type").unwrap_or("Float64").to_string();
+                    pending.push((arrays.len(), off, dtype));
+                } else if format != "ascii" && format != "binary" {
                     return Err(x.err(
                         tag.start,
                         format!(
-                            "DataArray format \"{format}\" is not supported; write ASCII (meshio: binary=False)"
+                            "DataArray format \"{format}\" is not supported; write ASCII or inline binary (meshio's default)"
                         ),
                     ));
                 }
@@ -318,8 +371,17 @@ fn parse_vtu(name: &str, text: &str) -> Result<RawMesh> {
                         return Err(x.err(close.start, "expected </DataArray>"));
                     }
                     let body = &text[body_start..close.start];
-                    values.reserve(body.len() / 8);
-                    for tok in body.split_ascii_whitespace() {
+                    if format == "binary" {
+                        let dtype = tag.attr("type").unwrap_or("Float64");
+                        values = vtk_binary::decode(body, dtype, &header_type, zlib)
+                            .map_err(|e| x.err(tag.start, format!("DataArray \"{name}\": {e}")))?;
+                    }
+                    values.reserve(if format == "binary" {
+                        0
+                    } else {
+                        body.len() / 8
+                    });
+                    for tok in body.split_ascii_whitespace().filter(|_| format == "ascii") {
                         match tok.parse::<f64>() {
                             Ok(v) => values.push(v),
                             Err(_) => {
@@ -354,6 +416,25 @@ fn parse_vtu(name: &str, text: &str) -> Result<RawMesh> {
                 ));
             }
             _ => {}
+        }
+    }
+    if let Some((data, base64_encoded)) = appended {
+        let mut offsets: Vec<usize> = pending.iter().map(|p| p.1).collect();
+        offsets.sort_unstable();
+        for (i, off, dtype) in &pending {
+            let next = offsets
+                .iter()
+                .copied()
+                .find(|&o| o > *off)
+                .unwrap_or(data.len());
+            let (at, a) = &mut arrays[*i];
+            let chunk = data.get(*off..next.min(data.len())).unwrap_or(&[]);
+            a.values =
+                vtk_binary::decode_appended(chunk, base64_encoded, dtype, &header_type, zlib)
+                    .map_err(|e| x.err(*at, format!("DataArray \"{}\": {e}", a.name)))?;
+            if a.values.len() % a.components != 0 {
+                return Err(x.err(*at, format!("DataArray \"{}\": not whole tuples", a.name)));
+            }
         }
     }
     if !grid || pieces == 0 {

@@ -9,6 +9,9 @@ use serde::Serialize;
 
 use super::Mesh;
 
+/// A target edge length h(x), as the size ratio takes it (shareable across threads).
+pub type SizeFn<'a, const D: usize> = dyn Fn(&[f64; D]) -> f64 + Sync + 'a;
+
 /// Elements per rayon task: below this, threads cost more than they save.
 const PAR_CHUNK: usize = 4096;
 
@@ -47,10 +50,18 @@ fn norm3(a: [f64; 3]) -> f64 {
     dot3(a, a).sqrt()
 }
 
-fn pad3<const D: usize>(p: &[f64; D]) -> [f64; 3] {
-    let mut out = [0.0; 3];
-    out[..D.min(3)].copy_from_slice(&p[..D.min(3)]);
-    out
+/// The vertices padded to 3D on the stack (no allocation in the per-element hot loop).
+fn pad3<const D: usize>(p: &[[f64; D]]) -> ([[f64; 3]; 4], usize) {
+    assert!(
+        p.len() <= 4,
+        "a simplex of at most 4 vertices, got {}",
+        p.len()
+    );
+    let mut out = [[0.0; 3]; 4];
+    for (o, v) in out.iter_mut().zip(p) {
+        o[..D.min(3)].copy_from_slice(&v[..D.min(3)]);
+    }
+    (out, p.len())
 }
 
 fn dist<const D: usize>(a: &[f64; D], b: &[f64; D]) -> f64 {
@@ -81,8 +92,8 @@ pub fn element_tau<const D: usize>(p: &[[f64; D]]) -> f64 {
 /// Radius ratio of a triangle (2D, 3 vertices) or tetrahedron (3D, 4 vertices), normalised to 1
 /// for the regular simplex; 0 for a degenerate one. The orientation does not matter.
 pub fn element_q<const D: usize>(p: &[[f64; D]]) -> f64 {
-    let v: Vec<[f64; 3]> = p.iter().map(pad3).collect();
-    match v.len() {
+    let (v, n) = pad3(p);
+    match n {
         3 => tri_q(&v),
         4 => tet_q(&v),
         n => panic!("element_q: a simplex has 3 or 4 vertices here, got {n}"),
@@ -143,7 +154,7 @@ fn tet_face_normals(v: &[[f64; 3]]) -> [[f64; 3]; 4] {
 /// Smallest and largest interior angle of a triangle (2D) or dihedral angle of a tetrahedron
 /// (3D), in degrees.
 pub fn element_angles<const D: usize>(p: &[[f64; D]]) -> (f64, f64) {
-    let v: Vec<[f64; 3]> = p.iter().map(pad3).collect();
+    let (v, n) = pad3(p);
     let mut lo = f64::INFINITY;
     let mut hi = f64::NEG_INFINITY;
     let mut push = |c: f64| {
@@ -152,7 +163,7 @@ pub fn element_angles<const D: usize>(p: &[[f64; D]]) -> (f64, f64) {
         lo = lo.min(a);
         hi = hi.max(a);
     };
-    match v.len() {
+    match n {
         3 => {
             let la = norm3(sub3(v[2], v[1]));
             let lb = norm3(sub3(v[0], v[2]));
@@ -179,8 +190,8 @@ pub fn element_angles<const D: usize>(p: &[[f64; D]]) -> (f64, f64) {
 
 /// Signed area (3 vertices in 2D) or volume (4 vertices in 3D) of a simplex.
 pub fn element_signed_measure<const D: usize>(p: &[[f64; D]]) -> f64 {
-    let v: Vec<[f64; 3]> = p.iter().map(pad3).collect();
-    match v.len() {
+    let (v, n) = pad3(p);
+    match n {
         3 => {
             0.5 * ((v[1][0] - v[0][0]) * (v[2][1] - v[0][1])
                 - (v[1][1] - v[0][1]) * (v[2][0] - v[0][0]))
@@ -247,10 +258,7 @@ pub fn unique_edges<const D: usize>(mesh: &Mesh<D>) -> Vec<[u32; 2]> {
 }
 
 /// `length / h(midpoint)` of every unique edge, in the order of [`unique_edges`].
-pub fn edge_size_ratios<const D: usize>(
-    mesh: &Mesh<D>,
-    h: &(dyn Fn(&[f64; D]) -> f64 + Sync),
-) -> Vec<f64> {
+pub fn edge_size_ratios<const D: usize>(mesh: &Mesh<D>, h: &SizeFn<'_, D>) -> Vec<f64> {
     unique_edges(mesh)
         .par_iter()
         .with_min_len(PAR_CHUNK)
@@ -444,10 +452,7 @@ fn histogram01(sorted: &[f64]) -> Vec<usize> {
 
 impl QualityReport {
     /// The report of `mesh`, with the size ratio when `h` is given.
-    pub fn new<const D: usize>(
-        mesh: &Mesh<D>,
-        h: Option<&(dyn Fn(&[f64; D]) -> f64 + Sync)>,
-    ) -> Self {
+    pub fn new<const D: usize>(mesh: &Mesh<D>, h: Option<&SizeFn<'_, D>>) -> Self {
         let eq = element_qualities(mesh);
         let pick = |f: fn(&ElementQuality) -> f64| -> Vec<f64> {
             let mut v: Vec<f64> = eq.iter().map(f).collect();
@@ -555,7 +560,8 @@ impl fmt::Display for QualityReport {
             )?;
         }
         writeln!(f)?;
-        writeln!(f, "{:<12}{:<34}{:<12}q", "", "tau", "")?;
+        // Columns: range (8), count (8), bar (30) for tau, then the same for q.
+        writeln!(f, "{:17}{:<40}q", "", "tau")?;
         let width = 30usize;
         let peak = self
             .tau_histogram
@@ -572,14 +578,14 @@ impl fmt::Display for QualityReport {
         for b in 0..self.tau_histogram.len().min(self.q_histogram.len()) {
             let lo = b as f64 / HIST_BINS as f64;
             let hi = (b + 1) as f64 / HIST_BINS as f64;
-            writeln!(
-                f,
+            let line = format!(
                 "{lo:.1}-{hi:.1} {:>8} {} {:>8} {}",
                 self.tau_histogram[b],
                 bar(self.tau_histogram[b]),
                 self.q_histogram[b],
-                bar(self.q_histogram[b]).trim_end()
-            )?;
+                bar(self.q_histogram[b])
+            );
+            writeln!(f, "{}", line.trim_end())?;
         }
         Ok(())
     }

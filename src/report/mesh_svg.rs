@@ -50,7 +50,7 @@ pub fn svg_mesh_scalar<const D: usize>(
             (a.min(v), b.max(v))
         });
     let caption = format!(
-        "nodes {}   elements {}   min {}   max {}",
+        "nodes {}, elements {}, min {}, max {}",
         mesh.nodes.len(),
         mesh.n_elements(),
         tick_label(lo),
@@ -79,9 +79,13 @@ pub fn svg_mesh_quality<const D: usize>(mesh: &Mesh<D>) -> String {
         0.0
     };
     let pic = MeshPicture {
-        title: format!("{}D mesh shaded by element quality q", D),
+        title: if D == 2 {
+            "Triangles shaded by element quality q".into()
+        } else {
+            "Boundary of the tetrahedral mesh, each face shaded by q of its tetrahedron".into()
+        },
         caption: format!(
-            "nodes {}   elements {}   mean q {:.4}   min q {:.4}",
+            "nodes {}, elements {}, mean q {:.4}, min q {:.4}",
             mesh.nodes.len(),
             mesh.n_elements(),
             if q.is_empty() { f64::NAN } else { mean },
