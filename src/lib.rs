@@ -211,7 +211,7 @@ fn smooth_odt(domain: &Domain2, size: &SizeField, bubbles: &mut Bubbles<2>, mesh
                 sw += w;
             }
             let x = [sx / sw, sy / sw];
-            if !(x[0].is_finite() && x[1].is_finite()) || !domain.contains(x) {
+            if !x[0].is_finite() || !x[1].is_finite() || !domain.contains(x) {
                 return None;
             }
             // the star must stay valid: every triangle keeps its orientation

@@ -392,7 +392,7 @@ pub fn relax<const D: usize, G: PackingDomain<D>>(
                 });
         }
         let w = dt / 6.0;
-        let results: Vec<Result<([f64; D], [f64; D], f64, bool)>> = (0..m)
+        let results: Vec<Result<Moved<D>>> = (0..m)
             .into_par_iter()
             .with_min_len(PAR_MIN)
             .map(|t| {
