@@ -284,6 +284,9 @@ fn force_on<const D: usize, G: PackingDomain<D>>(
     dom.tangent(b.constraint[i], acc)
 }
 
+/// A bubble after a step: position, velocity, radius, and whether it is still restless.
+type Moved<const D: usize> = ([f64; D], [f64; D], f64, bool);
+
 /// Relaxes the bubbles for at most `iterations` RK4 steps of eq. 1 (m = k0 = 1), stopping when
 /// every bubble is at rest. Returns (steps, final max |v| / r).
 ///
