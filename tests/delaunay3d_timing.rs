@@ -61,3 +61,26 @@ fn timing() {
         println!("points={n} tets={nt} median_seconds={t:.4} per_point_us={:.3}", 1e6 * t / n as f64);
     }
 }
+
+#[test]
+#[ignore]
+fn work_counts() {
+    for n in [10_000usize, 100_000, 1_000_000] {
+        let mut s = 12345u64;
+        let p: Vec<[f64; 3]> = (0..n).map(|_| [lcg(&mut s), lcg(&mut s), lcg(&mut s)]).collect();
+        let b = bubblemesh::delaunay::d3::build(&p).unwrap();
+        let st = b.kernel.stats;
+        println!("n={n} cavity/pt={:.2} bnd/pt={:.2} walk/pt={:.2}", st[0] as f64 / n as f64, st[1] as f64 / n as f64, st[2] as f64 / n as f64);
+    }
+}
+
+#[test]
+#[ignore]
+fn one_run() {
+    let n: usize = std::env::var("D3_N").ok().and_then(|s| s.parse().ok()).unwrap_or(100_000);
+    let mut s = 12345u64;
+    let p: Vec<[f64; 3]> = (0..n).map(|_| [lcg(&mut s), lcg(&mut s), lcg(&mut s)]).collect();
+    let t0 = Instant::now();
+    let t = tetrahedralize(&p).unwrap();
+    println!("n={n} tets={} seconds={:.4}", t.tets.len(), t0.elapsed().as_secs_f64());
+}

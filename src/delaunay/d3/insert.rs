@@ -8,6 +8,9 @@ use super::predicates::{insphere_sos, orient};
 use super::sort::SplitMix;
 use super::tet_store::{TetStore, FACE, INF};
 
+const IN: u8 = 1;
+const OUT: u8 = 2;
+
 /// What an insertion did.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Inserted {
@@ -81,14 +84,17 @@ pub struct Delaunay3 {
     /// The tets, ghost tets included.
     pub(crate) st: TetStore,
     last: u32,
-    mark: Vec<u32>,
-    stamp: u32,
+    /// Per tet: 0 untested, [`IN`] in the cavity, [`OUT`] tested and kept. Reset after
+    /// each insertion by walking the lists it touched, so a byte per tet suffices.
+    mark: Vec<u8>,
     stack: Vec<u32>,
     cavity: Vec<u32>,
     bnd: Vec<BoundaryFace>,
     table: EdgeTable,
     rng: SplitMix,
     inserted: usize,
+    /// Work counters: cavity tets, boundary faces, walk steps (for profiling and reports).
+    pub stats: [u64; 3],
 }
 
 impl Delaunay3 {
@@ -104,7 +110,7 @@ impl Delaunay3 {
         if o < 0 {
             w.swap(0, 1);
         }
-        let mut st = TetStore::default();
+        let mut st = TetStore::with_capacity(7 * points.len() + 64);
         let t0 = st.alloc(w);
         for f in 0..4 {
             // The ghost on face f: its finite face seen from outside, with INF in slot f.
@@ -129,7 +135,7 @@ impl Delaunay3 {
                     }
                     for fb in 0..4 {
                         if st.tet(b)[fb] != INF && face_key(&st.tet(b), fb) == ka {
-                            st.n[4 * a as usize + fa] = 4 * b + fb as u32;
+                            st.set_mate(4 * a + fa as u32, 4 * b + fb as u32);
                         }
                     }
                 }
@@ -141,13 +147,13 @@ impl Delaunay3 {
             st,
             last: t0,
             mark: vec![0; 64],
-            stamp: 0,
             stack: Vec::new(),
             cavity: Vec::new(),
             bnd: Vec::new(),
             table: EdgeTable::default(),
             rng: SplitMix(0x5EED ^ n as u64),
             inserted: 4,
+            stats: [0; 3],
         }
     }
 
@@ -211,6 +217,7 @@ impl Delaunay3 {
                 if orient(c[0], c[1], c[2], c[3]) < 0 {
                     prev = t;
                     t = nb;
+                    self.stats[2] += 1;
                     if self.st.inf_pos(t).is_some() {
                         return t;
                     }
@@ -273,12 +280,7 @@ impl Delaunay3 {
             let m = (2 * self.st.slots()).max(64);
             self.mark.resize(m, 0);
         }
-        if self.stamp >= u32::MAX - 4 {
-            self.mark.iter_mut().for_each(|m| *m = 0);
-            self.stamp = 0;
-        }
-        self.stamp += 2;
-        let (inside, outside) = (self.stamp, self.stamp + 1);
+        let (inside, outside) = (IN, OUT);
 
         self.cavity.clear();
         self.bnd.clear();
@@ -310,6 +312,8 @@ impl Delaunay3 {
         }
 
         let nb = self.bnd.len();
+        self.stats[0] += self.cavity.len() as u64;
+        self.stats[1] += nb as u64;
         self.table.reset(3 * nb / 2);
         let mut first_finite = u32::MAX;
         for i in 0..nb {
@@ -323,7 +327,6 @@ impl Delaunay3 {
                 if self.mark.len() <= t as usize {
                     self.mark.resize(2 * t as usize + 2, 0);
                 }
-                self.mark[t as usize] = inside;
                 t
             };
             if first_finite == u32::MAX && !w.contains(&INF) {
@@ -353,6 +356,12 @@ impl Delaunay3 {
         for i in nb..self.cavity.len() {
             self.st.kill(self.cavity[i]);
         }
+        for &t in &self.cavity {
+            self.mark[t as usize] = 0;
+        }
+        for b in &self.bnd {
+            self.mark[(b.adj >> 2) as usize] = 0;
+        }
         self.last = if first_finite != u32::MAX {
             first_finite
         } else {
@@ -375,10 +384,10 @@ impl Delaunay3 {
             let w = st.tet(t);
             for f in 0..4 {
                 let a = st.adj(t, f);
-                if a as usize >= st.n.len() || st.is_dead(a >> 2) {
+                if (a >> 2) as usize >= st.slots() || st.is_dead(a >> 2) {
                     return Err(format!("tet {t} face {f}: neighbour {a} invalid"));
                 }
-                if st.n[a as usize] != 4 * t + f as u32 {
+                if st.mate(a) != 4 * t + f as u32 {
                     return Err(format!("tet {t} face {f}: neighbour not symmetric"));
                 }
                 if face_key(&w, f) != face_key(&st.tet(a >> 2), (a & 3) as usize) {

@@ -128,7 +128,11 @@ pub fn build(points: &[[f64; 3]]) -> Result<Built, D3Error> {
     {
         return Err(D3Error::NonFinite { index });
     }
-    let order = sort::brio_order(points, BRIO_SEED);
+    let order = if std::env::var("D3_HILBERT").is_ok() {
+        sort::hilbert_order(points)
+    } else {
+        sort::brio_order(points, BRIO_SEED)
+    };
     let pts: Vec<[f64; 3]> = order.iter().map(|&i| points[i as usize]).collect();
     let first = first_tet(&pts).ok_or(D3Error::AllCoplanar)?;
     let mut kernel = Delaunay3::new(pts, first);

@@ -21,6 +21,25 @@ fn c3(p: &[f64; 3]) -> Coord3D<f64> {
     }
 }
 
+// `f64::max` pays for NaN semantics; coordinates are finite here, so plain compares do.
+#[inline(always)]
+fn max(a: f64, b: f64) -> f64 {
+    if a > b {
+        a
+    } else {
+        b
+    }
+}
+
+#[inline(always)]
+fn min(a: f64, b: f64) -> f64 {
+    if a < b {
+        a
+    } else {
+        b
+    }
+}
+
 /// Sign of the volume of `(a, b, c, d)`: 1 positive (right-hand rule), -1 negative, 0 flat. Exact.
 #[inline]
 pub fn orient(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> i32 {
@@ -28,11 +47,11 @@ pub fn orient(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> i32 {
     let (cx, cy, cz) = (c[0] - a[0], c[1] - a[1], c[2] - a[2]);
     let (dx, dy, dz) = (d[0] - a[0], d[1] - a[1], d[2] - a[2]);
     let det = bx * (cy * dz - cz * dy) - by * (cx * dz - cz * dx) + bz * (cx * dy - cy * dx);
-    let mx = bx.abs().max(cx.abs()).max(dx.abs());
-    let my = by.abs().max(cy.abs()).max(dy.abs());
-    let mz = bz.abs().max(cz.abs()).max(dz.abs());
-    let lo = mx.min(my).min(mz);
-    let hi = mx.max(my).max(mz);
+    let mx = max(max(bx.abs(), cx.abs()), dx.abs());
+    let my = max(max(by.abs(), cy.abs()), dy.abs());
+    let mz = max(max(bz.abs(), cz.abs()), dz.abs());
+    let lo = min(min(mx, my), mz);
+    let hi = max(max(mx, my), mz);
     // Outside this range the bound itself could underflow or the determinant overflow.
     if lo > 1e-97 && hi < 1e102 {
         let eps = 5.110_712_782_997_33e-15 * mx * my * mz;
@@ -56,20 +75,21 @@ pub fn insphere(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3], e: &[f64
         [x, y, z, x * x + y * y + z * z]
     };
     let (pa, pb, pc, pd) = (r(a), r(b), r(c), r(d));
-    let mx = pa[0].abs().max(pb[0].abs()).max(pc[0].abs()).max(pd[0].abs());
-    let my = pa[1].abs().max(pb[1].abs()).max(pc[1].abs()).max(pd[1].abs());
-    let mz = pa[2].abs().max(pb[2].abs()).max(pc[2].abs()).max(pd[2].abs());
-    let lo = mx.min(my).min(mz);
-    let hi = mx.max(my).max(mz);
+    let mx = max(max(pa[0].abs(), pb[0].abs()), max(pc[0].abs(), pd[0].abs()));
+    let my = max(max(pa[1].abs(), pb[1].abs()), max(pc[1].abs(), pd[1].abs()));
+    let mz = max(max(pa[2].abs(), pb[2].abs()), max(pc[2].abs(), pd[2].abs()));
+    let lo = min(min(mx, my), mz);
+    let hi = max(max(mx, my), mz);
     if lo > 1e-58 && hi < 1e61 {
-        // Laplace expansion along the xyz columns: 3x3 minors times the lifted column.
-        let m3 = |p: &[f64; 4], q: &[f64; 4], s: &[f64; 4]| {
-            p[0] * (q[1] * s[2] - q[2] * s[1]) - p[1] * (q[0] * s[2] - q[2] * s[0])
-                + p[2] * (q[0] * s[1] - q[1] * s[0])
-        };
-        let det = -pa[3] * m3(&pb, &pc, &pd) + pb[3] * m3(&pa, &pc, &pd)
-            - pc[3] * m3(&pa, &pb, &pd)
-            + pd[3] * m3(&pa, &pb, &pc);
+        // Laplace expansion along the lifted column, the 3x3 minors sharing their 2x2 minors
+        // of the (y, z) columns.
+        let m = |p: &[f64; 4], q: &[f64; 4]| p[1] * q[2] - p[2] * q[1];
+        let (ab, ac, ad, bc, bd, cd) = (m(&pa, &pb), m(&pa, &pc), m(&pa, &pd), m(&pb, &pc), m(&pb, &pd), m(&pc, &pd));
+        let abc = pa[0] * bc - pb[0] * ac + pc[0] * ab;
+        let abd = pa[0] * bd - pb[0] * ad + pd[0] * ab;
+        let acd = pa[0] * cd - pc[0] * ad + pd[0] * ac;
+        let bcd = pb[0] * cd - pc[0] * bd + pd[0] * bc;
+        let det = -pa[3] * bcd + pb[3] * acd - pc[3] * abd + pd[3] * abc;
         let eps = 1.246_613_653_102_729_8e-13 * mx * my * mz * hi * hi;
         // det > 0 here means e is outside for a positive tet (the lifted points below the plane).
         if det > eps {

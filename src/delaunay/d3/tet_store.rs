@@ -1,10 +1,10 @@
-//! Topology only, no coordinates (spade's rule): flat arrays with four slots per tet, as in
+//! Topology only, no coordinates (spade's rule): a flat array with slots per tet, as in
 //! geogram's `cell_to_v_store_` and HXT's `hxt_mesh.h`.
 //!
-//! - `v[4t + i]` is the i-th vertex of tet `t`; [`INF`] is the vertex at infinity, so the hull is
+//! - `tet(t)[i]` is vertex `i` of tet `t`; [`INF`] is the vertex at infinity, so the hull is
 //!   covered by "ghost" tets and needs no special case.
-//! - `n[4t + f]` is the neighbour across face `f` (the face opposite vertex `f`), encoded as
-//!   `4 * t' + f'` where `f'` is the same face seen from `t'`; so `n[n[4t + f]] == 4t + f`.
+//! - the neighbour across face `f` (the face opposite vertex `f`) is encoded as `4 * t' + f'`,
+//!   where `f'` is the same face seen from `t'`; so `mate(mate(4t + f)) == 4t + f`.
 //! - Face `f` of a positive tet, with its vertices in the order of [`FACE`], has its normal
 //!   pointing out of the tet.
 //! - Deleted tets are marked with [`DEAD`] in their first slot and kept on a free list; a tet
@@ -18,54 +18,82 @@ pub(crate) const DEAD: u32 = u32::MAX - 1;
 /// Vertex positions of face `f` (opposite vertex `f`), ordered so the normal points outwards.
 pub const FACE: [[usize; 3]; 4] = [[1, 2, 3], [0, 3, 2], [0, 1, 3], [0, 2, 1]];
 
-/// The flat tet arrays with their free list.
+/// The flat tet array with its free list: eight `u32` per tet, the four vertices then the four
+/// encoded neighbours, so that one cache line holds two whole tets (a cavity search touches
+/// both the vertices and the neighbours of every tet it visits).
 #[derive(Clone, Debug, Default)]
 pub struct TetStore {
-    /// Four vertex indices per tet.
-    pub v: Vec<u32>,
-    /// Four encoded neighbours per tet.
-    pub n: Vec<u32>,
+    d: Vec<u32>,
     free: Vec<u32>,
 }
 
 impl TetStore {
+    /// An empty store with room for `tets` tets (a Delaunay tetrahedralization of n random
+    /// points has about 6.7 n).
+    pub fn with_capacity(tets: usize) -> Self {
+        TetStore {
+            d: Vec::with_capacity(8 * tets),
+            free: Vec::new(),
+        }
+    }
+
     /// Number of tet slots, deleted ones included.
     #[inline]
     pub fn slots(&self) -> usize {
-        self.v.len() / 4
+        self.d.len() / 8
     }
 
     /// The four vertices of tet `t`.
     #[inline(always)]
     pub fn tet(&self, t: u32) -> [u32; 4] {
-        let i = 4 * t as usize;
-        [self.v[i], self.v[i + 1], self.v[i + 2], self.v[i + 3]]
+        let i = 8 * t as usize;
+        let s = &self.d[i..i + 4];
+        [s[0], s[1], s[2], s[3]]
+    }
+
+    /// The four encoded neighbours of tet `t`.
+    #[inline(always)]
+    pub fn adjs(&self, t: u32) -> [u32; 4] {
+        let i = 8 * t as usize + 4;
+        let s = &self.d[i..i + 4];
+        [s[0], s[1], s[2], s[3]]
     }
 
     /// Has tet `t` been deleted?
     #[inline(always)]
     pub fn is_dead(&self, t: u32) -> bool {
-        self.v[4 * t as usize] == DEAD
+        self.d[8 * t as usize] == DEAD
     }
 
     /// Position of the vertex at infinity in tet `t`, if it is a ghost tet.
     #[inline(always)]
     pub fn inf_pos(&self, t: u32) -> Option<usize> {
-        let i = 4 * t as usize;
-        (0..4).find(|&k| self.v[i + k] == INF)
+        self.tet(t).iter().position(|&v| v == INF)
     }
 
     /// Encoded neighbour across face `f` of `t`.
     #[inline(always)]
     pub fn adj(&self, t: u32, f: usize) -> u32 {
-        self.n[4 * t as usize + f]
+        self.d[8 * t as usize + 4 + f]
+    }
+
+    /// The encoded face that encoded face `e` is glued to.
+    #[inline(always)]
+    pub fn mate(&self, e: u32) -> u32 {
+        self.d[8 * (e >> 2) as usize + 4 + (e & 3) as usize]
+    }
+
+    /// Set the neighbour of encoded face `e` only (one side of a gluing).
+    #[inline(always)]
+    pub fn set_mate(&mut self, e: u32, to: u32) {
+        self.d[8 * (e >> 2) as usize + 4 + (e & 3) as usize] = to;
     }
 
     /// Make `a` and `b` (encoded faces) neighbours of each other.
     #[inline(always)]
     pub fn link(&mut self, a: u32, b: u32) {
-        self.n[a as usize] = b;
-        self.n[b as usize] = a;
+        self.set_mate(a, b);
+        self.set_mate(b, a);
     }
 
     /// A tet slot with vertices `w`, taken from the free list if possible. Neighbours unset.
@@ -76,8 +104,8 @@ impl TetStore {
             t
         } else {
             let t = self.slots() as u32;
-            self.v.extend_from_slice(&w);
-            self.n.extend_from_slice(&[u32::MAX; 4]);
+            self.d.extend_from_slice(&w);
+            self.d.extend_from_slice(&[u32::MAX; 4]);
             t
         }
     }
@@ -85,14 +113,14 @@ impl TetStore {
     /// Overwrite the vertices of tet `t`.
     #[inline(always)]
     pub fn set(&mut self, t: u32, w: [u32; 4]) {
-        let i = 4 * t as usize;
-        self.v[i..i + 4].copy_from_slice(&w);
+        let i = 8 * t as usize;
+        self.d[i..i + 4].copy_from_slice(&w);
     }
 
     /// Delete tet `t` (its slot goes to the free list).
     #[inline]
     pub fn kill(&mut self, t: u32) {
-        self.v[4 * t as usize] = DEAD;
+        self.d[8 * t as usize] = DEAD;
         self.free.push(t);
     }
 
