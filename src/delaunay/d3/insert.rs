@@ -233,11 +233,12 @@ impl Delaunay3 {
     /// A ghost tet conflicts when `q` sees its hull face strictly; when `q` is on the plane of
     /// that face, exactly when the finite tet behind the face conflicts (geogram's rule: the
     /// limit of the circumsphere as its centre goes to infinity).
-    #[inline]
-    fn conflict(&self, t: u32, qi: u32) -> bool {
-        let w = self.st.tet(t);
+    /// `w` are the vertices of `t`, loaded by the caller.
+    #[inline(always)]
+    fn conflict_w(&self, w: &[u32; 4], t: u32, qi: u32) -> bool {
+        let w = *w;
         let q = self.p(qi);
-        match self.st.inf_pos(t) {
+        match w.iter().position(|&v| v == INF) {
             None => insphere_sos(
                 [self.p(w[0]), self.p(w[1]), self.p(w[2]), self.p(w[3]), q],
                 [w[0], w[1], w[2], w[3], qi],
@@ -289,15 +290,18 @@ impl Delaunay3 {
         self.cavity.push(t0);
         self.stack.push(t0);
         while let Some(t) = self.stack.pop() {
+            let adjs = self.st.adjs(t);
+            // Load the four neighbours together: their cache misses then overlap.
+            let ws = adjs.map(|a| self.st.tet(a >> 2));
             for f in 0..4 {
-                let adj = self.st.adj(t, f);
+                let adj = adjs[f];
                 let nt = adj >> 2;
                 let m = self.mark[nt as usize];
                 if m == inside {
                     continue;
                 }
                 if m != outside {
-                    if self.conflict(nt, qi) {
+                    if self.conflict_w(&ws[f], nt, qi) {
                         self.mark[nt as usize] = inside;
                         self.cavity.push(nt);
                         self.stack.push(nt);
