@@ -1,6 +1,7 @@
 //! Exactness and topology of the 3D Delaunay kernel on random, gridded and cospherical points.
 
-use bubblemesh::delaunay::d3::{build, tetrahedralize};
+use bubblemesh::delaunay::d3::{build, predicates, tetrahedralize, D3Error, Tetrahedralization};
+use std::collections::HashMap;
 
 fn lcg(s: &mut u64) -> f64 {
     *s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
@@ -60,4 +61,191 @@ fn tiny() {
             panic!("n={n}: {e}");
         }
     }
+}
+
+/// Points on the unit sphere (Fibonacci spiral), exactly cospherical only in the ideal; with
+/// `exact`, the points of a cube-corner/axis set that are exactly on the sphere of radius 5
+/// (integer solutions of x^2 + y^2 + z^2 = 25), exactly cospherical.
+fn sphere(n: usize) -> Vec<[f64; 3]> {
+    let g = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+    (0..n)
+        .map(|i| {
+            let z = 1.0 - 2.0 * (i as f64 + 0.5) / n as f64;
+            let r = (1.0 - z * z).sqrt();
+            [r * (g * i as f64).cos(), r * (g * i as f64).sin(), z]
+        })
+        .collect()
+}
+
+fn exact_sphere() -> Vec<[f64; 3]> {
+    let mut p = Vec::new();
+    for x in -5i32..=5 {
+        for y in -5i32..=5 {
+            for z in -5i32..=5 {
+                if x * x + y * y + z * z == 25 {
+                    p.push([x as f64, y as f64, z as f64]);
+                }
+            }
+        }
+    }
+    p
+}
+
+/// Checks the output alone, without the kernel: positive tets, every interior face shared by
+/// exactly two tets, Euler's formula for a ball, and the plain (unperturbed) empty-sphere
+/// property across every interior face: the opposite vertex is never strictly inside.
+fn check_output(t: &Tetrahedralization) {
+    let p = &t.points;
+    let fv = [[1, 2, 3], [0, 3, 2], [0, 1, 3], [0, 2, 1]];
+    let mut faces: HashMap<[u32; 3], Vec<(usize, usize)>> = HashMap::new();
+    let mut edges = Vec::new();
+    for (i, w) in t.tets.iter().enumerate() {
+        let q = w.map(|v| &p[v as usize]);
+        assert_eq!(predicates::orient(q[0], q[1], q[2], q[3]), 1, "tet {w:?} not positive");
+        for (f, fv) in fv.iter().enumerate() {
+            let mut k = [w[fv[0]], w[fv[1]], w[fv[2]]];
+            k.sort_unstable();
+            faces.entry(k).or_default().push((i, f));
+        }
+        for a in 0..4 {
+            for b in a + 1..4 {
+                edges.push((w[a].min(w[b]), w[a].max(w[b])));
+            }
+        }
+    }
+    for (k, v) in &faces {
+        assert!(v.len() <= 2, "face {k:?} in {} tets", v.len());
+        if v.len() == 2 {
+            let (t0, f0) = v[0];
+            let (t1, f1) = v[1];
+            let w = t.tets[t0];
+            let d = t.tets[t1][f1];
+            let q = w.map(|v| &p[v as usize]);
+            assert!(predicates::insphere(q[0], q[1], q[2], q[3], &p[d as usize]) <= 0, "vertex {d} inside sphere of {w:?}");
+            let _ = f0;
+        }
+    }
+    edges.sort_unstable();
+    edges.dedup();
+    let mut used: Vec<u32> = t.tets.iter().flatten().copied().collect();
+    used.sort_unstable();
+    used.dedup();
+    assert_eq!(used.len() + t.duplicates.len(), t.points.len(), "some point unused");
+    let chi = used.len() as i64 - edges.len() as i64 + faces.len() as i64 - t.tets.len() as i64;
+    assert_eq!(chi, 1, "Euler characteristic");
+}
+
+#[test]
+fn random_output_is_delaunay() {
+    for (n, seed) in [(100, 1), (5000, 2), (30000, 3)] {
+        check_output(&tetrahedralize(&random(n, seed)).unwrap());
+    }
+}
+
+#[test]
+fn grid_100k_points() {
+    // 47^3 = 103 823 points of a regular grid: every cube has 8 cospherical corners.
+    let p = grid(47);
+    let b = build(&p).unwrap();
+    b.kernel.sanity_check().unwrap();
+    b.kernel.check_delaunay().unwrap();
+    let t = tetrahedralize(&p).unwrap();
+    check_output(&t);
+    println!("grid 47^3: {} points, {} tets", p.len(), t.tets.len());
+}
+
+#[test]
+fn sphere_points() {
+    for n in [10, 1000, 20000] {
+        let p = sphere(n);
+        check(&p);
+        check_output(&tetrahedralize(&p).unwrap());
+    }
+    // Exactly cospherical (30 integer points on a sphere), plus the centre.
+    let mut p = exact_sphere();
+    check(&p);
+    check_output(&tetrahedralize(&p).unwrap());
+    p.push([0.0, 0.0, 0.0]);
+    check(&p);
+    check_output(&tetrahedralize(&p).unwrap());
+}
+
+#[test]
+fn grid_with_random_and_sphere_mix() {
+    let mut p = grid(12);
+    p.extend(random(500, 9).iter().map(|q| q.map(|x| 11.0 * x)));
+    p.extend(sphere(300).iter().map(|q| q.map(|x| 5.5 + 3.0 * x)));
+    check(&p);
+    check_output(&tetrahedralize(&p).unwrap());
+}
+
+#[test]
+fn tiny_grids_and_slabs() {
+    // Thin slabs: two planes of grid points, many coplanar hull faces.
+    let mut p = Vec::new();
+    for i in 0..10 {
+        for j in 0..10 {
+            for k in 0..2 {
+                p.push([i as f64, j as f64, k as f64]);
+            }
+        }
+    }
+    check(&p);
+    for k in 2..6 {
+        check(&grid(k));
+    }
+}
+
+#[test]
+fn duplicates_are_merged_and_reported() {
+    let mut p = random(500, 4);
+    p.push(p[10]);
+    p.push(p[20]);
+    p.push(p[10]);
+    let t = tetrahedralize(&p).unwrap();
+    assert_eq!(t.duplicates, vec![[500, 10], [501, 20], [502, 10]]);
+    check_output(&t);
+}
+
+#[test]
+fn errors() {
+    assert_eq!(tetrahedralize(&random(3, 1)), Err(D3Error::TooFewPoints(3)));
+    let flat: Vec<[f64; 3]> = (0..20).map(|i| [i as f64, (i * i) as f64, 0.0]).collect();
+    assert_eq!(tetrahedralize(&flat), Err(D3Error::AllCoplanar));
+    let mut p = random(10, 1);
+    p[7][1] = f64::NAN;
+    assert_eq!(tetrahedralize(&p), Err(D3Error::NonFinite { index: 7 }));
+}
+
+#[test]
+fn deterministic_output() {
+    let p = random(20000, 8);
+    assert_eq!(tetrahedralize(&p).unwrap(), tetrahedralize(&p).unwrap());
+    let g = grid(15);
+    assert_eq!(tetrahedralize(&g).unwrap(), tetrahedralize(&g).unwrap());
+}
+
+#[test]
+fn same_tets_as_any_order_for_random() {
+    // Random points are in general position: the Delaunay tetrahedralization is unique, so a
+    // permuted input must give the same tets.
+    let p = random(3000, 6);
+    let a = tetrahedralize(&p).unwrap();
+    let mut q = p.clone();
+    q.reverse();
+    let b = tetrahedralize(&q).unwrap();
+    let n = p.len() as u32 - 1;
+    let norm = |t: &[[u32; 4]], flip: bool| {
+        let mut v: Vec<[u32; 4]> = t
+            .iter()
+            .map(|w| {
+                let mut k = w.map(|x| if flip { n - x } else { x });
+                k.sort_unstable();
+                k
+            })
+            .collect();
+        v.sort_unstable();
+        v
+    };
+    assert_eq!(norm(&a.tets, false), norm(&b.tets, true));
 }
