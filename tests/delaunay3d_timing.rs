@@ -84,3 +84,42 @@ fn one_run() {
     let t = tetrahedralize(&p).unwrap();
     println!("n={n} tets={} seconds={:.4}", t.tets.len(), t0.elapsed().as_secs_f64());
 }
+
+#[test]
+#[ignore]
+fn sphere_run() {
+    let n: usize = std::env::var("D3_N").ok().and_then(|s| s.parse().ok()).unwrap_or(100_000);
+    let g = std::f64::consts::PI * (3.0 - 5f64.sqrt());
+    let p: Vec<[f64; 3]> = (0..n)
+        .map(|i| {
+            let z = 1.0 - 2.0 * (i as f64 + 0.5) / n as f64;
+            let r = (1.0 - z * z).sqrt();
+            [r * (g * i as f64).cos(), r * (g * i as f64).sin(), z]
+        })
+        .collect();
+    let t0 = Instant::now();
+    let b = bubblemesh::delaunay::d3::build(&p).unwrap();
+    let secs = t0.elapsed().as_secs_f64();
+    b.kernel.sanity_check().unwrap();
+    b.kernel.check_delaunay().unwrap();
+    let st = b.kernel.stats;
+    println!("sphere n={n} tets={} seconds={secs:.3} cavity/pt={:.1} (sanity and empty-sphere checks passed)", b.kernel.finite_tets().len(), st[0] as f64 / n as f64);
+}
+
+#[test]
+#[ignore]
+fn phases() {
+    let n: usize = std::env::var("D3_N").ok().and_then(|s| s.parse().ok()).unwrap_or(1_000_000);
+    let mut s = 12345u64;
+    let p: Vec<[f64; 3]> = (0..n).map(|_| [lcg(&mut s), lcg(&mut s), lcg(&mut s)]).collect();
+    let t0 = Instant::now();
+    let o = bubblemesh::delaunay::d3::sort::brio_order(&p, 1);
+    let t1 = t0.elapsed().as_secs_f64();
+    let t0 = Instant::now();
+    let b = bubblemesh::delaunay::d3::build(&p).unwrap();
+    let t2 = t0.elapsed().as_secs_f64();
+    let t0 = Instant::now();
+    let t = b.kernel.finite_tets();
+    let t3 = t0.elapsed().as_secs_f64();
+    println!("n={n} sort={t1:.3} build={t2:.3} extract={t3:.3} ({} {})", o.len(), t.len());
+}

@@ -4,7 +4,7 @@
 //! search over neighbours with the perturbed in-sphere test, and star the cavity boundary from
 //! the new point, gluing the new tets to each other through a small hash table on edges.
 
-use super::predicates::{insphere_sos, orient};
+use super::predicates::{insphere_sos, insphere_sos_s, orient, orient_s, StaticFilter};
 use super::sort::SplitMix;
 use super::tet_store::{TetStore, FACE, INF};
 
@@ -81,6 +81,9 @@ impl EdgeTable {
 /// points by these indices, so the result is a function of the point list alone.
 pub struct Delaunay3 {
     pts: Vec<[f64; 3]>,
+    /// The same points padded to 32 bytes, so that a point never straddles two cache lines:
+    /// the predicates read these.
+    pad: Vec<[f64; 4]>,
     /// The tets, ghost tets included.
     pub(crate) st: TetStore,
     last: u32,
@@ -93,6 +96,9 @@ pub struct Delaunay3 {
     table: EdgeTable,
     rng: SplitMix,
     inserted: usize,
+    /// Bounding box of the points and the static filter it gives.
+    bbox: ([f64; 3], [f64; 3]),
+    sf: StaticFilter,
     /// Work counters: cavity tets, boundary faces, walk steps (for profiling and reports).
     pub stats: [u64; 3],
 }
@@ -142,7 +148,9 @@ impl Delaunay3 {
             }
         }
         let n = points.len();
+        let bbox = bounding_box(&points);
         Delaunay3 {
+            pad: points.iter().map(|p| [p[0], p[1], p[2], 0.0]).collect(),
             pts: points,
             st,
             last: t0,
@@ -153,6 +161,8 @@ impl Delaunay3 {
             table: EdgeTable::default(),
             rng: SplitMix(0x5EED ^ n as u64),
             inserted: 4,
+            bbox,
+            sf: StaticFilter::new(bbox.0, bbox.1),
             stats: [0; 3],
         }
     }
@@ -170,6 +180,16 @@ impl Delaunay3 {
     /// Append a point (not yet inserted) and return its index.
     pub fn push_point(&mut self, p: [f64; 3]) -> u32 {
         self.pts.push(p);
+        self.pad.push([p[0], p[1], p[2], 0.0]);
+        let (mut lo, mut hi) = self.bbox;
+        for k in 0..3 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+        if (lo, hi) != self.bbox {
+            self.bbox = (lo, hi);
+            self.sf = StaticFilter::new(lo, hi);
+        }
         (self.pts.len() - 1) as u32
     }
 
@@ -189,7 +209,7 @@ impl Delaunay3 {
 
     #[inline(always)]
     fn p(&self, i: u32) -> &[f64; 3] {
-        &self.pts[i as usize]
+        self.pad[i as usize].first_chunk::<3>().unwrap()
     }
 
     /// Walk from the last tet towards `q`: a finite tet containing it (possibly on its
@@ -214,7 +234,7 @@ impl Delaunay3 {
                 }
                 let mut c = [self.p(w[0]), self.p(w[1]), self.p(w[2]), self.p(w[3])];
                 c[f] = q;
-                if orient(c[0], c[1], c[2], c[3]) < 0 {
+                if orient_s(c[0], c[1], c[2], c[3], &self.sf) < 0 {
                     prev = t;
                     t = nb;
                     self.stats[2] += 1;
@@ -239,9 +259,10 @@ impl Delaunay3 {
         let w = *w;
         let q = self.p(qi);
         match w.iter().position(|&v| v == INF) {
-            None => insphere_sos(
+            None => insphere_sos_s(
                 [self.p(w[0]), self.p(w[1]), self.p(w[2]), self.p(w[3]), q],
                 [w[0], w[1], w[2], w[3], qi],
+                &self.sf,
             ),
             Some(k) => {
                 let mut c = [q; 4];
@@ -292,7 +313,12 @@ impl Delaunay3 {
         while let Some(t) = self.stack.pop() {
             let adjs = self.st.adjs(t);
             // Load the four neighbours together: their cache misses then overlap.
-            let ws = adjs.map(|a| self.st.tet(a >> 2));
+            let ws = [
+                self.st.tet(adjs[0] >> 2),
+                self.st.tet(adjs[1] >> 2),
+                self.st.tet(adjs[2] >> 2),
+                self.st.tet(adjs[3] >> 2),
+            ];
             for f in 0..4 {
                 let adj = adjs[f];
                 let nt = adj >> 2;
@@ -338,20 +364,13 @@ impl Delaunay3 {
             }
             let f = f as usize;
             self.st.link(4 * t + f as u32, adj);
-            for k in 0..4 {
-                if k == f {
-                    continue;
-                }
-                // The face opposite slot k contains q and the edge of the other two vertices.
-                let (a, b) = other_two(f, k);
-                let (x, y) = (w[a], w[b]);
-                let key = if x < y {
-                    (u64::from(x) << 32) | u64::from(y)
-                } else {
-                    (u64::from(y) << 32) | u64::from(x)
-                };
-                if let Some(m) = self.table.mate(key, 4 * t + k as u32) {
-                    self.st.link(4 * t + k as u32, m);
+            for &(k, a, b) in &INNER[f] {
+                // The face opposite slot k holds q and the edge of slots a and b.
+                let (x, y) = (w[a as usize], w[b as usize]);
+                let key = (u64::from(x.min(y)) << 32) | u64::from(x.max(y));
+                let e = 4 * t + u32::from(k);
+                if let Some(m) = self.table.mate(key, e) {
+                    self.st.link(e, m);
                 }
             }
         }
@@ -485,19 +504,27 @@ impl Delaunay3 {
     }
 }
 
-/// The two slots other than `f` and `k`, in increasing order.
-#[inline(always)]
-fn other_two(f: usize, k: usize) -> (usize, usize) {
-    let mut o = [0usize; 2];
-    let mut j = 0;
-    for i in 0..4 {
-        if i != f && i != k {
-            o[j] = i;
-            j += 1;
+fn bounding_box(points: &[[f64; 3]]) -> ([f64; 3], [f64; 3]) {
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for p in points {
+        for k in 0..3 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
         }
     }
-    (o[0], o[1])
+    (lo, hi)
 }
+
+/// For a new tet whose slot `f` holds the new point: its three other faces, as (slot k of the
+/// face, the two slots other than f and k), the edge that identifies the face on the cavity
+/// boundary.
+const INNER: [[(u8, u8, u8); 3]; 4] = [
+    [(1, 2, 3), (2, 1, 3), (3, 1, 2)],
+    [(0, 2, 3), (2, 0, 3), (3, 0, 2)],
+    [(0, 1, 3), (1, 0, 3), (3, 0, 1)],
+    [(0, 1, 2), (1, 0, 2), (2, 0, 1)],
+];
 
 /// The sorted vertex triple of face `f` of `w`.
 #[inline]

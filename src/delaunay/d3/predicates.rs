@@ -40,6 +40,95 @@ fn min(a: f64, b: f64) -> f64 {
     }
 }
 
+/// Static error bounds for points within a known bounding box (TetGen's and HXT's first
+/// stage): with every coordinate difference bounded by the box's extent, the semi-static
+/// bounds become constants, and the filter costs no more than the determinant itself.
+#[derive(Clone, Copy, Debug)]
+pub struct StaticFilter {
+    orient: f64,
+    insphere: f64,
+}
+
+impl StaticFilter {
+    /// A filter that always defers to the semi-static stage.
+    pub const NONE: StaticFilter = StaticFilter {
+        orient: f64::INFINITY,
+        insphere: f64::INFINITY,
+    };
+
+    /// Bounds valid for points in the box `[lo, hi]`.
+    pub fn new(lo: [f64; 3], hi: [f64; 3]) -> Self {
+        let mut e = [hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]];
+        e.sort_by(f64::total_cmp);
+        if !(e[0] > 1e-58 && e[2] < 1e61) {
+            return Self::NONE;
+        }
+        StaticFilter {
+            orient: 5.110_712_782_997_33e-15 * e[0] * e[1] * e[2],
+            insphere: 1.246_613_653_102_729_8e-13 * e[0] * e[1] * e[2] * e[2] * e[2],
+        }
+    }
+}
+
+/// [`orient`] with a static filter first.
+#[inline(always)]
+pub fn orient_s(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3], sf: &StaticFilter) -> i32 {
+    let (bx, by, bz) = (b[0] - a[0], b[1] - a[1], b[2] - a[2]);
+    let (cx, cy, cz) = (c[0] - a[0], c[1] - a[1], c[2] - a[2]);
+    let (dx, dy, dz) = (d[0] - a[0], d[1] - a[1], d[2] - a[2]);
+    let det = bx * (cy * dz - cz * dy) - by * (cx * dz - cz * dx) + bz * (cx * dy - cy * dx);
+    if det > sf.orient {
+        1
+    } else if det < -sf.orient {
+        -1
+    } else {
+        orient(a, b, c, d)
+    }
+}
+
+/// The lifted 4x4 determinant of [`insphere`], translated to `e`; positive when `e` is outside
+/// a positive tet.
+#[inline(always)]
+fn insphere_det(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3], e: &[f64; 3]) -> f64 {
+    let (ax, ay, az) = (a[0] - e[0], a[1] - e[1], a[2] - e[2]);
+    let (bx, by, bz) = (b[0] - e[0], b[1] - e[1], b[2] - e[2]);
+    let (cx, cy, cz) = (c[0] - e[0], c[1] - e[1], c[2] - e[2]);
+    let (dx, dy, dz) = (d[0] - e[0], d[1] - e[1], d[2] - e[2]);
+    let (aw, bw) = (ax * ax + ay * ay + az * az, bx * bx + by * by + bz * bz);
+    let (cw, dw) = (cx * cx + cy * cy + cz * cz, dx * dx + dy * dy + dz * dz);
+    let ab = ay * bz - az * by;
+    let ac = ay * cz - az * cy;
+    let ad = ay * dz - az * dy;
+    let bc = by * cz - bz * cy;
+    let bd = by * dz - bz * dy;
+    let cd = cy * dz - cz * dy;
+    let abc = ax * bc - bx * ac + cx * ab;
+    let abd = ax * bd - bx * ad + dx * ab;
+    let acd = ax * cd - cx * ad + dx * ac;
+    let bcd = bx * cd - cx * bd + dx * bc;
+    -aw * bcd + bw * acd - cw * abd + dw * abc
+}
+
+/// [`insphere`] with a static filter first.
+#[inline(always)]
+pub fn insphere_s(
+    a: &[f64; 3],
+    b: &[f64; 3],
+    c: &[f64; 3],
+    d: &[f64; 3],
+    e: &[f64; 3],
+    sf: &StaticFilter,
+) -> i32 {
+    let det = insphere_det(a, b, c, d, e);
+    if det > sf.insphere {
+        -1
+    } else if det < -sf.insphere {
+        1
+    } else {
+        insphere(a, b, c, d, e)
+    }
+}
+
 /// Sign of the volume of `(a, b, c, d)`: 1 positive (right-hand rule), -1 negative, 0 flat. Exact.
 #[inline]
 pub fn orient(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> i32 {
@@ -108,7 +197,13 @@ pub fn insphere(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3], e: &[f64
 /// they must be distinct and the points pairwise distinct. Never undecided.
 #[inline]
 pub fn insphere_sos(p: [&[f64; 3]; 5], ix: [u32; 5]) -> bool {
-    let s = insphere(p[0], p[1], p[2], p[3], p[4]);
+    insphere_sos_s(p, ix, &StaticFilter::NONE)
+}
+
+/// [`insphere_sos`] with a static filter first.
+#[inline(always)]
+pub fn insphere_sos_s(p: [&[f64; 3]; 5], ix: [u32; 5], sf: &StaticFilter) -> bool {
+    let s = insphere_s(p[0], p[1], p[2], p[3], p[4], sf);
     if s != 0 {
         return s > 0;
     }
@@ -187,6 +282,9 @@ mod tests {
             let i = insphere(&p[a], &p[b], &p[2], &p[3], &p[4]);
             let ie = -robust::insphere(c3(&p[a]), c3(&p[b]), c3(&p[2]), c3(&p[3]), c3(&p[4]));
             assert_eq!(i as f64, ie.signum());
+            let sf = StaticFilter::new([0.0; 3], [1.0; 3]);
+            assert_eq!(insphere_s(&p[a], &p[b], &p[2], &p[3], &p[4], &sf), i);
+            assert_eq!(orient_s(&p[0], &p[1], &p[2], &p[3], &sf), o);
         }
     }
 }

@@ -5,8 +5,9 @@
 
 use rayon::prelude::*;
 
-/// Bits per coordinate of the Hilbert key (3 * 21 = 63 bits).
-const BITS: u32 = 21;
+/// Bits per coordinate of the Hilbert key: 2^48 cells are far finer than any point spacing
+/// that matters for locality.
+const BITS: u32 = 16;
 
 /// The first BRIO round is at most this large; each later round doubles the points inserted.
 const FIRST_ROUND: usize = 4096;
