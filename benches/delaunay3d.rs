@@ -6,13 +6,17 @@ use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use std::hint::black_box;
 
 fn lcg(s: &mut u64) -> f64 {
-    *s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+    *s = s
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
     (*s >> 11) as f64 / (1u64 << 53) as f64
 }
 
 fn random(n: usize) -> Vec<[f64; 3]> {
     let mut s = 12345u64;
-    (0..n).map(|_| [lcg(&mut s), lcg(&mut s), lcg(&mut s)]).collect()
+    (0..n)
+        .map(|_| [lcg(&mut s), lcg(&mut s), lcg(&mut s)])
+        .collect()
 }
 
 fn grid(k: usize) -> Vec<[f64; 3]> {
@@ -61,7 +65,12 @@ fn cube_surface(k: u32, interior: usize) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
                         c[(axis + 2) % 3] = b;
                         c
                     };
-                    let q = [corner(i, j), corner(i + 1, j), corner(i + 1, j + 1), corner(i, j + 1)];
+                    let q = [
+                        corner(i, j),
+                        corner(i + 1, j),
+                        corner(i + 1, j + 1),
+                        corner(i, j + 1),
+                    ];
                     let v: Vec<u32> = q.iter().map(|&c| id(c, &mut pts)).collect();
                     // Counter-clockwise seen from outside on the far side, reversed on the near.
                     if side == 1 {
@@ -77,7 +86,11 @@ fn cube_surface(k: u32, interior: usize) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
     }
     let mut s = 7u64;
     for _ in 0..interior {
-        pts.push([0.05 + 0.9 * lcg(&mut s), 0.05 + 0.9 * lcg(&mut s), 0.05 + 0.9 * lcg(&mut s)]);
+        pts.push([
+            0.05 + 0.9 * lcg(&mut s),
+            0.05 + 0.9 * lcg(&mut s),
+            0.05 + 0.9 * lcg(&mut s),
+        ]);
     }
     (pts, tris)
 }

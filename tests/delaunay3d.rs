@@ -4,13 +4,17 @@ use bubblemesh::delaunay::d3::{build, predicates, tetrahedralize, D3Error, Tetra
 use std::collections::HashMap;
 
 fn lcg(s: &mut u64) -> f64 {
-    *s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+    *s = s
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
     (*s >> 11) as f64 / (1u64 << 53) as f64
 }
 
 fn random(n: usize, seed: u64) -> Vec<[f64; 3]> {
     let mut s = seed;
-    (0..n).map(|_| [lcg(&mut s), lcg(&mut s), lcg(&mut s)]).collect()
+    (0..n)
+        .map(|_| [lcg(&mut s), lcg(&mut s), lcg(&mut s)])
+        .collect()
 }
 
 fn grid(k: usize) -> Vec<[f64; 3]> {
@@ -101,7 +105,11 @@ fn check_output(t: &Tetrahedralization) {
     let mut edges = Vec::new();
     for (i, w) in t.tets.iter().enumerate() {
         let q = w.map(|v| &p[v as usize]);
-        assert_eq!(predicates::orient(q[0], q[1], q[2], q[3]), 1, "tet {w:?} not positive");
+        assert_eq!(
+            predicates::orient(q[0], q[1], q[2], q[3]),
+            1,
+            "tet {w:?} not positive"
+        );
         for (f, fv) in fv.iter().enumerate() {
             let mut k = [w[fv[0]], w[fv[1]], w[fv[2]]];
             k.sort_unstable();
@@ -121,7 +129,10 @@ fn check_output(t: &Tetrahedralization) {
             let w = t.tets[t0];
             let d = t.tets[t1][f1];
             let q = w.map(|v| &p[v as usize]);
-            assert!(predicates::insphere(q[0], q[1], q[2], q[3], &p[d as usize]) <= 0, "vertex {d} inside sphere of {w:?}");
+            assert!(
+                predicates::insphere(q[0], q[1], q[2], q[3], &p[d as usize]) <= 0,
+                "vertex {d} inside sphere of {w:?}"
+            );
             let _ = f0;
         }
     }
@@ -130,7 +141,11 @@ fn check_output(t: &Tetrahedralization) {
     let mut used: Vec<u32> = t.tets.iter().flatten().copied().collect();
     used.sort_unstable();
     used.dedup();
-    assert_eq!(used.len() + t.duplicates.len(), t.points.len(), "some point unused");
+    assert_eq!(
+        used.len() + t.duplicates.len(),
+        t.points.len(),
+        "some point unused"
+    );
     let chi = used.len() as i64 - edges.len() as i64 + faces.len() as i64 - t.tets.len() as i64;
     assert_eq!(chi, 1, "Euler characteristic");
 }

@@ -8,7 +8,9 @@ use bubblemesh::delaunay::d3::{conforming_tetrahedralization, Conforming, Confor
 use std::collections::{BTreeMap, HashMap};
 
 fn lcg(s: &mut u64) -> f64 {
-    *s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+    *s = s
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
     (*s >> 11) as f64 / (1u64 << 53) as f64
 }
 
@@ -23,7 +25,14 @@ struct Solid {
 /// The voxel solid `inside(i, j, k)` on `[0, n)^3`, scaled by `h`, with `interior` random points
 /// strictly inside voxels (at least 0.2 h from every voxel face) and, if `grid`, all interior
 /// voxel corners as points too.
-fn voxels(n: [i32; 3], h: f64, inside: &dyn Fn(i32, i32, i32) -> bool, interior: usize, grid: bool, euler: i64) -> Solid {
+fn voxels(
+    n: [i32; 3],
+    h: f64,
+    inside: &dyn Fn(i32, i32, i32) -> bool,
+    interior: usize,
+    grid: bool,
+    euler: i64,
+) -> Solid {
     let solid = |i: i32, j: i32, k: i32| {
         i >= 0 && j >= 0 && k >= 0 && i < n[0] && j < n[1] && k < n[2] && inside(i, j, k)
     };
@@ -73,7 +82,8 @@ fn voxels(n: [i32; 3], h: f64, inside: &dyn Fn(i32, i32, i32) -> bool, interior:
         for i in 0..=n[0] {
             for j in 0..=n[1] {
                 for k in 0..=n[2] {
-                    let all = (0..8).all(|b| solid(i - (b & 1), j - ((b >> 1) & 1), k - ((b >> 2) & 1)));
+                    let all =
+                        (0..8).all(|b| solid(i - (b & 1), j - ((b >> 1) & 1), k - ((b >> 2) & 1)));
                     if all {
                         id([i, j, k], &mut points);
                     }
@@ -84,15 +94,27 @@ fn voxels(n: [i32; 3], h: f64, inside: &dyn Fn(i32, i32, i32) -> bool, interior:
     let mut s = 42u64;
     let mut added = 0;
     while added < interior {
-        let c = [lcg(&mut s) * n[0] as f64, lcg(&mut s) * n[1] as f64, lcg(&mut s) * n[2] as f64];
+        let c = [
+            lcg(&mut s) * n[0] as f64,
+            lcg(&mut s) * n[1] as f64,
+            lcg(&mut s) * n[2] as f64,
+        ];
         let v = c.map(|x| x.floor() as i32);
-        let off_faces = c.iter().all(|x| (x - x.floor()) > 0.2 && (x - x.floor()) < 0.8);
+        let off_faces = c
+            .iter()
+            .all(|x| (x - x.floor()) > 0.2 && (x - x.floor()) < 0.8);
         if solid(v[0], v[1], v[2]) && off_faces {
             points.push(c.map(|x| x * h));
             added += 1;
         }
     }
-    Solid { points, surface, markers, volume: vol, euler }
+    Solid {
+        points,
+        surface,
+        markers,
+        volume: vol,
+        euler,
+    }
 }
 
 fn vol6(p: &[[f64; 3]], w: &[u32; 4]) -> f64 {
@@ -100,22 +122,33 @@ fn vol6(p: &[[f64; 3]], w: &[u32; 4]) -> f64 {
     let u = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
     let v = [c[0] - a[0], c[1] - a[1], c[2] - a[2]];
     let x = [d[0] - a[0], d[1] - a[1], d[2] - a[2]];
-    u[0] * (v[1] * x[2] - v[2] * x[1]) - u[1] * (v[0] * x[2] - v[2] * x[0]) + u[2] * (v[0] * x[1] - v[1] * x[0])
+    u[0] * (v[1] * x[2] - v[2] * x[1]) - u[1] * (v[0] * x[2] - v[2] * x[0])
+        + u[2] * (v[0] * x[1] - v[1] * x[0])
 }
 
 fn normal_marker(p: &[[f64; 3]], t: &[u32; 3]) -> i32 {
     let [a, b, c] = t.map(|v| p[v as usize]);
     let u = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
     let v = [c[0] - a[0], c[1] - a[1], c[2] - a[2]];
-    let n = [u[1] * v[2] - u[2] * v[1], u[2] * v[0] - u[0] * v[2], u[0] * v[1] - u[1] * v[0]];
-    let k = (0..3).max_by(|&i, &j| n[i].abs().total_cmp(&n[j].abs())).unwrap();
+    let n = [
+        u[1] * v[2] - u[2] * v[1],
+        u[2] * v[0] - u[0] * v[2],
+        u[0] * v[1] - u[1] * v[0],
+    ];
+    let k = (0..3)
+        .max_by(|&i, &j| n[i].abs().total_cmp(&n[j].abs()))
+        .unwrap();
     (2 * k + 1) as i32 + (n[k] > 0.0) as i32
 }
 
 /// Checks conformity and topology; returns the result for reporting.
 fn check(name: &str, s: &Solid, opts: &ConformingOptions) -> Conforming {
     let c = conforming_tetrahedralization(&s.points, &s.surface, &s.markers, opts).unwrap();
-    assert!(c.complete, "{name}: not complete, {} faces missing", c.missing_faces);
+    assert!(
+        c.complete,
+        "{name}: not complete, {} faces missing",
+        c.missing_faces
+    );
     assert_eq!(c.points.len(), s.points.len() + c.steiner_points);
     assert_eq!(&c.points[..s.points.len()], &s.points[..]);
     // Positive tets filling the solid's volume.
@@ -125,7 +158,11 @@ fn check(name: &str, s: &Solid, opts: &ConformingOptions) -> Conforming {
         assert!(v > 0.0, "{name}: tet {w:?} not positive");
         vol += v / 6.0;
     }
-    assert!((vol - s.volume).abs() < 1e-9 * s.volume, "{name}: volume {vol} vs {}", s.volume);
+    assert!(
+        (vol - s.volume).abs() < 1e-9 * s.volume,
+        "{name}: volume {vol} vs {}",
+        s.volume
+    );
     // The faces used by one tet only are exactly the boundary, with the same orientation.
     let mut faces: HashMap<[u32; 3], (usize, [u32; 3])> = HashMap::new();
     let fv = [[1, 2, 3], [0, 3, 2], [0, 1, 3], [0, 2, 1]];
@@ -144,7 +181,10 @@ fn check(name: &str, s: &Solid, opts: &ConformingOptions) -> Conforming {
             }
         }
     }
-    assert!(faces.values().all(|e| e.0 <= 2), "{name}: non-manifold face");
+    assert!(
+        faces.values().all(|e| e.0 <= 2),
+        "{name}: non-manifold face"
+    );
     let mut hull: Vec<[u32; 3]> = faces.iter().filter(|e| e.1 .0 == 1).map(|e| *e.0).collect();
     hull.sort_unstable();
     let mut bnd: Vec<[u32; 3]> = c
@@ -155,14 +195,24 @@ fn check(name: &str, s: &Solid, opts: &ConformingOptions) -> Conforming {
             k.sort_unstable();
             let o = faces[&k].1;
             // Same cyclic order as the tet's outward face.
-            assert!((0..3).any(|r| [o[r], o[(r + 1) % 3], o[(r + 2) % 3]] == *t), "{name}: boundary not outward");
+            assert!(
+                (0..3).any(|r| [o[r], o[(r + 1) % 3], o[(r + 2) % 3]] == *t),
+                "{name}: boundary not outward"
+            );
             k
         })
         .collect();
     bnd.sort_unstable();
-    assert_eq!(hull, bnd, "{name}: boundary differs from the faces of the tets");
+    assert_eq!(
+        hull, bnd,
+        "{name}: boundary differs from the faces of the tets"
+    );
     for (t, m) in c.boundary.iter().zip(&c.boundary_markers) {
-        assert_eq!(normal_marker(&c.points, t), *m, "{name}: marker does not match the face");
+        assert_eq!(
+            normal_marker(&c.points, t),
+            *m,
+            "{name}: marker does not match the face"
+        );
     }
     // Euler characteristic of the solid: 1 for a ball, 0 for a solid torus.
     edges.sort_unstable();
@@ -201,7 +251,14 @@ fn lblock(interior: usize, grid: bool) -> Solid {
 
 fn frame(interior: usize, grid: bool) -> Solid {
     // A square box with a square hole through it along z: genus 1.
-    voxels([6, 6, 2], 1.0, &|i, j, _| !(2..4).contains(&i) || !(2..4).contains(&j), interior, grid, 0)
+    voxels(
+        [6, 6, 2],
+        1.0,
+        &|i, j, _| !(2..4).contains(&i) || !(2..4).contains(&j),
+        interior,
+        grid,
+        0,
+    )
 }
 
 #[test]
@@ -247,6 +304,14 @@ fn deterministic() {
 #[test]
 fn open_surface_is_an_error() {
     let s = cube(0, false);
-    let r = conforming_tetrahedralization(&s.points, &s.surface[1..], &s.markers[1..], &ConformingOptions::default());
-    assert!(matches!(r, Err(bubblemesh::delaunay::d3::D3Error::OpenSurface { .. })));
+    let r = conforming_tetrahedralization(
+        &s.points,
+        &s.surface[1..],
+        &s.markers[1..],
+        &ConformingOptions::default(),
+    );
+    assert!(matches!(
+        r,
+        Err(bubblemesh::delaunay::d3::D3Error::OpenSurface { .. })
+    ));
 }

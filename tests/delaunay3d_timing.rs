@@ -7,7 +7,9 @@ use bubblemesh::delaunay::d3::tetrahedralize;
 use std::time::Instant;
 
 fn lcg(s: &mut u64) -> f64 {
-    *s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+    *s = s
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
     (*s >> 11) as f64 / (1u64 << 53) as f64
 }
 
@@ -17,11 +19,23 @@ fn read_node(path: &str) -> Vec<[f64; 3]> {
         .lines()
         .map(|l| l.split('#').next().unwrap().trim())
         .filter(|l| !l.is_empty());
-    let n: usize = lines.next().unwrap().split_whitespace().next().unwrap().parse().unwrap();
+    let n: usize = lines
+        .next()
+        .unwrap()
+        .split_whitespace()
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
     lines
         .take(n)
         .map(|l| {
-            let v: Vec<f64> = l.split_whitespace().skip(1).take(3).map(|x| x.parse().unwrap()).collect();
+            let v: Vec<f64> = l
+                .split_whitespace()
+                .skip(1)
+                .take(3)
+                .map(|x| x.parse().unwrap())
+                .collect();
             [v[0], v[1], v[2]]
         })
         .collect()
@@ -47,7 +61,10 @@ fn time(points: &[[f64; 3]], reps: usize) -> (f64, usize) {
 #[test]
 #[ignore]
 fn timing() {
-    let reps: usize = std::env::var("D3_REPS").ok().and_then(|s| s.parse().ok()).unwrap_or(5);
+    let reps: usize = std::env::var("D3_REPS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(5);
     if let Ok(path) = std::env::var("D3_POINTS") {
         let p = read_node(&path);
         let (s, nt) = time(&p, reps);
@@ -56,9 +73,14 @@ fn timing() {
     }
     for n in [10_000usize, 100_000, 1_000_000] {
         let mut s = 12345u64;
-        let p: Vec<[f64; 3]> = (0..n).map(|_| [lcg(&mut s), lcg(&mut s), lcg(&mut s)]).collect();
+        let p: Vec<[f64; 3]> = (0..n)
+            .map(|_| [lcg(&mut s), lcg(&mut s), lcg(&mut s)])
+            .collect();
         let (t, nt) = time(&p, reps);
-        println!("points={n} tets={nt} median_seconds={t:.4} per_point_us={:.3}", 1e6 * t / n as f64);
+        println!(
+            "points={n} tets={nt} median_seconds={t:.4} per_point_us={:.3}",
+            1e6 * t / n as f64
+        );
     }
 }
 
@@ -67,28 +89,47 @@ fn timing() {
 fn work_counts() {
     for n in [10_000usize, 100_000, 1_000_000] {
         let mut s = 12345u64;
-        let p: Vec<[f64; 3]> = (0..n).map(|_| [lcg(&mut s), lcg(&mut s), lcg(&mut s)]).collect();
+        let p: Vec<[f64; 3]> = (0..n)
+            .map(|_| [lcg(&mut s), lcg(&mut s), lcg(&mut s)])
+            .collect();
         let b = bubblemesh::delaunay::d3::build(&p).unwrap();
         let st = b.kernel.stats;
-        println!("n={n} cavity/pt={:.2} bnd/pt={:.2} walk/pt={:.2}", st[0] as f64 / n as f64, st[1] as f64 / n as f64, st[2] as f64 / n as f64);
+        println!(
+            "n={n} cavity/pt={:.2} bnd/pt={:.2} walk/pt={:.2}",
+            st[0] as f64 / n as f64,
+            st[1] as f64 / n as f64,
+            st[2] as f64 / n as f64
+        );
     }
 }
 
 #[test]
 #[ignore]
 fn one_run() {
-    let n: usize = std::env::var("D3_N").ok().and_then(|s| s.parse().ok()).unwrap_or(100_000);
+    let n: usize = std::env::var("D3_N")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(100_000);
     let mut s = 12345u64;
-    let p: Vec<[f64; 3]> = (0..n).map(|_| [lcg(&mut s), lcg(&mut s), lcg(&mut s)]).collect();
+    let p: Vec<[f64; 3]> = (0..n)
+        .map(|_| [lcg(&mut s), lcg(&mut s), lcg(&mut s)])
+        .collect();
     let t0 = Instant::now();
     let t = tetrahedralize(&p).unwrap();
-    println!("n={n} tets={} seconds={:.4}", t.tets.len(), t0.elapsed().as_secs_f64());
+    println!(
+        "n={n} tets={} seconds={:.4}",
+        t.tets.len(),
+        t0.elapsed().as_secs_f64()
+    );
 }
 
 #[test]
 #[ignore]
 fn sphere_run() {
-    let n: usize = std::env::var("D3_N").ok().and_then(|s| s.parse().ok()).unwrap_or(100_000);
+    let n: usize = std::env::var("D3_N")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(100_000);
     let g = std::f64::consts::PI * (3.0 - 5f64.sqrt());
     let p: Vec<[f64; 3]> = (0..n)
         .map(|i| {
@@ -109,9 +150,14 @@ fn sphere_run() {
 #[test]
 #[ignore]
 fn phases() {
-    let n: usize = std::env::var("D3_N").ok().and_then(|s| s.parse().ok()).unwrap_or(1_000_000);
+    let n: usize = std::env::var("D3_N")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(1_000_000);
     let mut s = 12345u64;
-    let p: Vec<[f64; 3]> = (0..n).map(|_| [lcg(&mut s), lcg(&mut s), lcg(&mut s)]).collect();
+    let p: Vec<[f64; 3]> = (0..n)
+        .map(|_| [lcg(&mut s), lcg(&mut s), lcg(&mut s)])
+        .collect();
     let t0 = Instant::now();
     let o = bubblemesh::delaunay::d3::sort::brio_order(&p, 1);
     let t1 = t0.elapsed().as_secs_f64();
@@ -121,5 +167,9 @@ fn phases() {
     let t0 = Instant::now();
     let t = b.kernel.finite_tets();
     let t3 = t0.elapsed().as_secs_f64();
-    println!("n={n} sort={t1:.3} build={t2:.3} extract={t3:.3} ({} {})", o.len(), t.len());
+    println!(
+        "n={n} sort={t1:.3} build={t2:.3} extract={t3:.3} ({} {})",
+        o.len(),
+        t.len()
+    );
 }

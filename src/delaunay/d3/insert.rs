@@ -122,7 +122,11 @@ impl Delaunay3 {
             // The ghost on face f: its finite face seen from outside, with INF in slot f.
             let mut g = w;
             g[f] = INF;
-            let (i, j) = if f == 0 { (1, 2) } else { (0, if f == 1 { 2 } else { 1 }) };
+            let (i, j) = if f == 0 {
+                (1, 2)
+            } else {
+                (0, if f == 1 { 2 } else { 1 })
+            };
             g.swap(i, j);
             let tg = st.alloc(g);
             st.link(4 * t0 + f as u32, 4 * tg + f as u32);
@@ -494,7 +498,13 @@ impl Delaunay3 {
                 if d == INF {
                     continue;
                 }
-                let p = [self.p(w[0]), self.p(w[1]), self.p(w[2]), self.p(w[3]), self.p(d)];
+                let p = [
+                    self.p(w[0]),
+                    self.p(w[1]),
+                    self.p(w[2]),
+                    self.p(w[3]),
+                    self.p(d),
+                ];
                 if insphere_sos(p, [w[0], w[1], w[2], w[3], d]) {
                     return Err(format!("vertex {d} inside the sphere of tet {t} {w:?}"));
                 }
@@ -541,7 +551,9 @@ mod debug_tests {
     fn step_by_step() {
         let mut s = 0u64;
         let mut r = || {
-            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (s >> 11) as f64 / (1u64 << 53) as f64
         };
         let pts: Vec<[f64; 3]> = (0..300).map(|_| [r(), r(), r()]).collect();
@@ -549,7 +561,11 @@ mod debug_tests {
         for i in 4..300 {
             d.insert(i);
             if let Err(e) = d.sanity_check() {
-                panic!("after {i}: {e}, cavity {} bnd {}", d.cavity.len(), d.bnd.len());
+                panic!(
+                    "after {i}: {e}, cavity {} bnd {}",
+                    d.cavity.len(),
+                    d.bnd.len()
+                );
             }
         }
     }

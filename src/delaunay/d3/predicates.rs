@@ -173,7 +173,14 @@ pub fn insphere(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3], e: &[f64
         // Laplace expansion along the lifted column, the 3x3 minors sharing their 2x2 minors
         // of the (y, z) columns.
         let m = |p: &[f64; 4], q: &[f64; 4]| p[1] * q[2] - p[2] * q[1];
-        let (ab, ac, ad, bc, bd, cd) = (m(&pa, &pb), m(&pa, &pc), m(&pa, &pd), m(&pb, &pc), m(&pb, &pd), m(&pc, &pd));
+        let (ab, ac, ad, bc, bd, cd) = (
+            m(&pa, &pb),
+            m(&pa, &pc),
+            m(&pa, &pd),
+            m(&pb, &pc),
+            m(&pb, &pd),
+            m(&pc, &pd),
+        );
         let abc = pa[0] * bc - pb[0] * ac + pc[0] * ab;
         let abd = pa[0] * bd - pb[0] * ad + pd[0] * ab;
         let acd = pa[0] * cd - pc[0] * ad + pd[0] * ac;
@@ -248,7 +255,9 @@ mod tests {
     use super::*;
 
     fn lcg(s: &mut u64) -> f64 {
-        *s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        *s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         (*s >> 11) as f64 / (1u64 << 53) as f64
     }
 

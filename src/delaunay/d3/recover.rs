@@ -305,7 +305,7 @@ pub fn conforming_tetrahedralization(
             if steiner >= opts.max_steiner {
                 break;
             }
-            if !surf.by_edge.get(&ekey(a, c)).is_some_and(|v| !v.is_empty()) {
+            if surf.by_edge.get(&ekey(a, c)).is_none_or(|v| v.is_empty()) {
                 continue;
             }
             let (pa, pc) = (dt.points()[a as usize], dt.points()[c as usize]);
@@ -478,7 +478,10 @@ fn replace(dt: &mut Delaunay3, inside: &mut Vec<bool>, old: &[u32], new: &[[u32;
             }
         }
     }
-    debug_assert!(outer.is_empty() && open.is_empty(), "replace: regions differ");
+    debug_assert!(
+        outer.is_empty() && open.is_empty(),
+        "replace: regions differ"
+    );
 }
 
 fn quality(p: &[[f64; 3]], tets: &[[u32; 4]]) -> f64 {

@@ -149,7 +149,9 @@ mod tests {
 
     #[test]
     fn brio_is_a_permutation() {
-        let pts: Vec<[f64; 3]> = (0..10000).map(|i| [i as f64, (i * 7 % 13) as f64, 0.5]).collect();
+        let pts: Vec<[f64; 3]> = (0..10000)
+            .map(|i| [i as f64, (i * 7 % 13) as f64, 0.5])
+            .collect();
         let mut o = brio_order(&pts, 1);
         o.sort();
         assert!(o.iter().enumerate().all(|(i, &v)| i as u32 == v));

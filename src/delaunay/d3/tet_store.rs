@@ -7,7 +7,7 @@
 //!   where `f'` is the same face seen from `t'`; so `mate(mate(4t + f)) == 4t + f`.
 //! - Face `f` of a positive tet, with its vertices in the order of [`FACE`], has its normal
 //!   pointing out of the tet.
-//! - Deleted tets are marked with [`DEAD`] in their first slot and kept on a free list; a tet
+//! - Deleted tets are marked with a reserved vertex value in their first slot and kept on a free list; a tet
 //!   index is valid until the tet is deleted by an insertion or a flip.
 
 /// The vertex at infinity.
