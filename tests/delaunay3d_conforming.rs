@@ -315,3 +315,32 @@ fn open_surface_is_an_error() {
         Err(bubblemesh::delaunay::d3::D3Error::OpenSurface { .. })
     ));
 }
+
+/// Bubble-like input: a cube whose faces carry a grid of spacing h and whose inside holds a
+/// body-centred lattice of spacing h jittered by 0.15 h (well-spaced points, as bubble packing
+/// gives). Reports the slivers before and after flips.
+#[test]
+fn well_spaced_cube_slivers() {
+    let k = 8;
+    let mut s = voxels([k, k, k], 1.0, &|_, _, _| true, 0, false, 1);
+    let mut r = 3u64;
+    for i in 0..k {
+        for j in 0..k {
+            for l in 0..k {
+                let mut jit = || 0.15 * (2.0 * lcg(&mut r) - 1.0);
+                s.points.push([
+                    i as f64 + 0.5 + jit(),
+                    j as f64 + 0.5 + jit(),
+                    l as f64 + 0.5 + jit(),
+                ]);
+                if i > 0 && j > 0 && l > 0 {
+                    s.points
+                        .push([i as f64 + jit(), j as f64 + jit(), l as f64 + jit()]);
+                }
+            }
+        }
+    }
+    let c = check("well-spaced cube", &s, &ConformingOptions::default());
+    assert!(c.slivers_after.below_10 <= c.slivers_before.below_10);
+    assert!(c.slivers_after.min_angle >= c.slivers_before.min_angle);
+}

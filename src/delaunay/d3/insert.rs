@@ -31,44 +31,50 @@ struct BoundaryFace {
 /// Entries carry the insertion's stamp, so the table is never cleared.
 #[derive(Default)]
 struct EdgeTable {
-    keys: Vec<u64>,
-    vals: Vec<u32>,
-    stamps: Vec<u32>,
+    slots: Vec<EdgeSlot>,
+    stamp: u32,
+}
+
+#[derive(Clone, Copy, Default)]
+struct EdgeSlot {
+    key: u64,
+    val: u32,
     stamp: u32,
 }
 
 impl EdgeTable {
     fn reset(&mut self, entries: usize) {
         let cap = (4 * entries).next_power_of_two().max(64);
-        if self.keys.len() < cap {
-            self.keys = vec![0; cap];
-            self.vals = vec![0; cap];
-            self.stamps = vec![0; cap];
+        if self.slots.len() < cap {
+            self.slots = vec![EdgeSlot::default(); cap];
             self.stamp = 0;
         }
         self.stamp = self.stamp.wrapping_add(1);
         if self.stamp == 0 {
-            self.stamps.iter_mut().for_each(|s| *s = 0);
+            self.slots.iter_mut().for_each(|s| s.stamp = 0);
             self.stamp = 1;
         }
     }
 
     /// Returns the waiting face of `key`, or stores `val` as waiting.
-    #[inline]
+    #[inline(always)]
     fn mate(&mut self, key: u64, val: u32) -> Option<u32> {
-        let mask = self.keys.len() - 1;
-        let mut h = (key.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 32) as usize & mask;
+        let mask = self.slots.len() - 1;
+        let mut h = (key.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 40) as usize & mask;
         loop {
-            if self.stamps[h] != self.stamp {
-                self.stamps[h] = self.stamp;
-                self.keys[h] = key;
-                self.vals[h] = val;
+            let s = &mut self.slots[h];
+            if s.stamp != self.stamp {
+                *s = EdgeSlot {
+                    key,
+                    val,
+                    stamp: self.stamp,
+                };
                 return None;
             }
-            if self.keys[h] == key {
+            if s.key == key {
                 // Each edge of a cavity boundary is shared by exactly two faces: spend the slot.
-                self.keys[h] = u64::MAX;
-                return Some(self.vals[h]);
+                s.key = u64::MAX;
+                return Some(s.val);
             }
             h = (h + 1) & mask;
         }
@@ -90,7 +96,6 @@ pub struct Delaunay3 {
     /// Per tet: 0 untested, [`IN`] in the cavity, [`OUT`] tested and kept. Reset after
     /// each insertion by walking the lists it touched, so a byte per tet suffices.
     mark: Vec<u8>,
-    stack: Vec<u32>,
     cavity: Vec<u32>,
     bnd: Vec<BoundaryFace>,
     table: EdgeTable,
@@ -159,7 +164,6 @@ impl Delaunay3 {
             st,
             last: t0,
             mark: vec![0; 64],
-            stack: Vec::new(),
             cavity: Vec::new(),
             bnd: Vec::new(),
             table: EdgeTable::default(),
@@ -310,11 +314,14 @@ impl Delaunay3 {
 
         self.cavity.clear();
         self.bnd.clear();
-        self.stack.clear();
         self.mark[t0 as usize] = inside;
         self.cavity.push(t0);
-        self.stack.push(t0);
-        while let Some(t) = self.stack.pop() {
+        // The cavity list is its own queue: a breadth-first search over neighbours.
+        let mut head = 0;
+        while head < self.cavity.len() {
+            let t = self.cavity[head];
+            head += 1;
+            let wt = self.st.tet(t);
             let adjs = self.st.adjs(t);
             // Load the four neighbours together: their cache misses then overlap.
             let ws = [
@@ -334,12 +341,11 @@ impl Delaunay3 {
                     if self.conflict_w(&ws[f], nt, qi) {
                         self.mark[nt as usize] = inside;
                         self.cavity.push(nt);
-                        self.stack.push(nt);
                         continue;
                     }
                     self.mark[nt as usize] = outside;
                 }
-                let mut w = self.st.tet(t);
+                let mut w = wt;
                 w[f] = qi;
                 self.bnd.push(BoundaryFace { w, f: f as u8, adj });
             }

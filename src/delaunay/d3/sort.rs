@@ -113,7 +113,7 @@ pub fn brio_order(points: &[[f64; 3]], seed: u64) -> Vec<u32> {
     let mut ends = vec![n];
     let mut m = n;
     while m > FIRST_ROUND {
-        m /= 2;
+        m /= 8;
         ends.push(m);
     }
     ends.push(0);
