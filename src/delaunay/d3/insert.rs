@@ -4,7 +4,9 @@
 //! search over neighbours with the perturbed in-sphere test, and star the cavity boundary from
 //! the new point, gluing the new tets to each other through a small hash table on edges.
 
-use super::predicates::{insphere_sos, insphere_sos_s, orient, orient_s, StaticFilter};
+use super::predicates::{
+    insphere_perturbed, insphere_s, insphere_sos, orient, orient_s, StaticFilter,
+};
 use super::sort::SplitMix;
 use super::tet_store::{TetStore, FACE, INF};
 
@@ -263,34 +265,39 @@ impl Delaunay3 {
     /// limit of the circumsphere as its centre goes to infinity).
     /// `w` are the vertices of `t`, loaded by the caller.
     #[inline(always)]
-    fn conflict_w(&self, w: &[u32; 4], t: u32, qi: u32) -> bool {
+    fn conflict_w(&self, w: &[u32; 4], t: u32, qi: u32, q: &[f64; 3]) -> bool {
         let w = *w;
-        let q = self.p(qi);
-        match w.iter().position(|&v| v == INF) {
-            None => insphere_sos_s(
-                [self.p(w[0]), self.p(w[1]), self.p(w[2]), self.p(w[3]), q],
-                [w[0], w[1], w[2], w[3], qi],
-                &self.sf,
-            ),
-            Some(k) => {
-                let mut c = [q; 4];
-                for i in 0..4 {
-                    if i != k {
-                        c[i] = self.p(w[i]);
-                    }
-                }
-                match orient(c[0], c[1], c[2], c[3]) {
-                    1 => true,
-                    -1 => false,
-                    _ => {
-                        let t2 = self.st.adj(t, k) >> 2;
-                        let u = self.st.tet(t2);
-                        insphere_sos(
-                            [self.p(u[0]), self.p(u[1]), self.p(u[2]), self.p(u[3]), q],
-                            [u[0], u[1], u[2], u[3], qi],
-                        )
-                    }
-                }
+        if w[0].max(w[1]).max(w[2]).max(w[3]) != INF {
+            let p = [self.p(w[0]), self.p(w[1]), self.p(w[2]), self.p(w[3])];
+            let s = insphere_s(p[0], p[1], p[2], p[3], q, &self.sf);
+            if s != 0 {
+                return s > 0;
+            }
+            return insphere_perturbed([p[0], p[1], p[2], p[3], q], [w[0], w[1], w[2], w[3], qi]);
+        }
+        self.conflict_ghost(w, t, qi, q)
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn conflict_ghost(&self, w: [u32; 4], t: u32, qi: u32, q: &[f64; 3]) -> bool {
+        let k = w.iter().position(|&v| v == INF).unwrap_or(3);
+        let mut c = [q; 4];
+        for i in 0..4 {
+            if i != k {
+                c[i] = self.p(w[i]);
+            }
+        }
+        match orient(c[0], c[1], c[2], c[3]) {
+            1 => true,
+            -1 => false,
+            _ => {
+                let t2 = self.st.adj(t, k) >> 2;
+                let u = self.st.tet(t2);
+                insphere_sos(
+                    [self.p(u[0]), self.p(u[1]), self.p(u[2]), self.p(u[3]), q],
+                    [u[0], u[1], u[2], u[3], qi],
+                )
             }
         }
     }
@@ -338,7 +345,7 @@ impl Delaunay3 {
                     continue;
                 }
                 if m != outside {
-                    if self.conflict_w(&ws[f], nt, qi) {
+                    if self.conflict_w(&ws[f], nt, qi, &q) {
                         self.mark[nt as usize] = inside;
                         self.cavity.push(nt);
                         continue;

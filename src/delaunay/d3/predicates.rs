@@ -217,8 +217,9 @@ pub fn insphere_sos_s(p: [&[f64; 3]; 5], ix: [u32; 5], sf: &StaticFilter) -> boo
     insphere_perturbed(p, ix)
 }
 
+/// The symbolic-perturbation stage of [`insphere_sos`], for an exactly cospherical `p`.
 #[cold]
-fn insphere_perturbed(p: [&[f64; 3]; 5], ix: [u32; 5]) -> bool {
+pub fn insphere_perturbed(p: [&[f64; 3]; 5], ix: [u32; 5]) -> bool {
     let mut order = [0usize, 1, 2, 3, 4];
     order.sort_unstable_by_key(|&k| std::cmp::Reverse(ix[k]));
     // The leading monomials of the perturbed determinant, from the most perturbed point down;

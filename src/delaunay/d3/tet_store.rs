@@ -23,7 +23,7 @@ pub const FACE: [[usize; 3]; 4] = [[1, 2, 3], [0, 3, 2], [0, 1, 3], [0, 2, 1]];
 /// both the vertices and the neighbours of every tet it visits).
 #[derive(Clone, Debug, Default)]
 pub struct TetStore {
-    d: Vec<u32>,
+    d: Vec<[u32; 8]>,
     free: Vec<u32>,
 }
 
@@ -32,7 +32,7 @@ impl TetStore {
     /// points has about 6.7 n).
     pub fn with_capacity(tets: usize) -> Self {
         TetStore {
-            d: Vec::with_capacity(8 * tets),
+            d: Vec::with_capacity(tets),
             free: Vec::new(),
         }
     }
@@ -40,29 +40,27 @@ impl TetStore {
     /// Number of tet slots, deleted ones included.
     #[inline]
     pub fn slots(&self) -> usize {
-        self.d.len() / 8
+        self.d.len()
     }
 
     /// The four vertices of tet `t`.
     #[inline(always)]
     pub fn tet(&self, t: u32) -> [u32; 4] {
-        let i = 8 * t as usize;
-        let s = &self.d[i..i + 4];
+        let s = &self.d[t as usize];
         [s[0], s[1], s[2], s[3]]
     }
 
     /// The four encoded neighbours of tet `t`.
     #[inline(always)]
     pub fn adjs(&self, t: u32) -> [u32; 4] {
-        let i = 8 * t as usize + 4;
-        let s = &self.d[i..i + 4];
-        [s[0], s[1], s[2], s[3]]
+        let s = &self.d[t as usize];
+        [s[4], s[5], s[6], s[7]]
     }
 
     /// Has tet `t` been deleted?
     #[inline(always)]
     pub fn is_dead(&self, t: u32) -> bool {
-        self.d[8 * t as usize] == DEAD
+        self.d[t as usize][0] == DEAD
     }
 
     /// Position of the vertex at infinity in tet `t`, if it is a ghost tet.
@@ -74,19 +72,19 @@ impl TetStore {
     /// Encoded neighbour across face `f` of `t`.
     #[inline(always)]
     pub fn adj(&self, t: u32, f: usize) -> u32 {
-        self.d[8 * t as usize + 4 + f]
+        self.d[t as usize][4 + (f & 3)]
     }
 
     /// The encoded face that encoded face `e` is glued to.
     #[inline(always)]
     pub fn mate(&self, e: u32) -> u32 {
-        self.d[8 * (e >> 2) as usize + 4 + (e & 3) as usize]
+        self.d[(e >> 2) as usize][4 + (e & 3) as usize]
     }
 
     /// Set the neighbour of encoded face `e` only (one side of a gluing).
     #[inline(always)]
     pub fn set_mate(&mut self, e: u32, to: u32) {
-        self.d[8 * (e >> 2) as usize + 4 + (e & 3) as usize] = to;
+        self.d[(e >> 2) as usize][4 + (e & 3) as usize] = to;
     }
 
     /// Make `a` and `b` (encoded faces) neighbours of each other.
@@ -104,8 +102,16 @@ impl TetStore {
             t
         } else {
             let t = self.slots() as u32;
-            self.d.extend_from_slice(&w);
-            self.d.extend_from_slice(&[u32::MAX; 4]);
+            self.d.push([
+                w[0],
+                w[1],
+                w[2],
+                w[3],
+                u32::MAX,
+                u32::MAX,
+                u32::MAX,
+                u32::MAX,
+            ]);
             t
         }
     }
@@ -113,14 +119,13 @@ impl TetStore {
     /// Overwrite the vertices of tet `t`.
     #[inline(always)]
     pub fn set(&mut self, t: u32, w: [u32; 4]) {
-        let i = 8 * t as usize;
-        self.d[i..i + 4].copy_from_slice(&w);
+        self.d[t as usize][..4].copy_from_slice(&w);
     }
 
     /// Delete tet `t` (its slot goes to the free list).
     #[inline]
     pub fn kill(&mut self, t: u32) {
-        self.d[8 * t as usize] = DEAD;
+        self.d[t as usize][0] = DEAD;
         self.free.push(t);
     }
 
