@@ -558,10 +558,12 @@ pub(crate) fn face_key(w: &[u32; 4], f: usize) -> [u32; 3] {
 }
 
 #[cfg(test)]
-mod debug_tests {
+mod tests {
     use super::*;
+
+    /// The topology stays valid after every single insertion, not only at the end.
     #[test]
-    fn step_by_step() {
+    fn sane_after_every_insertion() {
         let mut s = 0u64;
         let mut r = || {
             s = s

@@ -8,8 +8,17 @@
 //! reported in [`Tetrahedralization::duplicates`].
 //!
 //! Layout: [`tet_store`] (topology only), [`predicates`] (the only caller of `robust`),
-//! [`sort`] (BRIO/Hilbert order), [`insert`] (the kernel), [`recover`] (conforming boundary),
-//! [`sliver`] (dihedral angles and flips).
+//! [`sort`] (BRIO/Hilbert order), [`insert`] (the kernel), [`recover`] (conforming boundary and
+//! the sliver flips), [`sliver`] (dihedral angles and counts).
+//!
+//! References: Bowyer (1981) and Watson (1981) for the insertion; Marot, Pellerin and Remacle,
+//! "One machine, one minute, three billion tetrahedra" (2019, HXT) and Lévy's geogram for the
+//! data layout; Amenta, Choi and Rote (2003) for BRIO; Shewchuk (1997) for the adaptive exact
+//! predicates; Devillers and Teillaud (2011) for the symbolic perturbation; Edelsbrunner (1989)
+//! for the termination of the visibility walk in a Delaunay tetrahedralization.
+//!
+//! Limits: at most 2^32 - 3 points and 2^30 tet slots (the `4 * tet + face` encoding in a
+//! `u32`), about 150 million points. Serial: one core.
 
 pub mod insert;
 pub mod predicates;
