@@ -144,7 +144,7 @@ fn sphere_run() {
     b.kernel.sanity_check().unwrap();
     b.kernel.check_delaunay().unwrap();
     let st = b.kernel.stats;
-    println!("sphere n={n} tets={} seconds={secs:.3} cavity/pt={:.1} (sanity and empty-sphere checks passed)", b.kernel.finite_tets().len(), st[0] as f64 / n as f64);
+    println!("sphere n={n} tets={} seconds={secs:.3} cavity/pt={:.1} walk/pt={:.1} (sanity and empty-sphere checks passed)", b.kernel.finite_tets().len(), st[0] as f64 / n as f64, st[2] as f64 / n as f64);
 }
 
 #[test]
@@ -171,5 +171,86 @@ fn phases() {
         "n={n} sort={t1:.3} build={t2:.3} extract={t3:.3} ({} {})",
         o.len(),
         t.len()
+    );
+}
+
+/// A bubble-like conforming problem: the unit cube with a k x k grid on each face and a
+/// jittered body-centred lattice inside (spacing 1/k). `D3_K` sets k (default 30).
+#[test]
+#[ignore]
+fn conforming_cube_run() {
+    use bubblemesh::delaunay::d3::{conforming_tetrahedralization, ConformingOptions};
+    use std::collections::BTreeMap;
+    let k: u32 = std::env::var("D3_K")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(30);
+    let mut pts = Vec::new();
+    let mut index = BTreeMap::new();
+    let mut id = |c: [u32; 3], pts: &mut Vec<[f64; 3]>| {
+        *index.entry(c).or_insert_with(|| {
+            pts.push(c.map(|x| x as f64 / k as f64));
+            (pts.len() - 1) as u32
+        })
+    };
+    let mut tris = Vec::new();
+    for axis in 0..3 {
+        for side in 0..2u32 {
+            for i in 0..k {
+                for j in 0..k {
+                    let corner = |a: u32, b: u32| {
+                        let mut c = [0; 3];
+                        c[axis] = side * k;
+                        c[(axis + 1) % 3] = a;
+                        c[(axis + 2) % 3] = b;
+                        c
+                    };
+                    let q = [
+                        corner(i, j),
+                        corner(i + 1, j),
+                        corner(i + 1, j + 1),
+                        corner(i, j + 1),
+                    ];
+                    let v: Vec<u32> = q.iter().map(|&c| id(c, &mut pts)).collect();
+                    if side == 1 {
+                        tris.push([v[0], v[1], v[2]]);
+                        tris.push([v[0], v[2], v[3]]);
+                    } else {
+                        tris.push([v[0], v[2], v[1]]);
+                        tris.push([v[0], v[3], v[2]]);
+                    }
+                }
+            }
+        }
+    }
+    let mut s = 5u64;
+    let h = 1.0 / k as f64;
+    for i in 0..k {
+        for j in 0..k {
+            for l in 0..k {
+                let mut jit = || 0.15 * h * (2.0 * lcg(&mut s) - 1.0);
+                pts.push([
+                    (i as f64 + 0.5) * h + jit(),
+                    (j as f64 + 0.5) * h + jit(),
+                    (l as f64 + 0.5) * h + jit(),
+                ]);
+                if i > 0 && j > 0 && l > 0 {
+                    pts.push([
+                        i as f64 * h + jit(),
+                        j as f64 * h + jit(),
+                        l as f64 * h + jit(),
+                    ]);
+                }
+            }
+        }
+    }
+    let t0 = Instant::now();
+    let c = conforming_tetrahedralization(&pts, &tris, &[], &ConformingOptions::default()).unwrap();
+    let secs = t0.elapsed().as_secs_f64();
+    println!(
+        "conforming cube k={k}: points {} surface {} -> boundary {} steiner {} complete {} tets {} seconds {secs:.2} | <10deg {} -> {}, <20deg {} -> {}, min {:.2} -> {:.2}, flips {}",
+        pts.len(), tris.len(), c.boundary.len(), c.steiner_points, c.complete, c.tets.len(),
+        c.slivers_before.below_10, c.slivers_after.below_10, c.slivers_before.below_20, c.slivers_after.below_20,
+        c.slivers_before.min_angle, c.slivers_after.min_angle, c.flips
     );
 }
