@@ -8,7 +8,9 @@ Usage (from the crate root):
 Writes N random points in the unit cube (numpy seed 1) to /tmp/d3_random_N.node, then alternates
 REPS runs of the Rust timing test (`D3_POINTS=... --ignored timing`, one tetrahedralization per
 process, file reading excluded) with REPS runs of TetGen `build(mi, options=Options('Q'))`
-(only `build` timed, after `set_points`). Prints both medians and their ratio.
+(only `build` timed, after `set_points`). Prints the medians of wall time and of CPU time
+(process time: on a shared machine wall time also measures the wait for a core) and their
+ratios.
 """
 import glob
 import os
@@ -36,21 +38,26 @@ bins = [b for b in glob.glob(os.path.join(root, "target/release/deps/delaunay3d_
         if os.access(b, os.X_OK) and not b.endswith(".d")]
 rust_bin = max(bins, key=os.path.getmtime)
 
-ours, theirs = [], []
+ours, theirs, ours_cpu, theirs_cpu = [], [], [], []
 for r in range(reps):
     out = subprocess.run([rust_bin, "--ignored", "--nocapture", "--exact", "timing"],
                          env=dict(os.environ, D3_POINTS=path, D3_REPS="1"),
                          capture_output=True, text=True, check=True).stdout
-    m = re.search(r"tets=(\d+) seconds=([0-9.]+)", out)
+    m = re.search(r"tets=(\d+) seconds=([0-9.]+) cpu_seconds=([0-9.]+)", out)
     ours.append(float(m.group(2)))
+    ours_cpu.append(float(m.group(3)))
     mi = MeshInfo()
     mi.set_points(pts.tolist())
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     mesh = build(mi, options=Options("Q"))
     theirs.append(time.perf_counter() - t0)
-    print(f"run {r}: bubblemesh {ours[-1]:.3f} s ({m.group(1)} tets), "
-          f"tetgen {theirs[-1]:.3f} s ({len(mesh.elements)} tets)", flush=True)
+    theirs_cpu.append(time.process_time() - c0)
+    print(f"run {r}: bubblemesh {ours[-1]:.3f} s (cpu {ours_cpu[-1]:.2f}, {m.group(1)} tets), "
+          f"tetgen {theirs[-1]:.3f} s (cpu {theirs_cpu[-1]:.2f}, {len(mesh.elements)} tets)",
+          flush=True)
     del mesh, mi
 
 a, b = statistics.median(ours), statistics.median(theirs)
-print(f"n={n} reps={reps} median bubblemesh {a:.3f} s, tetgen {b:.3f} s, ratio {a / b:.3f}")
+ac, bc = statistics.median(ours_cpu), statistics.median(theirs_cpu)
+print(f"n={n} reps={reps} wall: median bubblemesh {a:.3f} s, tetgen {b:.3f} s, ratio {a / b:.3f}")
+print(f"n={n} reps={reps} cpu:  median bubblemesh {ac:.2f} s, tetgen {bc:.2f} s, ratio {ac / bc:.3f}")

@@ -41,21 +41,42 @@ fn read_node(path: &str) -> Vec<[f64; 3]> {
         .collect()
 }
 
+/// CPU seconds (user + system, all threads) of this process, from /proc/self/stat: on a
+/// machine shared with other jobs, wall time measures the queue as much as the code.
+fn cpu_seconds() -> f64 {
+    let s = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    let rest = s.rsplit(')').next().unwrap_or("");
+    let f: Vec<f64> = rest
+        .split_whitespace()
+        .map(|x| x.parse().unwrap_or(0.0))
+        .collect();
+    // Fields 14 and 15 of stat (utime, stime) are 12 and 13 after the command name; the clock
+    // tick is 100 Hz on Linux.
+    if f.len() > 13 {
+        (f[11] + f[12]) / 100.0
+    } else {
+        f64::NAN
+    }
+}
+
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
     v[v.len() / 2]
 }
 
-fn time(points: &[[f64; 3]], reps: usize) -> (f64, usize) {
+fn time(points: &[[f64; 3]], reps: usize) -> (f64, f64, usize) {
     let mut secs = Vec::new();
+    let mut cpu = Vec::new();
     let mut nt = 0;
     for _ in 0..reps {
+        let c0 = cpu_seconds();
         let t0 = Instant::now();
         let t = tetrahedralize(points).unwrap();
         secs.push(t0.elapsed().as_secs_f64());
+        cpu.push(cpu_seconds() - c0);
         nt = t.tets.len();
     }
-    (median(secs), nt)
+    (median(secs), median(cpu), nt)
 }
 
 #[test]
@@ -67,8 +88,11 @@ fn timing() {
         .unwrap_or(5);
     if let Ok(path) = std::env::var("D3_POINTS") {
         let p = read_node(&path);
-        let (s, nt) = time(&p, reps);
-        println!("points={} tets={nt} seconds={s:.4}", p.len());
+        let (s, c, nt) = time(&p, reps);
+        println!(
+            "points={} tets={nt} seconds={s:.4} cpu_seconds={c:.2}",
+            p.len()
+        );
         return;
     }
     for n in [10_000usize, 100_000, 1_000_000] {
@@ -76,9 +100,9 @@ fn timing() {
         let p: Vec<[f64; 3]> = (0..n)
             .map(|_| [lcg(&mut s), lcg(&mut s), lcg(&mut s)])
             .collect();
-        let (t, nt) = time(&p, reps);
+        let (t, c, nt) = time(&p, reps);
         println!(
-            "points={n} tets={nt} median_seconds={t:.4} per_point_us={:.3}",
+            "points={n} tets={nt} median_seconds={t:.4} median_cpu_seconds={c:.2} per_point_us={:.3}",
             1e6 * t / n as f64
         );
     }

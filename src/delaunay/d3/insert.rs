@@ -10,6 +10,7 @@ use super::predicates::{
 use super::sort::SplitMix;
 use super::tet_store::{TetStore, FACE, INF};
 
+/// Search flags of a tet: in the cavity, or tested and kept (see [`TetStore`]).
 const IN: u8 = 1;
 const OUT: u8 = 2;
 
@@ -95,9 +96,6 @@ pub struct Delaunay3 {
     /// The tets, ghost tets included.
     pub(crate) st: TetStore,
     last: u32,
-    /// Per tet: 0 untested, [`IN`] in the cavity, [`OUT`] tested and kept. Reset after
-    /// each insertion by walking the lists it touched, so a byte per tet suffices.
-    mark: Vec<u8>,
     cavity: Vec<u32>,
     bnd: Vec<BoundaryFace>,
     table: EdgeTable,
@@ -165,7 +163,6 @@ impl Delaunay3 {
             pts: points,
             st,
             last: t0,
-            mark: vec![0; 64],
             cavity: Vec::new(),
             bnd: Vec::new(),
             table: EdgeTable::default(),
@@ -313,15 +310,9 @@ impl Delaunay3 {
                 }
             }
         }
-        if self.mark.len() < self.st.slots() {
-            let m = (2 * self.st.slots()).max(64);
-            self.mark.resize(m, 0);
-        }
-        let (inside, outside) = (IN, OUT);
-
         self.cavity.clear();
         self.bnd.clear();
-        self.mark[t0 as usize] = inside;
+        self.st.flag_in(t0);
         self.cavity.push(t0);
         // The cavity list is its own queue: a breadth-first search over neighbours.
         let mut head = 0;
@@ -332,25 +323,26 @@ impl Delaunay3 {
             let adjs = self.st.adjs(t);
             // Load the four neighbours together: their cache misses then overlap.
             let ws = [
-                self.st.tet(adjs[0] >> 2),
-                self.st.tet(adjs[1] >> 2),
-                self.st.tet(adjs[2] >> 2),
-                self.st.tet(adjs[3] >> 2),
+                self.st.tet_flags(adjs[0] >> 2),
+                self.st.tet_flags(adjs[1] >> 2),
+                self.st.tet_flags(adjs[2] >> 2),
+                self.st.tet_flags(adjs[3] >> 2),
             ];
             for f in 0..4 {
                 let adj = adjs[f];
                 let nt = adj >> 2;
-                let m = self.mark[nt as usize];
-                if m == inside {
+                // The four neighbours are distinct tets, so the flags loaded above are current.
+                let m = ws[f].1;
+                if m & IN != 0 {
                     continue;
                 }
-                if m != outside {
-                    if self.conflict_w(&ws[f], nt, qi, &q) {
-                        self.mark[nt as usize] = inside;
+                if m & OUT == 0 {
+                    if self.conflict_w(&ws[f].0, nt, qi, &q) {
+                        self.st.flag_in(nt);
                         self.cavity.push(nt);
                         continue;
                     }
-                    self.mark[nt as usize] = outside;
+                    self.st.flag_out(nt);
                 }
                 let mut w = wt;
                 w[f] = qi;
@@ -370,11 +362,7 @@ impl Delaunay3 {
                 self.st.set(t, w);
                 t
             } else {
-                let t = self.st.alloc(w);
-                if self.mark.len() <= t as usize {
-                    self.mark.resize(2 * t as usize + 2, 0);
-                }
-                t
+                self.st.alloc(w)
             };
             if first_finite == u32::MAX && !w.contains(&INF) {
                 first_finite = t;
@@ -396,11 +384,10 @@ impl Delaunay3 {
         for i in nb..self.cavity.len() {
             self.st.kill(self.cavity[i]);
         }
-        for &t in &self.cavity {
-            self.mark[t as usize] = 0;
-        }
+        // Reused and killed cavity slots lost their flags when rewritten; the outside tets keep
+        // theirs until here.
         for b in &self.bnd {
-            self.mark[(b.adj >> 2) as usize] = 0;
+            self.st.unflag(b.adj >> 2);
         }
         self.last = if first_finite != u32::MAX {
             first_finite

@@ -17,7 +17,7 @@
 //! predicates; Devillers and Teillaud (2011) for the symbolic perturbation; Edelsbrunner (1989)
 //! for the termination of the visibility walk in a Delaunay tetrahedralization.
 //!
-//! Limits: at most 2^32 - 3 points and 2^30 tet slots (the `4 * tet + face` encoding in a
+//! Limits: at most 2^31 - 3 points (vertex slots keep a flag bit) and 2^30 tet slots (the `4 * tet + face` encoding in a
 //! `u32`), about 150 million points. Serial: one core.
 
 pub mod insert;
@@ -40,7 +40,7 @@ pub enum D3Error {
     #[error("need at least 4 points, got {0}")]
     TooFewPoints(usize),
     /// More points than `u32` indices allow.
-    #[error("too many points ({0}); at most 4294967293")]
+    #[error("too many points ({0}); at most 2147483645")]
     TooManyPoints(usize),
     /// A coordinate is NaN or infinite.
     #[error("point {index} has a non-finite coordinate")]
@@ -128,7 +128,7 @@ pub fn build(points: &[[f64; 3]]) -> Result<Built, D3Error> {
     if n < 4 {
         return Err(D3Error::TooFewPoints(n));
     }
-    if n > (u32::MAX - 2) as usize {
+    if n > (tet_store::INF - 2) as usize {
         return Err(D3Error::TooManyPoints(n));
     }
     if let Some(index) = points.iter().position(|p| !p.iter().all(|c| c.is_finite())) {

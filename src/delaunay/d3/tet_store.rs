@@ -7,13 +7,18 @@
 //!   where `f'` is the same face seen from `t'`; so `mate(mate(4t + f)) == 4t + f`.
 //! - Face `f` of a positive tet, with its vertices in the order of [`FACE`], has its normal
 //!   pointing out of the tet.
-//! - Deleted tets are marked with a reserved vertex value in their first slot and kept on a free list; a tet
-//!   index is valid until the tet is deleted by an insertion or a flip.
+//! - Deleted tets are marked with a reserved vertex value in their first slot and kept on a
+//!   free list; a tet index is valid until the tet is deleted by an insertion or a flip.
+//! - The top bits of the first two vertex slots are the two flags of a cavity search (in, out),
+//!   so that testing a tet costs one cache line, not two; vertex indices are 31-bit.
 
-/// The vertex at infinity.
-pub const INF: u32 = u32::MAX;
+/// The vertex at infinity (larger than any point index).
+pub const INF: u32 = 0x7FFF_FFFF;
 /// First vertex slot of a deleted tet.
-pub(crate) const DEAD: u32 = u32::MAX - 1;
+pub(crate) const DEAD: u32 = 0x7FFF_FFFE;
+/// The vertex bits of a vertex slot; the top bit is a flag.
+const VMASK: u32 = 0x7FFF_FFFF;
+const FLAG: u32 = 0x8000_0000;
 
 /// Vertex positions of face `f` (opposite vertex `f`), ordered so the normal points outwards.
 pub const FACE: [[usize; 3]; 4] = [[1, 2, 3], [0, 3, 2], [0, 1, 3], [0, 2, 1]];
@@ -47,7 +52,35 @@ impl TetStore {
     #[inline(always)]
     pub fn tet(&self, t: u32) -> [u32; 4] {
         let s = &self.d[t as usize];
-        [s[0], s[1], s[2], s[3]]
+        [s[0] & VMASK, s[1] & VMASK, s[2], s[3]]
+    }
+
+    /// The vertices of `t` and its search flags (bit 0: in, bit 1: out), from one load.
+    #[inline(always)]
+    pub(crate) fn tet_flags(&self, t: u32) -> ([u32; 4], u8) {
+        let s = &self.d[t as usize];
+        let f = ((s[0] >> 31) | ((s[1] >> 31) << 1)) as u8;
+        ([s[0] & VMASK, s[1] & VMASK, s[2], s[3]], f)
+    }
+
+    /// Set the "in" flag of `t` (cleared by [`Self::set`] and [`Self::kill`]).
+    #[inline(always)]
+    pub(crate) fn flag_in(&mut self, t: u32) {
+        self.d[t as usize][0] |= FLAG;
+    }
+
+    /// Set the "out" flag of `t`.
+    #[inline(always)]
+    pub(crate) fn flag_out(&mut self, t: u32) {
+        self.d[t as usize][1] |= FLAG;
+    }
+
+    /// Clear both flags of `t`.
+    #[inline(always)]
+    pub(crate) fn unflag(&mut self, t: u32) {
+        let s = &mut self.d[t as usize];
+        s[0] &= VMASK;
+        s[1] &= VMASK;
     }
 
     /// The four encoded neighbours of tet `t`.
@@ -60,7 +93,7 @@ impl TetStore {
     /// Has tet `t` been deleted?
     #[inline(always)]
     pub fn is_dead(&self, t: u32) -> bool {
-        self.d[t as usize][0] == DEAD
+        self.d[t as usize][0] & VMASK == DEAD
     }
 
     /// Position of the vertex at infinity in tet `t`, if it is a ghost tet.
