@@ -4,9 +4,15 @@
 //! search over neighbours with the perturbed in-sphere test, and star the cavity boundary from
 //! the new point, gluing the new tets to each other through a small hash table on edges.
 
-use super::predicates::{insphere_sos, orient};
+use super::predicates::{
+    insphere_perturbed, insphere_s, insphere_sos, orient, orient_s, StaticFilter,
+};
 use super::sort::SplitMix;
 use super::tet_store::{TetStore, FACE, INF};
+
+/// Search flags of a tet: in the cavity, or tested and kept (see [`TetStore`]).
+const IN: u8 = 1;
+const OUT: u8 = 2;
 
 /// What an insertion did.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -28,44 +34,50 @@ struct BoundaryFace {
 /// Entries carry the insertion's stamp, so the table is never cleared.
 #[derive(Default)]
 struct EdgeTable {
-    keys: Vec<u64>,
-    vals: Vec<u32>,
-    stamps: Vec<u32>,
+    slots: Vec<EdgeSlot>,
+    stamp: u32,
+}
+
+#[derive(Clone, Copy, Default)]
+struct EdgeSlot {
+    key: u64,
+    val: u32,
     stamp: u32,
 }
 
 impl EdgeTable {
     fn reset(&mut self, entries: usize) {
         let cap = (4 * entries).next_power_of_two().max(64);
-        if self.keys.len() < cap {
-            self.keys = vec![0; cap];
-            self.vals = vec![0; cap];
-            self.stamps = vec![0; cap];
+        if self.slots.len() < cap {
+            self.slots = vec![EdgeSlot::default(); cap];
             self.stamp = 0;
         }
         self.stamp = self.stamp.wrapping_add(1);
         if self.stamp == 0 {
-            self.stamps.iter_mut().for_each(|s| *s = 0);
+            self.slots.iter_mut().for_each(|s| s.stamp = 0);
             self.stamp = 1;
         }
     }
 
     /// Returns the waiting face of `key`, or stores `val` as waiting.
-    #[inline]
+    #[inline(always)]
     fn mate(&mut self, key: u64, val: u32) -> Option<u32> {
-        let mask = self.keys.len() - 1;
-        let mut h = (key.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 32) as usize & mask;
+        let mask = self.slots.len() - 1;
+        let mut h = (key.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 40) as usize & mask;
         loop {
-            if self.stamps[h] != self.stamp {
-                self.stamps[h] = self.stamp;
-                self.keys[h] = key;
-                self.vals[h] = val;
+            let s = &mut self.slots[h];
+            if s.stamp != self.stamp {
+                *s = EdgeSlot {
+                    key,
+                    val,
+                    stamp: self.stamp,
+                };
                 return None;
             }
-            if self.keys[h] == key {
+            if s.key == key {
                 // Each edge of a cavity boundary is shared by exactly two faces: spend the slot.
-                self.keys[h] = u64::MAX;
-                return Some(self.vals[h]);
+                s.key = u64::MAX;
+                return Some(s.val);
             }
             h = (h + 1) & mask;
         }
@@ -78,17 +90,22 @@ impl EdgeTable {
 /// points by these indices, so the result is a function of the point list alone.
 pub struct Delaunay3 {
     pts: Vec<[f64; 3]>,
+    /// The same points padded to 32 bytes, so that a point never straddles two cache lines:
+    /// the predicates read these.
+    pad: Vec<[f64; 4]>,
     /// The tets, ghost tets included.
     pub(crate) st: TetStore,
     last: u32,
-    mark: Vec<u32>,
-    stamp: u32,
-    stack: Vec<u32>,
     cavity: Vec<u32>,
     bnd: Vec<BoundaryFace>,
     table: EdgeTable,
     rng: SplitMix,
     inserted: usize,
+    /// Bounding box of the points and the static filter it gives.
+    bbox: ([f64; 3], [f64; 3]),
+    sf: StaticFilter,
+    /// Work counters: cavity tets, boundary faces, walk steps (for profiling and reports).
+    pub stats: [u64; 3],
 }
 
 impl Delaunay3 {
@@ -104,7 +121,7 @@ impl Delaunay3 {
         if o < 0 {
             w.swap(0, 1);
         }
-        let mut st = TetStore::default();
+        let mut st = TetStore::with_capacity(7 * points.len() + 64);
         let t0 = st.alloc(w);
         for f in 0..4 {
             // The ghost on face f: its finite face seen from outside, with INF in slot f.
@@ -133,25 +150,27 @@ impl Delaunay3 {
                     }
                     for fb in 0..4 {
                         if st.tet(b)[fb] != INF && face_key(&st.tet(b), fb) == ka {
-                            st.n[4 * a as usize + fa] = 4 * b + fb as u32;
+                            st.set_mate(4 * a + fa as u32, 4 * b + fb as u32);
                         }
                     }
                 }
             }
         }
         let n = points.len();
+        let bbox = bounding_box(&points);
         Delaunay3 {
+            pad: points.iter().map(|p| [p[0], p[1], p[2], 0.0]).collect(),
             pts: points,
             st,
             last: t0,
-            mark: vec![0; 64],
-            stamp: 0,
-            stack: Vec::new(),
             cavity: Vec::new(),
             bnd: Vec::new(),
             table: EdgeTable::default(),
             rng: SplitMix(0x5EED ^ n as u64),
             inserted: 4,
+            bbox,
+            sf: StaticFilter::new(bbox.0, bbox.1),
+            stats: [0; 3],
         }
     }
 
@@ -168,6 +187,16 @@ impl Delaunay3 {
     /// Append a point (not yet inserted) and return its index.
     pub fn push_point(&mut self, p: [f64; 3]) -> u32 {
         self.pts.push(p);
+        self.pad.push([p[0], p[1], p[2], 0.0]);
+        let (mut lo, mut hi) = self.bbox;
+        for k in 0..3 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+        if (lo, hi) != self.bbox {
+            self.bbox = (lo, hi);
+            self.sf = StaticFilter::new(lo, hi);
+        }
         (self.pts.len() - 1) as u32
     }
 
@@ -187,7 +216,7 @@ impl Delaunay3 {
 
     #[inline(always)]
     fn p(&self, i: u32) -> &[f64; 3] {
-        &self.pts[i as usize]
+        self.pad[i as usize].first_chunk::<3>().unwrap()
     }
 
     /// Walk from the last tet towards `q`: a finite tet containing it (possibly on its
@@ -212,9 +241,10 @@ impl Delaunay3 {
                 }
                 let mut c = [self.p(w[0]), self.p(w[1]), self.p(w[2]), self.p(w[3])];
                 c[f] = q;
-                if orient(c[0], c[1], c[2], c[3]) < 0 {
+                if orient_s(c[0], c[1], c[2], c[3], &self.sf) < 0 {
                     prev = t;
                     t = nb;
+                    self.stats[2] += 1;
                     if self.st.inf_pos(t).is_some() {
                         return t;
                     }
@@ -230,34 +260,41 @@ impl Delaunay3 {
     /// A ghost tet conflicts when `q` sees its hull face strictly; when `q` is on the plane of
     /// that face, exactly when the finite tet behind the face conflicts (geogram's rule: the
     /// limit of the circumsphere as its centre goes to infinity).
-    #[inline]
-    fn conflict(&self, t: u32, qi: u32) -> bool {
-        let w = self.st.tet(t);
-        let q = self.p(qi);
-        match self.st.inf_pos(t) {
-            None => insphere_sos(
-                [self.p(w[0]), self.p(w[1]), self.p(w[2]), self.p(w[3]), q],
-                [w[0], w[1], w[2], w[3], qi],
-            ),
-            Some(k) => {
-                let mut c = [q; 4];
-                for i in 0..4 {
-                    if i != k {
-                        c[i] = self.p(w[i]);
-                    }
-                }
-                match orient(c[0], c[1], c[2], c[3]) {
-                    1 => true,
-                    -1 => false,
-                    _ => {
-                        let t2 = self.st.adj(t, k) >> 2;
-                        let u = self.st.tet(t2);
-                        insphere_sos(
-                            [self.p(u[0]), self.p(u[1]), self.p(u[2]), self.p(u[3]), q],
-                            [u[0], u[1], u[2], u[3], qi],
-                        )
-                    }
-                }
+    /// `w` are the vertices of `t`, loaded by the caller.
+    #[inline(always)]
+    fn conflict_w(&self, w: &[u32; 4], t: u32, qi: u32, q: &[f64; 3]) -> bool {
+        let w = *w;
+        if w[0].max(w[1]).max(w[2]).max(w[3]) != INF {
+            let p = [self.p(w[0]), self.p(w[1]), self.p(w[2]), self.p(w[3])];
+            let s = insphere_s(p[0], p[1], p[2], p[3], q, &self.sf);
+            if s != 0 {
+                return s > 0;
+            }
+            return insphere_perturbed([p[0], p[1], p[2], p[3], q], [w[0], w[1], w[2], w[3], qi]);
+        }
+        self.conflict_ghost(w, t, qi, q)
+    }
+
+    #[cold]
+    #[inline(never)]
+    fn conflict_ghost(&self, w: [u32; 4], t: u32, qi: u32, q: &[f64; 3]) -> bool {
+        let k = w.iter().position(|&v| v == INF).unwrap_or(3);
+        let mut c = [q; 4];
+        for i in 0..4 {
+            if i != k {
+                c[i] = self.p(w[i]);
+            }
+        }
+        match orient(c[0], c[1], c[2], c[3]) {
+            1 => true,
+            -1 => false,
+            _ => {
+                let t2 = self.st.adj(t, k) >> 2;
+                let u = self.st.tet(t2);
+                insphere_sos(
+                    [self.p(u[0]), self.p(u[1]), self.p(u[2]), self.p(u[3]), q],
+                    [u[0], u[1], u[2], u[3], qi],
+                )
             }
         }
     }
@@ -273,47 +310,49 @@ impl Delaunay3 {
                 }
             }
         }
-        if self.mark.len() < self.st.slots() {
-            let m = (2 * self.st.slots()).max(64);
-            self.mark.resize(m, 0);
-        }
-        if self.stamp >= u32::MAX - 4 {
-            self.mark.iter_mut().for_each(|m| *m = 0);
-            self.stamp = 0;
-        }
-        self.stamp += 2;
-        let (inside, outside) = (self.stamp, self.stamp + 1);
-
         self.cavity.clear();
         self.bnd.clear();
-        self.stack.clear();
-        self.mark[t0 as usize] = inside;
+        self.st.flag_in(t0);
         self.cavity.push(t0);
-        self.stack.push(t0);
-        while let Some(t) = self.stack.pop() {
+        // The cavity list is its own queue: a breadth-first search over neighbours.
+        let mut head = 0;
+        while head < self.cavity.len() {
+            let t = self.cavity[head];
+            head += 1;
+            let wt = self.st.tet(t);
+            let adjs = self.st.adjs(t);
+            // Load the four neighbours together: their cache misses then overlap.
+            let ws = [
+                self.st.tet_flags(adjs[0] >> 2),
+                self.st.tet_flags(adjs[1] >> 2),
+                self.st.tet_flags(adjs[2] >> 2),
+                self.st.tet_flags(adjs[3] >> 2),
+            ];
             for f in 0..4 {
-                let adj = self.st.adj(t, f);
+                let adj = adjs[f];
                 let nt = adj >> 2;
-                let m = self.mark[nt as usize];
-                if m == inside {
+                // The four neighbours are distinct tets, so the flags loaded above are current.
+                let m = ws[f].1;
+                if m & IN != 0 {
                     continue;
                 }
-                if m != outside {
-                    if self.conflict(nt, qi) {
-                        self.mark[nt as usize] = inside;
+                if m & OUT == 0 {
+                    if self.conflict_w(&ws[f].0, nt, qi, &q) {
+                        self.st.flag_in(nt);
                         self.cavity.push(nt);
-                        self.stack.push(nt);
                         continue;
                     }
-                    self.mark[nt as usize] = outside;
+                    self.st.flag_out(nt);
                 }
-                let mut w = self.st.tet(t);
+                let mut w = wt;
                 w[f] = qi;
                 self.bnd.push(BoundaryFace { w, f: f as u8, adj });
             }
         }
 
         let nb = self.bnd.len();
+        self.stats[0] += self.cavity.len() as u64;
+        self.stats[1] += nb as u64;
         self.table.reset(3 * nb / 2);
         let mut first_finite = u32::MAX;
         for i in 0..nb {
@@ -323,32 +362,20 @@ impl Delaunay3 {
                 self.st.set(t, w);
                 t
             } else {
-                let t = self.st.alloc(w);
-                if self.mark.len() <= t as usize {
-                    self.mark.resize(2 * t as usize + 2, 0);
-                }
-                self.mark[t as usize] = inside;
-                t
+                self.st.alloc(w)
             };
             if first_finite == u32::MAX && !w.contains(&INF) {
                 first_finite = t;
             }
             let f = f as usize;
             self.st.link(4 * t + f as u32, adj);
-            for k in 0..4 {
-                if k == f {
-                    continue;
-                }
-                // The face opposite slot k contains q and the edge of the other two vertices.
-                let (a, b) = other_two(f, k);
-                let (x, y) = (w[a], w[b]);
-                let key = if x < y {
-                    (u64::from(x) << 32) | u64::from(y)
-                } else {
-                    (u64::from(y) << 32) | u64::from(x)
-                };
-                if let Some(m) = self.table.mate(key, 4 * t + k as u32) {
-                    self.st.link(4 * t + k as u32, m);
+            for &(k, a, b) in &INNER[f] {
+                // The face opposite slot k holds q and the edge of slots a and b.
+                let (x, y) = (w[a as usize], w[b as usize]);
+                let key = (u64::from(x.min(y)) << 32) | u64::from(x.max(y));
+                let e = 4 * t + u32::from(k);
+                if let Some(m) = self.table.mate(key, e) {
+                    self.st.link(e, m);
                 }
             }
         }
@@ -356,6 +383,11 @@ impl Delaunay3 {
         // by the vertex count): the slots left over go to the free list.
         for i in nb..self.cavity.len() {
             self.st.kill(self.cavity[i]);
+        }
+        // Reused and killed cavity slots lost their flags when rewritten; the outside tets keep
+        // theirs until here.
+        for b in &self.bnd {
+            self.st.unflag(b.adj >> 2);
         }
         self.last = if first_finite != u32::MAX {
             first_finite
@@ -379,10 +411,10 @@ impl Delaunay3 {
             let w = st.tet(t);
             for f in 0..4 {
                 let a = st.adj(t, f);
-                if a as usize >= st.n.len() || st.is_dead(a >> 2) {
+                if (a >> 2) as usize >= st.slots() || st.is_dead(a >> 2) {
                     return Err(format!("tet {t} face {f}: neighbour {a} invalid"));
                 }
-                if st.n[a as usize] != 4 * t + f as u32 {
+                if st.mate(a) != 4 * t + f as u32 {
                     return Err(format!("tet {t} face {f}: neighbour not symmetric"));
                 }
                 if face_key(&w, f) != face_key(&st.tet(a >> 2), (a & 3) as usize) {
@@ -482,19 +514,27 @@ impl Delaunay3 {
     }
 }
 
-/// The two slots other than `f` and `k`, in increasing order.
-#[inline(always)]
-fn other_two(f: usize, k: usize) -> (usize, usize) {
-    let mut o = [0usize; 2];
-    let mut j = 0;
-    for i in 0..4 {
-        if i != f && i != k {
-            o[j] = i;
-            j += 1;
+fn bounding_box(points: &[[f64; 3]]) -> ([f64; 3], [f64; 3]) {
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for p in points {
+        for k in 0..3 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
         }
     }
-    (o[0], o[1])
+    (lo, hi)
 }
+
+/// For a new tet whose slot `f` holds the new point: its three other faces, as (slot k of the
+/// face, the two slots other than f and k), the edge that identifies the face on the cavity
+/// boundary.
+const INNER: [[(u8, u8, u8); 3]; 4] = [
+    [(1, 2, 3), (2, 1, 3), (3, 1, 2)],
+    [(0, 2, 3), (2, 0, 3), (3, 0, 2)],
+    [(0, 1, 3), (1, 0, 3), (3, 0, 1)],
+    [(0, 1, 2), (1, 0, 2), (2, 0, 1)],
+];
 
 /// The sorted vertex triple of face `f` of `w`.
 #[inline]
@@ -505,10 +545,12 @@ pub(crate) fn face_key(w: &[u32; 4], f: usize) -> [u32; 3] {
 }
 
 #[cfg(test)]
-mod debug_tests {
+mod tests {
     use super::*;
+
+    /// The topology stays valid after every single insertion, not only at the end.
     #[test]
-    fn step_by_step() {
+    fn sane_after_every_insertion() {
         let mut s = 0u64;
         let mut r = || {
             s = s

@@ -8,8 +8,17 @@
 //! reported in [`Tetrahedralization::duplicates`].
 //!
 //! Layout: [`tet_store`] (topology only), [`predicates`] (the only caller of `robust`),
-//! [`sort`] (BRIO/Hilbert order), [`insert`] (the kernel), [`recover`] (conforming boundary),
-//! [`sliver`] (dihedral angles and flips).
+//! [`sort`] (BRIO/Hilbert order), [`insert`] (the kernel), [`recover`] (conforming boundary and
+//! the sliver flips), [`sliver`] (dihedral angles and counts).
+//!
+//! References: Bowyer (1981) and Watson (1981) for the insertion; Marot, Pellerin and Remacle,
+//! "One machine, one minute, three billion tetrahedra" (2019, HXT) and Lévy's geogram for the
+//! data layout; Amenta, Choi and Rote (2003) for BRIO; Shewchuk (1997) for the adaptive exact
+//! predicates; Devillers and Teillaud (2011) for the symbolic perturbation; Edelsbrunner (1989)
+//! for the termination of the visibility walk in a Delaunay tetrahedralization.
+//!
+//! Limits: at most 2^31 - 3 points (vertex slots keep a flag bit) and 2^30 tet slots (the `4 * tet + face` encoding in a
+//! `u32`), about 150 million points. Serial: one core.
 
 pub mod insert;
 pub mod predicates;
@@ -31,7 +40,7 @@ pub enum D3Error {
     #[error("need at least 4 points, got {0}")]
     TooFewPoints(usize),
     /// More points than `u32` indices allow.
-    #[error("too many points ({0}); at most 4294967293")]
+    #[error("too many points ({0}); at most 2147483645")]
     TooManyPoints(usize),
     /// A coordinate is NaN or infinite.
     #[error("point {index} has a non-finite coordinate")]
@@ -94,7 +103,7 @@ pub struct Tetrahedralization {
 }
 
 /// The seed of the BRIO shuffle: fixed, so the same input gives the same output bytes.
-const BRIO_SEED: u64 = 0xB0BB_1E5;
+const BRIO_SEED: u64 = 0x0B0B_B1E5;
 
 /// A kernel built over `points` with everything inserted, plus the map from its internal
 /// (insertion-ordered) vertex indices back to input indices.
@@ -119,12 +128,14 @@ pub fn build(points: &[[f64; 3]]) -> Result<Built, D3Error> {
     if n < 4 {
         return Err(D3Error::TooFewPoints(n));
     }
-    if n > (u32::MAX - 2) as usize {
+    if n > (tet_store::INF - 2) as usize {
         return Err(D3Error::TooManyPoints(n));
     }
     if let Some(index) = points.iter().position(|p| !p.iter().all(|c| c.is_finite())) {
         return Err(D3Error::NonFinite { index });
     }
+    // BRIO rather than one Hilbert sweep: measured 15-20 % faster on 10^6 random points, and
+    // it keeps the expected-case guarantees of randomized insertion.
     let order = sort::brio_order(points, BRIO_SEED);
     let pts: Vec<[f64; 3]> = order.iter().map(|&i| points[i as usize]).collect();
     let first = first_tet(&pts).ok_or(D3Error::AllCoplanar)?;
