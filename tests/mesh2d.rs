@@ -238,14 +238,14 @@ fn more_bad_input() {
     let dir = tempfile::tempdir().unwrap();
     let sq = "outer = [[0,0],[1,0],[1,1],[0,1]]";
     let cases: Vec<(String, &str)> = vec![
-        (format!("dimension = 2\n[geometry]\nouter = [[0,0],[1,0],[0.5,0.5],[1,1],[0,1],[0.5,0.5]]\n[size]\nh = 0.1\n"), "p.toml: geometry.outer: vertices 2 and 5 coincide at (0.5, 0.5)"),
+        ("dimension = 2\n[geometry]\nouter = [[0,0],[1,0],[0.5,0.5],[1,1],[0,1],[0.5,0.5]]\n[size]\nh = 0.1\n".to_string(), "p.toml: geometry.outer: vertices 2 and 5 coincide at (0.5, 0.5)"),
         (format!("dimension = 2\n[geometry]\n{sq}\nholes = [[[0.1,0.1],[0.5,0.1],[0.5,0.5]], [[0.3,0.05],[0.6,0.3],[0.3,0.3]]]\n[size]\nh = 0.1\n"), "p.toml: geometry.holes[1] edge 0 crosses geometry.holes[0] edge 0"),
-        (format!("dimension = 2\n[geometry]\nouter = [[0,0],[1,nan],[1,1],[0,1]]\n[size]\nh = 0.1\n"), "p.toml: geometry.outer: vertex 1 has a non-finite coordinate"),
+        ("dimension = 2\n[geometry]\nouter = [[0,0],[1,nan],[1,1],[0,1]]\n[size]\nh = 0.1\n".to_string(), "p.toml: geometry.outer: vertex 1 has a non-finite coordinate"),
         (format!("dimension = 2\n[geometry]\n{sq}\nmarkers = [1, 2]\n[size]\nh = 0.1\n"), "p.toml: geometry.markers: 2 markers for 4 edges"),
         (format!("dimension = 2\n[geometry]\n{sq}\n[size]\nh = 0.1\ngrading = -1\n"), "p.toml: size.grading = -1: must be positive"),
         (format!("dimension = 2\n[geometry]\n{sq}\n[size]\nexpr = \"0.1 + foo(x)\"\n"), "p.toml: size.expr: unknown name 'foo'"),
         (format!("dimension = 2\n[geometry]\n{sq}\n[size]\nbackground = \"missing.msh\"\n"), "p.toml: missing.msh"),
-        (format!("dimension = 2\n[geometry]\nfile = \"bad.poly\"\n[size]\nh = 0.1\n"), "p.toml: "),
+        ("dimension = 2\n[geometry]\nfile = \"bad.poly\"\n[size]\nh = 0.1\n".to_string(), "p.toml: "),
         (format!("dimension = 2\n[geometry]\n{sq}\n[size]\nh = 0.1\n[packing]\niterations = -3\n"), "p.toml:7:"),
     ];
     std::fs::write(
