@@ -166,7 +166,7 @@ struct Neighbours<const D: usize> {
     anchor: Vec<[f64; D]>,
 }
 
-const SKIN: f64 = 0.1;
+const SKIN: f64 = 0.5;
 
 /// Fewest bubbles per parallel task: below this, waking threads costs more than it saves.
 const PAR_MIN: usize = 2048;
