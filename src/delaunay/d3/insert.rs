@@ -207,11 +207,20 @@ impl Delaunay3 {
 
     /// The finite tets, positively oriented, in slot order.
     pub fn finite_tets(&self) -> Vec<[u32; 4]> {
-        self.st
-            .live()
-            .map(|t| self.st.tet(t))
-            .filter(|w| !w.contains(&INF))
-            .collect()
+        self.finite_tets_with(|v| v)
+    }
+
+    /// The finite tets with each vertex renumbered by `map`, in slot order, in one pass.
+    pub fn finite_tets_with(&self, map: impl Fn(u32) -> u32) -> Vec<[u32; 4]> {
+        // A Delaunay tetrahedralization has about 6.7 tets per vertex; ghosts are few.
+        let mut out = Vec::with_capacity(self.st.slots());
+        for t in self.st.live() {
+            let w = self.st.tet(t);
+            if w[0].max(w[1]).max(w[2]).max(w[3]) != INF {
+                out.push(w.map(&map));
+            }
+        }
+        out
     }
 
     #[inline(always)]
@@ -310,6 +319,14 @@ impl Delaunay3 {
                 }
             }
         }
+        self.grow(t0, qi, &q);
+        self.fill();
+        self.inserted += 1;
+        Inserted::New
+    }
+
+    /// Grow the cavity of `q` from `t0`, listing its tets and its boundary faces.
+    fn grow(&mut self, t0: u32, qi: u32, q: &[f64; 3]) {
         self.cavity.clear();
         self.bnd.clear();
         self.st.flag_in(t0);
@@ -337,7 +354,7 @@ impl Delaunay3 {
                     continue;
                 }
                 if m & OUT == 0 {
-                    if self.conflict_w(&ws[f].0, nt, qi, &q) {
+                    if self.conflict_w(&ws[f].0, nt, qi, q) {
                         self.st.flag_in(nt);
                         self.cavity.push(nt);
                         continue;
@@ -349,7 +366,10 @@ impl Delaunay3 {
                 self.bnd.push(BoundaryFace { w, f: f as u8, adj });
             }
         }
+    }
 
+    /// Star the cavity boundary from the new point: new tets in the old slots first.
+    fn fill(&mut self) {
         let nb = self.bnd.len();
         self.stats[0] += self.cavity.len() as u64;
         self.stats[1] += nb as u64;
@@ -394,8 +414,6 @@ impl Delaunay3 {
         } else {
             self.cavity[0]
         };
-        self.inserted += 1;
-        Inserted::New
     }
 
     /// Checks every topological identity: neighbour symmetry and shared vertex sets, positive

@@ -192,12 +192,7 @@ fn first_tet(p: &[[f64; 3]]) -> Option<[u32; 4]> {
 /// Expected O(n log n): the spatial sort, then O(1) expected work per point.
 pub fn tetrahedralize(points: &[[f64; 3]]) -> Result<Tetrahedralization, D3Error> {
     let b = build(points)?;
-    let tets = b
-        .kernel
-        .finite_tets()
-        .into_iter()
-        .map(|w| w.map(|v| b.input[v as usize]))
-        .collect();
+    let tets = b.kernel.finite_tets_with(|v| b.input[v as usize]);
     Ok(Tetrahedralization {
         points: points.to_vec(),
         tets,
