@@ -29,16 +29,15 @@ impl SplitMix {
 fn hilbert_key(mut x: [u32; 3]) -> u64 {
     let m = 1u32 << (BITS - 1);
     let mut q = m;
+    // Branch-free: on random points the branches of the textbook loop mispredict half the
+    // time, which made the keys cost more than the sort.
     while q > 1 {
         let p = q - 1;
         for i in 0..3 {
-            if x[i] & q != 0 {
-                x[0] ^= p;
-            } else {
-                let t = (x[0] ^ x[i]) & p;
-                x[0] ^= t;
-                x[i] ^= t;
-            }
+            let set = 0u32.wrapping_sub(u32::from(x[i] & q != 0));
+            let t = (x[0] ^ x[i]) & p & !set;
+            x[0] ^= (p & set) | t;
+            x[i] ^= t;
         }
         q >>= 1;
     }
@@ -48,9 +47,7 @@ fn hilbert_key(mut x: [u32; 3]) -> u64 {
     let mut t = 0;
     let mut q = m;
     while q > 1 {
-        if x[2] & q != 0 {
-            t ^= q - 1;
-        }
+        t ^= (q - 1) & 0u32.wrapping_sub(u32::from(x[2] & q != 0));
         q >>= 1;
     }
     for v in x.iter_mut() {
@@ -93,10 +90,9 @@ fn keys(points: &[[f64; 3]]) -> Vec<u64> {
 
 /// Indices of `points` in Hilbert order (ties by index, so the order is deterministic).
 pub fn hilbert_order(points: &[[f64; 3]]) -> Vec<u32> {
-    let keys = keys(points);
-    let mut idx: Vec<u32> = (0..points.len() as u32).collect();
-    idx.par_sort_unstable_by_key(|&i| (keys[i as usize], i));
-    idx
+    let mut pairs: Vec<(u64, u32)> = keys(points).into_iter().zip(0..).collect();
+    pairs.par_sort_unstable();
+    pairs.into_iter().map(|p| p.1).collect()
 }
 
 /// Indices of `points` in BRIO order: a seeded shuffle cut into rounds of doubling size (the
@@ -119,7 +115,16 @@ pub fn brio_order(points: &[[f64; 3]], seed: u64) -> Vec<u32> {
     ends.push(0);
     ends.reverse();
     for w in ends.windows(2) {
-        idx[w[0]..w[1]].par_sort_unstable_by_key(|&i| (keys[i as usize], i));
+        // Sorting (key, index) pairs in place beats sorting indices by a key looked up at
+        // every comparison: no random access during the sort.
+        let mut pairs: Vec<(u64, u32)> = idx[w[0]..w[1]]
+            .iter()
+            .map(|&i| (keys[i as usize], i))
+            .collect();
+        pairs.par_sort_unstable();
+        for (d, p) in idx[w[0]..w[1]].iter_mut().zip(&pairs) {
+            *d = p.1;
+        }
     }
     idx
 }
