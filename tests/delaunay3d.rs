@@ -264,3 +264,18 @@ fn same_tets_as_any_order_for_random() {
     };
     assert_eq!(norm(&a.tets, false), norm(&b.tets, true));
 }
+
+#[test]
+fn same_bytes_whatever_the_thread_count() {
+    let p = random(50_000, 11);
+    let run = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| tetrahedralize(&p).unwrap())
+    };
+    let one = run(1);
+    assert_eq!(one, run(2));
+    assert_eq!(one, run(3));
+}
