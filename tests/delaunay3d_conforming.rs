@@ -344,3 +344,55 @@ fn well_spaced_cube_slivers() {
     assert!(c.slivers_after.below_10 <= c.slivers_before.below_10);
     assert!(c.slivers_after.min_angle >= c.slivers_before.min_angle);
 }
+
+/// The frame turned by an arbitrary rotation: coordinates and midpoints are no longer exact, so
+/// the facets' points are only nearly coplanar.
+#[test]
+fn rotated_frame_conforms() {
+    let mut s = frame(400, false);
+    let (a, b) = (0.3f64, 0.7f64);
+    let rot = |p: [f64; 3]| {
+        let (x, y, z) = (p[0], p[1], p[2]);
+        let (x, y) = (a.cos() * x - a.sin() * y, a.sin() * x + a.cos() * y);
+        let (y, z) = (b.cos() * y - b.sin() * z, b.sin() * y + b.cos() * z);
+        [x, y, z]
+    };
+    s.points = s.points.into_iter().map(rot).collect();
+    let c = conforming_tetrahedralization(
+        &s.points,
+        &s.surface,
+        &s.markers,
+        &ConformingOptions::default(),
+    )
+    .unwrap();
+    assert!(c.complete, "{} faces missing", c.missing_faces);
+    let vol: f64 = c.tets.iter().map(|w| vol6(&c.points, w) / 6.0).sum();
+    assert!(c.tets.iter().all(|w| vol6(&c.points, w) > 0.0));
+    assert!(
+        (vol - s.volume).abs() < 1e-9 * s.volume,
+        "volume {vol} vs {}",
+        s.volume
+    );
+    println!(
+        "rotated frame: steiner {} tets {} boundary {}",
+        c.steiner_points,
+        c.tets.len(),
+        c.boundary.len()
+    );
+}
+
+/// A box with a closed void inside (two surface shells): the parity flood fill must leave the
+/// void empty. Euler characteristic of a ball with a hole: 2.
+#[test]
+fn hollow_box_conforms() {
+    let s = voxels(
+        [5, 5, 5],
+        1.0,
+        &|i, j, k| !(i == 2 && j == 2 && k == 2),
+        300,
+        false,
+        2,
+    );
+    let c = check("hollow box", &s, &ConformingOptions::default());
+    assert!(c.complete);
+}
