@@ -81,9 +81,7 @@ fn demo_square2d_converges_and_writes_every_step() {
     }
     assert!(out.join("errors.svg").exists() && out.join("convergence.svg").exists());
     let (_, data) = bubblemesh::io::read_mesh::<2>(&out.join("step_0.vtu")).unwrap();
-    for name in ["displacement"] {
-        assert!(data.point(name).is_some(), "{name}");
-    }
+    assert!(data.point("displacement").is_some());
     for name in ["stress", "von_mises", "error"] {
         assert!(data.cell(name).is_some(), "{name}");
     }
