@@ -2,7 +2,7 @@
 //! solve, estimate with Zienkiewicz-Zhu, turn the refinement index into a new size field
 //! (eq. 15-16) on a graded background mesh, and pack again, until eta <= eta-bar.
 
-use super::sizes::{new_element_sizes, nodal_sizes, SizeParams};
+use super::sizes::{nodal_sizes, sizes_by_rule, SizeParams};
 use crate::estimate::{self, ErrorEstimate, Recovery};
 use crate::fem::{self, Solution};
 use crate::geometry::Domain2;
@@ -178,13 +178,15 @@ pub fn adapt_2d(
     Ok(report)
 }
 
-/// The next size field: h_new per element (eq. 16), as nodal sizes on the current mesh, graded.
+/// The next size field: h_new per element (by `settings.sizes.rule`: equidistribution by
+/// default, or the paper's eq. 16), as nodal sizes on the current mesh (the smallest of the
+/// elements around each node), graded.
 pub fn next_size_field(
     mesh: &Mesh2,
     est: &ErrorEstimate,
     settings: &AdaptSettings,
 ) -> Result<SizeField> {
-    let h_el = new_element_sizes(mesh, est, settings.target_error, &settings.sizes);
+    let h_el = sizes_by_rule(mesh, est, settings.target_error, &settings.sizes);
     let h_nodes = nodal_sizes(mesh, &h_el);
     let mut bg = Background::new(mesh.nodes.clone(), mesh.elements.clone(), h_nodes, "adapt")?;
     bg.grade(settings.grading);

@@ -6,6 +6,6 @@ pub mod adaptive;
 pub mod sizes;
 
 pub use sizes::{
-    element_size, element_sizes, new_element_sizes, nodal_sizes, nodal_sizes_with,
-    refinement_indices, NodalRule, SizeParams,
+    element_size, element_sizes, equidistributed_sizes, new_element_sizes, nodal_sizes,
+    nodal_sizes_with, refinement_indices, sizes_by_rule, NodalRule, SizeParams, SizeRule,
 };

@@ -1,6 +1,7 @@
 //! New mesh sizes from the Zienkiewicz–Zhu estimate: the refinement index ξ_i = ‖e_i‖ / ē
 //! (eq. 15, ē the permissible error of eq. 14), h_new = h_i / ξ_i^(1/p) (eq. 16) with the change
-//! per step bounded, and nodal values of the new size for a background size field.
+//! per step bounded, the equidistributing rule with a predicted element count that the adaptive
+//! loop uses by default, and nodal values of the new size for a background size field.
 
 // Small fixed-size matrix kernels read best with explicit indices.
 #![allow(clippy::needless_range_loop)]
@@ -9,9 +10,32 @@ use crate::estimate::ErrorEstimate;
 use crate::fem::topology::NodeElements;
 use crate::mesh::Mesh;
 
+/// How the new element sizes follow from the element errors.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum SizeRule {
+    /// The paper's eq. 16: h_new = h / ξ^(1/p), ξ = ‖e_i‖ / ē with ē from the current element
+    /// count M (eq. 14). It assumes each element's error scales like h^p; in 2D it scales like
+    /// h^(p+1) (the error density like h^p, the area like h^2), so elements far above ē are
+    /// refined more than needed and the meshes it reaches are over-refined (see tests/adapt.rs).
+    Paper,
+    /// Equidistribution with a predicted element count (Oñate and Bugeda 1993, Li and Bettess
+    /// 1995): each element's error is taken to scale like h^(p+1), the new mesh is asked to
+    /// give every element the same error ē' = η̄' ‖U‖ / √M', and M' is the count that this
+    /// very size field predicts, M' = Σ (h_i / h_new,i)^2. For p = 1, M' = (Σ ‖e_i‖ / (η̄' ‖U‖))^2
+    /// and h_new = h_i (ē' / ‖e_i‖)^(1/2). η̄' = `aim` × η̄. The default.
+    #[default]
+    Equidistribute,
+}
+
 /// Bounds and order of the size update.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SizeParams {
+    /// The rule of the update.
+    pub rule: SizeRule,
+    /// [`SizeRule::Equidistribute`] aims at `aim` × η̄ (≤ 1): an equidistributed mesh lands a
+    /// few per cent above the error it was designed for (the mesher's sizes and the grading are
+    /// not exact), so aiming at η̄ itself approaches it from above over many steps.
+    pub aim: f64,
     /// Order p of the elements in h_new = h / ξ^(1/p) (1 for linear triangles).
     pub order: f64,
     /// Smallest allowed h_new / h in one step (refinement limit).
@@ -25,10 +49,13 @@ pub struct SizeParams {
 }
 
 impl Default for SizeParams {
-    /// p = 1; h may shrink by 4 or grow by 2 per step, as Zienkiewicz and Zhu bound it, so that a
-    /// poor early estimate cannot send the mesh too far; no absolute bounds.
+    /// Equidistribution aiming at 0.9 η̄; p = 1; h may shrink by 4 or grow by 2 per step, as
+    /// Zienkiewicz and Zhu bound it, so that a poor early estimate cannot send the mesh too far;
+    /// no absolute bounds.
     fn default() -> Self {
         SizeParams {
+            rule: SizeRule::Equidistribute,
+            aim: 0.9,
             order: 1.0,
             min_ratio: 0.25,
             max_ratio: 2.0,
@@ -90,14 +117,69 @@ pub fn new_element_sizes(
         .collect()
 }
 
+/// The new size of every element by equidistribution ([`SizeRule::Equidistribute`]): with
+/// q = p + 1 (the exponent of h in a 2D element's error), ‖U‖² = ‖u_h‖² + ‖e‖², ε = aim × η̄ ‖U‖,
+/// the predicted count M' = (Σ (‖e_i‖ / ε)^(2/q))^(q/(q−1)), ē' = ε / √M' and
+/// h_new = h_i (ē' / ‖e_i‖)^(1/q), with h_new / h_i kept in [min_ratio, max_ratio] and h_new in
+/// [h_min, h_max]. For p = 1 on a mesh of equal element errors it gives eq. 16's sizes.
+pub fn equidistributed_sizes(
+    mesh: &Mesh<2>,
+    estimate: &ErrorEstimate,
+    target: f64,
+    params: &SizeParams,
+) -> Vec<f64> {
+    let q = params.order + 1.0;
+    let u = (estimate.energy_norm.powi(2) + estimate.error_norm.powi(2)).sqrt();
+    let eps = params.aim * target * u;
+    let sum: f64 = estimate
+        .element_errors
+        .iter()
+        .map(|&e| (e / eps).powf(2.0 / q))
+        .sum();
+    let m_new = sum.powf(q / (q - 1.0));
+    let ebar = if m_new > 0.0 && m_new.is_finite() {
+        eps / m_new.sqrt()
+    } else {
+        f64::INFINITY
+    };
+    (0..mesh.n_elements())
+        .map(|e| {
+            let h = element_size(mesh, e);
+            let err = estimate.element_errors[e];
+            let ratio = if err > 0.0 && ebar.is_finite() {
+                (ebar / err).powf(1.0 / q)
+            } else {
+                f64::INFINITY
+            };
+            (h * ratio.clamp(params.min_ratio, params.max_ratio)).clamp(params.h_min, params.h_max)
+        })
+        .collect()
+}
+
+/// The new element sizes by `params.rule`: [`new_element_sizes`] (eq. 16) or
+/// [`equidistributed_sizes`].
+pub fn sizes_by_rule(
+    mesh: &Mesh<2>,
+    estimate: &ErrorEstimate,
+    target: f64,
+    params: &SizeParams,
+) -> Vec<f64> {
+    match params.rule {
+        SizeRule::Paper => new_element_sizes(mesh, estimate, target, params),
+        SizeRule::Equidistribute => equidistributed_sizes(mesh, estimate, target, params),
+    }
+}
+
 /// How element sizes become nodal sizes.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum NodalRule {
     /// The smallest size of the elements around the node: no element ends up coarser than
-    /// asked, at the price of some over-refinement where the size changes fast.
+    /// asked, at the price of some over-refinement where the size changes fast. The loop's rule.
     #[default]
     Min,
-    /// The area-weighted mean of the sizes around the node: smoother, nearer the optimum.
+    /// The area-weighted mean of the sizes around the node: smoother, but it dilutes the small
+    /// sizes at a singular corner, and the loop then settles a few per cent above its target
+    /// without reaching it (measured on the L-shapes and the square block, tests/adapt.rs).
     AreaWeighted,
 }
 
@@ -173,5 +255,56 @@ mod tests {
         assert!((nodal[0] - 0.25 * h0).abs() < 1e-12);
         let smooth = nodal_sizes_with(&mesh, &h, NodalRule::AreaWeighted);
         assert!(smooth[0] > nodal[0]);
+    }
+
+    #[test]
+    fn equidistribution_predicts_the_count_and_equalises() {
+        let mesh = rectangle(4, 4, [0.0, 0.0], [1.0, 1.0], 0.0, 0);
+        let m = mesh.n_elements();
+        let h0 = element_size(&mesh, 0);
+        let est = |errs: Vec<f64>| {
+            let error_norm = errs.iter().map(|e| e * e).sum::<f64>().sqrt();
+            ErrorEstimate {
+                recovered: vec![],
+                element_errors: errs,
+                error_norm,
+                energy_norm: 1.0,
+                eta: 0.0,
+            }
+        };
+        let free = SizeParams {
+            aim: 1.0,
+            min_ratio: 0.0,
+            max_ratio: f64::INFINITY,
+            ..SizeParams::default()
+        };
+        // Equal errors: the same sizes as eq. 16, h η̄ / η.
+        let e = est(vec![0.02; m]);
+        let u = (1.0 + e.error_norm.powi(2)).sqrt();
+        let eta = e.error_norm / u;
+        let h = equidistributed_sizes(&mesh, &e, 0.05, &free);
+        let paper = new_element_sizes(&mesh, &e, 0.05, &free);
+        for (a, b) in h.iter().zip(&paper) {
+            assert!((a - b).abs() < 1e-12 * b && (a / h0 - 0.05 / eta).abs() < 1e-12);
+        }
+        // Unequal errors: with e ~ h^2 the predicted errors ‖e_i‖ (h_new / h)^2 are all equal,
+        // their sum of squares is (aim η̄ ‖U‖)^2 and the count is Σ (h / h_new)^2.
+        let errs: Vec<f64> = (0..m).map(|i| 0.001 * (1.0 + i as f64)).collect();
+        let e = est(errs.clone());
+        let p = SizeParams { aim: 0.9, ..free };
+        let h = equidistributed_sizes(&mesh, &e, 0.05, &p);
+        let pred: Vec<f64> = (0..m).map(|i| errs[i] * (h[i] / h0).powi(2)).collect();
+        let count: f64 = h.iter().map(|x| (h0 / x).powi(2)).sum();
+        let u = (1.0 + e.error_norm.powi(2)).sqrt();
+        for x in &pred {
+            assert!((x - pred[0]).abs() < 1e-12 * pred[0]);
+        }
+        let total = (count * pred[0] * pred[0]).sqrt();
+        assert!((total - 0.9 * 0.05 * u).abs() < 1e-12, "{total}");
+        // The default rule is this one, and the bounds apply.
+        assert_eq!(SizeParams::default().rule, SizeRule::Equidistribute);
+        let big = est(vec![1.0; m]);
+        let h = sizes_by_rule(&mesh, &big, 0.05, &SizeParams::default());
+        assert!(h.iter().all(|x| (x / h0 - 0.25).abs() < 1e-12));
     }
 }
