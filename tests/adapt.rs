@@ -371,3 +371,64 @@ fn equidistribution_beats_eq16() {
         assert!(equi.steps.len() <= paper.steps.len(), "{name}");
     }
 }
+
+/// For the record (`cargo test --release --test adapt -- --ignored --nocapture`): the adapted
+/// rate and efficiency under eq. 16, and the loop with area-weighted nodal sizes.
+#[test]
+#[ignore]
+fn alternatives_for_the_record() {
+    let paper = SizeParams {
+        rule: SizeRule::Paper,
+        aim: 1.0,
+        ..SizeParams::default()
+    };
+    for (label, sizes) in [
+        ("eq. 16", paper),
+        ("equidistribution", SizeParams::default()),
+    ] {
+        let finals: Vec<Measured> = [0.08, 0.04, 0.02]
+            .iter()
+            .map(|&t| *adapt_exact(t, 8, sizes).1.last().unwrap())
+            .collect();
+        let pts: Vec<(f64, f64)> = finals.iter().map(|m| (m.dofs, m.exact)).collect();
+        println!(
+            "{label}: finals {pts:?}, exact-error rate {:.3}",
+            slope(&pts)
+        );
+    }
+    // Area-weighted nodal sizes, otherwise the loop's default update.
+    use bubblemesh::adapt::{equidistributed_sizes, nodal_sizes_with, NodalRule};
+    let (ex, p) = exact_lshape();
+    let d = lshape_domain();
+    for target in [0.05, 0.02] {
+        let mut size = SizeField::uniform(10.0).unwrap();
+        for step in 0..9 {
+            let mesh = bubblemesh::mesh_2d(&d, &size, &PackingParams::default(), |_| {})
+                .unwrap()
+                .mesh;
+            let sol = solve(&mesh, &p).unwrap();
+            let est = estimate(&mesh, &p.material, &sol, Recovery::Spr).unwrap();
+            let e = exact::energy_error(&mesh, &p.material, &sol, ex.as_ref());
+            println!(
+                "  area-weighted target {target} step {step} dofs {} eta {:.4} exact {:.4}",
+                sol.dofs,
+                est.eta,
+                e.relative()
+            );
+            if est.eta <= target {
+                break;
+            }
+            let h = equidistributed_sizes(&mesh, &est, target, &SizeParams::default());
+            let hn = nodal_sizes_with(&mesh, &h, NodalRule::AreaWeighted);
+            let mut bg = bubblemesh::size::Background::new(
+                mesh.nodes.clone(),
+                mesh.elements.clone(),
+                hn,
+                "x",
+            )
+            .unwrap();
+            bg.grade(bubblemesh::size::DEFAULT_GRADING);
+            size = SizeField::background2(bg, "x");
+        }
+    }
+}

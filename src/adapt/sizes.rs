@@ -16,7 +16,9 @@ pub enum SizeRule {
     /// The paper's eq. 16: h_new = h / ξ^(1/p), ξ = ‖e_i‖ / ē with ē from the current element
     /// count M (eq. 14). It assumes each element's error scales like h^p; in 2D it scales like
     /// h^(p+1) (the error density like h^p, the area like h^2), so elements far above ē are
-    /// refined more than needed and the meshes it reaches are over-refined (see tests/adapt.rs).
+    /// refined more than needed: its final meshes have the optimal rate but 10-25 % more exact
+    /// error for their dofs than equidistributed ones (20-45 % more dofs for the same error; see
+    /// tests/adapt.rs).
     Paper,
     /// Equidistribution with a predicted element count (Oñate and Bugeda 1993, Li and Bettess
     /// 1995): each element's error is taken to scale like h^(p+1), the new mesh is asked to
@@ -33,8 +35,10 @@ pub struct SizeParams {
     /// The rule of the update.
     pub rule: SizeRule,
     /// [`SizeRule::Equidistribute`] aims at `aim` × η̄ (≤ 1): an equidistributed mesh lands a
-    /// few per cent above the error it was designed for (the mesher's sizes and the grading are
-    /// not exact), so aiming at η̄ itself approaches it from above over many steps.
+    /// few per cent above the error it was designed for (the mesher's sizes, the grading and the
+    /// step bounds are not exact), so aiming at η̄ itself approaches it from above: measured, 5-9
+    /// steps, ending 1-3 % above η̄ (the exact L-shape at 2 % and 1 %, the lshape2d demo at 5 %);
+    /// with 0.9, 3-5 steps and about 1/0.9² the dofs of the exactly equidistributed mesh.
     pub aim: f64,
     /// Order p of the elements in h_new = h / ξ^(1/p) (1 for linear triangles).
     pub order: f64,
@@ -178,8 +182,10 @@ pub enum NodalRule {
     #[default]
     Min,
     /// The area-weighted mean of the sizes around the node: smoother, but it dilutes the small
-    /// sizes at a singular corner, and the loop then settles a few per cent above its target
-    /// without reaching it (measured on the L-shapes and the square block, tests/adapt.rs).
+    /// sizes at a singular corner, and the loop then creeps towards its target from above and
+    /// oscillates: 7 steps instead of 3 (5 %) and 5 (2 %) on the exact L-shape of tests/adapt.rs
+    /// (`alternatives_for_the_record`); aiming at η̄ itself it stalled above it on both L-shapes
+    /// and the square block.
     AreaWeighted,
 }
 
