@@ -81,6 +81,7 @@ pub fn mesh_2d(
     )?;
     progress("triangulating");
     let t = Instant::now();
+    packing::remove_coincident(&mut bubbles);
     let mut mesh = triangulate_bubbles(domain, &bubbles)?;
     if params.relax {
         for _ in 0..params.smoothing {

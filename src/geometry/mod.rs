@@ -2,6 +2,7 @@
 //! exact predicates; inside tests and projection onto the boundary for the bubble packer.
 //! 3D domains (box, extrusion, faceted surfaces) are described by their planar faces.
 
+pub mod kdtree;
 pub mod predicates;
 
 use crate::{Error, Result};

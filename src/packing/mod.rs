@@ -4,7 +4,8 @@
 //! deleting bubbles at the moments the system is stable. Written once over `[f64; D]`.
 
 pub mod force;
-pub mod kdtree;
+pub use crate::geometry::kdtree;
+
 pub mod seed2d;
 
 pub use seed2d::{seed, segment_chains};
@@ -83,8 +84,9 @@ impl<const D: usize> Bubbles<D> {
 pub trait PackingDomain<const D: usize>: Sync {
     /// The part of a motion `v` that constraint `c` allows.
     fn tangent(&self, c: Constraint, v: [f64; D]) -> [f64; D];
-    /// Where a bubble that moved from `old` to `new` may stay: on its edge or face, inside.
-    fn admit(&self, c: Constraint, new: [f64; D], old: [f64; D]) -> [f64; D];
+    /// Where a bubble of `radius` that moved from `old` to `new` may stay: on its edge or
+    /// face, inside.
+    fn admit(&self, c: Constraint, new: [f64; D], old: [f64; D], radius: f64) -> [f64; D];
     /// True when `p` is strictly inside the domain.
     fn contains(&self, p: [f64; D]) -> bool;
     /// Distance from `p` to the boundary, or `limit` when it is farther than that.
@@ -408,12 +410,12 @@ pub fn relax<const D: usize, G: PackingDomain<D>>(
                         w * (kx[0][t][k] + 2.0 * kx[1][t][k] + 2.0 * kx[2][t][k] + kx[3][t][k]);
                     v[k] += w * (kv[0][t][k] + 2.0 * kv[1][t][k] + 2.0 * kv[2][t][k] + kv[3][t][k]);
                 }
-                let admitted = dom.admit(b.constraint[i], nx, old);
+                let admitted = dom.admit(b.constraint[i], nx, old, b.radius[i]);
                 if admitted != nx {
                     // stopped by the boundary: drop the velocity that pushed it out
                     v = [0.0; D];
                 }
-                let r = 0.5 * size.h_checked(&admitted)?;
+                let r = 0.5 * size.h_checked_near(&admitted, 2.0 * b.radius[i])?;
                 let speed = v.iter().map(|a| a * a).sum::<f64>().sqrt() / r;
                 let restless = speed >= tol || f0[t] / r >= tol;
                 Ok((admitted, v, r, restless))
@@ -626,6 +628,40 @@ fn widest_gap<const D: usize>(
     out[0] += h * bis.cos();
     out[1] += h * bis.sin();
     Some(out)
+}
+
+/// Drops every bubble that sits exactly where another one does (a corner's or an edge
+/// bubble's place wins over an interior one's), so that the Delaunay step sees distinct points.
+/// Returns how many were dropped.
+pub fn remove_coincident<const D: usize>(b: &mut Bubbles<D>) -> usize {
+    let rank = |c: Constraint| match c {
+        Constraint::Fixed => 0,
+        Constraint::Edge(_) => 1,
+        Constraint::Face(_) => 2,
+        Constraint::Interior => 3,
+    };
+    let mut order: Vec<usize> = (0..b.len()).collect();
+    order.sort_by(|&i, &j| {
+        b.pos[i]
+            .iter()
+            .zip(&b.pos[j])
+            .map(|(x, y)| x.total_cmp(y))
+            .find(|o| o.is_ne())
+            .unwrap_or(std::cmp::Ordering::Equal)
+            .then(rank(b.constraint[i]).cmp(&rank(b.constraint[j])))
+            .then(i.cmp(&j))
+    });
+    let mut keep = vec![true; b.len()];
+    for w in order.windows(2) {
+        if b.pos[w[0]] == b.pos[w[1]] {
+            keep[w[1]] = false;
+        }
+    }
+    let dropped = keep.iter().filter(|k| !**k).count();
+    if dropped > 0 {
+        b.retain(&keep);
+    }
+    dropped
 }
 
 /// The one random generator (SplitMix64): small, fast, and the same on every platform.

@@ -24,16 +24,19 @@ impl PackingDomain<2> for Domain2 {
         }
     }
 
-    fn admit(&self, c: Constraint, new: [f64; 2], old: [f64; 2]) -> [f64; 2] {
+    fn admit(&self, c: Constraint, new: [f64; 2], old: [f64; 2], radius: f64) -> [f64; 2] {
         match c {
             Constraint::Fixed => old,
             Constraint::Edge(k) => {
-                // stay strictly between the segment's ends, which hold corner bubbles
+                // stay between the segment's ends, which hold corner bubbles, at least half
+                // the bubble's radius from each: a margin in the segment's own length would
+                // pile small bubbles onto one point where h near a corner is tiny
                 let s = &self.segments[k as usize];
                 let t = [s.b[0] - s.a[0], s.b[1] - s.a[1]];
                 let l2 = t[0] * t[0] + t[1] * t[1];
+                let margin = (0.5 * radius / l2.sqrt()).min(0.5);
                 let u = (((new[0] - s.a[0]) * t[0] + (new[1] - s.a[1]) * t[1]) / l2)
-                    .clamp(1e-3, 1.0 - 1e-3);
+                    .clamp(margin, 1.0 - margin);
                 [s.a[0] + u * t[0], s.a[1] + u * t[1]]
             }
             _ => {
@@ -147,6 +150,7 @@ fn quadtree_leaves(domain: &Domain2, size: &SizeField) -> Result<Vec<Leaf>> {
         if o[0] > hi[0] || o[1] > hi[1] {
             continue;
         }
+        // h is sampled only inside the domain: outside it a background mesh has no value
         let mut hmin = f64::INFINITY;
         let mut hmax: f64 = 0.0;
         for k in 0..9 {
@@ -154,21 +158,29 @@ fn quadtree_leaves(domain: &Domain2, size: &SizeField) -> Result<Vec<Leaf>> {
                 o[0] + s * 0.5 * (k % 3) as f64,
                 o[1] + s * 0.5 * (k / 3) as f64,
             ];
-            // samples outside the domain may be outside where h is defined: skip bad ones there
-            let h = size.h(&p);
-            if !(h > 0.0 && h.is_finite()) {
-                if domain.contains(p) {
-                    size.h_checked(&p)?;
+            // a sample outside stands for the boundary point nearest to it, if that is in
+            // the leaf: it sees the small sizes of a corner the leaf straddles
+            let q = if domain.contains(p) {
+                p
+            } else {
+                let (q, _) = domain.closest_boundary_point(p);
+                if q[0] < o[0] || q[0] > o[0] + s || q[1] < o[1] || q[1] > o[1] + s {
+                    continue;
                 }
-                continue;
-            }
+                q
+            };
+            let h = size.h_checked_near(&q, s)?;
             hmin = hmin.min(h);
             hmax = hmax.max(h);
         }
         if !hmin.is_finite() {
-            hmin = size
-                .h_checked(&[o[0] + 0.5 * s, o[1] + 0.5 * s])
-                .unwrap_or(s);
+            // no sample inside: the leaf misses the domain unless the boundary passes near
+            let c = [o[0] + 0.5 * s, o[1] + 0.5 * s];
+            let (q, _) = domain.closest_boundary_point(c);
+            if crate::geometry::dist2(q, c).sqrt() > 0.75 * s {
+                continue;
+            }
+            hmin = size.h_checked(&q)?;
             hmax = hmin;
         }
         if s > hmin && hmax > 1.1 * hmin && depth < 40 {
@@ -182,7 +194,11 @@ fn quadtree_leaves(domain: &Domain2, size: &SizeField) -> Result<Vec<Leaf>> {
             }
         } else {
             let c = [o[0] + 0.5 * s, o[1] + 0.5 * s];
-            let hc = size.h(&c);
+            let hc = if domain.contains(c) {
+                size.h_near(&c, hmin)
+            } else {
+                hmin
+            };
             let spacing = if hc > 0.0 && hc.is_finite() { hc } else { hmin };
             leaves.push(Leaf {
                 origin: o,

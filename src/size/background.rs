@@ -2,6 +2,7 @@
 //! how the adaptive loop hands its new sizes (eq. 16) to the bubble packer, and how a
 //! `background = "previous.msh"` field is read. `grade` limits |grad h| along mesh edges.
 
+use crate::geometry::kdtree::KdTree;
 use crate::{Error, Result};
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
@@ -12,16 +13,11 @@ pub struct Background<const D: usize> {
     nodes: Vec<[f64; D]>,
     simplices: Vec<u32>,
     sizes: Vec<f64>,
-    grid: Grid<D>,
-}
-
-#[derive(Clone, Debug)]
-struct Grid<const D: usize> {
-    lo: [f64; D],
-    cell: f64,
-    dims: [usize; D],
-    starts: Vec<u32>,
-    items: Vec<u32>,
+    /// Simplex centroids, for point location.
+    centroids: KdTree<D>,
+    /// Shortest and longest simplex diameter: a simplex that contains p has its centroid
+    /// within its diameter of p, so location searches balls from the one to the other.
+    diam: (f64, f64),
 }
 
 impl<const D: usize> Background<D> {
@@ -59,12 +55,13 @@ impl<const D: usize> Background<D> {
                 nodes.len()
             )));
         }
-        let grid = Grid::build(&nodes, &simplices);
+        let (centroids, diam) = centroid_index(&nodes, &simplices);
         Ok(Background {
             nodes,
             simplices,
             sizes,
-            grid,
+            centroids,
+            diam,
         })
     }
 
@@ -78,33 +75,58 @@ impl<const D: usize> Background<D> {
         &self.sizes
     }
 
-    /// The interpolated size at `p` (the nearest simplex's value, extrapolated no further than
-    /// its nodes' range, when `p` is outside the mesh).
+    /// The interpolated size at `p`: in the simplex that contains it (the lowest-numbered
+    /// one found, on a shared face), or, outside the mesh, in the nearest simplex clamped to
+    /// its nodes' range. Balls around `p` double from the shortest simplex diameter until a
+    /// containing simplex is found, so the cost follows the local element size.
     pub fn eval(&self, p: &[f64; D]) -> f64 {
-        let c = self.grid.cell_of(p);
-        let mut best = (f64::NEG_INFINITY, [0.0; 4], 0usize);
-        let mut ring = 0usize;
+        self.eval_near(p, self.diam.0)
+    }
+
+    /// [`Background::eval`] with the search starting from a ball of radius `hint` (the size
+    /// expected there): much fewer searches on strongly graded meshes.
+    pub fn eval_near(&self, p: &[f64; D], hint: f64) -> f64 {
+        let mut r = hint.clamp(self.diam.0, self.diam.1.max(self.diam.0));
+        let mut best = (f64::NEG_INFINITY, [0.0; 4], usize::MAX);
         loop {
-            let mut any = false;
-            self.grid.for_ring(c, ring, |s| {
-                any = true;
-                let (lam, minl) = self.barycentric(s as usize, p);
-                if minl > best.0 || (minl == best.0 && (s as usize) < best.2) {
-                    best = (minl, lam, s as usize);
+            let mut inside: Option<(usize, [f64; 4])> = None;
+            self.centroids.within(p, r, |s, _| {
+                let s = s as usize;
+                let (lam, minl) = self.barycentric(s, p);
+                if minl >= -1e-10 {
+                    if inside.is_none_or(|(k, _)| s < k) {
+                        inside = Some((s, lam));
+                    }
+                } else if minl > best.0 || (minl == best.0 && s < best.2) {
+                    best = (minl, lam, s);
                 }
             });
-            if best.0 >= -1e-12
-                || (any && ring > 0)
-                || ring > self.grid.dims.iter().copied().max().unwrap_or(1)
-            {
+            if let Some((s, lam)) = inside {
+                return self.interpolate(s, lam);
+            }
+            if r > self.diam.1 {
                 break;
             }
-            ring += 1;
+            r *= 2.0;
         }
-        let s = best.2;
+        if best.2 == usize::MAX {
+            // farther than any simplex: the nearest node's size
+            let mut near = (f64::INFINITY, 0);
+            for (i, q) in self.nodes.iter().enumerate() {
+                let d = crate::geometry::dist2(*q, *p);
+                if d < near.0 {
+                    near = (d, i);
+                }
+            }
+            return self.sizes[near.1];
+        }
+        self.interpolate(best.2, best.1)
+    }
+
+    fn interpolate(&self, s: usize, lam: [f64; 4]) -> f64 {
         let simplex = &self.simplices[s * (D + 1)..(s + 1) * (D + 1)];
         // clamp outside points to the simplex so that the value stays within its nodes' range
-        let mut lam = best.1;
+        let mut lam = lam;
         let mut sum = 0.0;
         for l in lam.iter_mut().take(D + 1) {
             *l = l.max(0.0);
@@ -115,11 +137,11 @@ impl<const D: usize> Background<D> {
             .sum()
     }
 
-    /// `eval` from a slice of length D (for callers generic over the dimension).
-    pub fn eval_slice(&self, p: &[f64]) -> f64 {
+    /// `eval_near` from a slice of length D (for callers generic over the dimension).
+    pub fn eval_slice(&self, p: &[f64], hint: f64) -> f64 {
         let mut q = [0.0; D];
         q.copy_from_slice(&p[..D]);
-        self.eval(&q)
+        self.eval_near(&q, hint)
     }
 
     fn barycentric(&self, s: usize, p: &[f64; D]) -> ([f64; 4], f64) {
@@ -326,138 +348,34 @@ fn delaunay_2d(pts: &[[f64; 2]]) -> Vec<u32> {
     out
 }
 
-impl<const D: usize> Grid<D> {
-    fn build(nodes: &[[f64; D]], simplices: &[u32]) -> Self {
-        let mut lo = [f64::INFINITY; D];
-        let mut hi = [f64::NEG_INFINITY; D];
-        for p in nodes {
-            for d in 0..D {
-                lo[d] = lo[d].min(p[d]);
-                hi[d] = hi[d].max(p[d]);
+/// The centroid of every simplex in a kd-tree, and the shortest and longest simplex diameter.
+fn centroid_index<const D: usize>(
+    nodes: &[[f64; D]],
+    simplices: &[u32],
+) -> (KdTree<D>, (f64, f64)) {
+    let mut cents = Vec::with_capacity(simplices.len() / (D + 1));
+    let (mut dmin, mut dmax) = (f64::INFINITY, 0.0f64);
+    for s in simplices.chunks_exact(D + 1) {
+        let mut c = [0.0; D];
+        for &v in s {
+            for k in 0..D {
+                c[k] += nodes[v as usize][k] / (D + 1) as f64;
             }
         }
-        let ns = simplices.len() / (D + 1);
-        let mut vol = 1.0;
-        for d in 0..D {
-            vol *= (hi[d] - lo[d]).max(1e-300);
-        }
-        let cell = (vol / ns.max(1) as f64).powf(1.0 / D as f64).max(1e-300);
-        let mut dims = [1usize; D];
-        for d in 0..D {
-            dims[d] = (((hi[d] - lo[d]) / cell).ceil() as usize).clamp(1, 1 << 16);
-        }
-        let ncell: usize = dims.iter().product();
-        let range = |s: usize| {
-            let v = &simplices[s * (D + 1)..(s + 1) * (D + 1)];
-            let mut a = [usize::MAX; D];
-            let mut b = [0usize; D];
-            for &k in v {
-                let p = nodes[k as usize];
-                for d in 0..D {
-                    let c = (((p[d] - lo[d]) / cell) as usize).min(dims[d] - 1);
-                    a[d] = a[d].min(c);
-                    b[d] = b[d].max(c);
-                }
+        let mut d2: f64 = 0.0;
+        for i in 0..=D {
+            for j in i + 1..=D {
+                d2 = d2.max(crate::geometry::dist2(
+                    nodes[s[i] as usize],
+                    nodes[s[j] as usize],
+                ));
             }
-            (a, b)
-        };
-        let mut counts = vec![0u32; ncell + 1];
-        let visit = |s: usize, f: &mut dyn FnMut(usize)| {
-            let (a, b) = range(s);
-            let mut idx = a;
-            loop {
-                let mut lin = 0;
-                for d in (0..D).rev() {
-                    lin = lin * dims[d] + idx[d];
-                }
-                f(lin);
-                let mut d = 0;
-                loop {
-                    if d == D {
-                        return;
-                    }
-                    if idx[d] < b[d] {
-                        idx[d] += 1;
-                        break;
-                    }
-                    idx[d] = a[d];
-                    d += 1;
-                }
-            }
-        };
-        for s in 0..ns {
-            visit(s, &mut |c| counts[c + 1] += 1);
         }
-        for c in 0..ncell {
-            counts[c + 1] += counts[c];
-        }
-        let mut fill = counts.clone();
-        let mut items = vec![0u32; counts[ncell] as usize];
-        for s in 0..ns {
-            visit(s, &mut |c| {
-                items[fill[c] as usize] = s as u32;
-                fill[c] += 1;
-            });
-        }
-        Grid {
-            lo,
-            cell,
-            dims,
-            starts: counts,
-            items,
-        }
+        dmin = dmin.min(d2.sqrt());
+        dmax = dmax.max(d2.sqrt());
+        cents.push(c);
     }
-
-    fn cell_of(&self, p: &[f64; D]) -> [usize; D] {
-        let mut c = [0usize; D];
-        for d in 0..D {
-            let v = (p[d] - self.lo[d]) / self.cell;
-            c[d] = if v > 0.0 {
-                (v as usize).min(self.dims[d] - 1)
-            } else {
-                0
-            };
-        }
-        c
-    }
-
-    /// Calls `f` on the simplices of the cells at Chebyshev distance `ring` from `c`.
-    fn for_ring(&self, c: [usize; D], ring: usize, mut f: impl FnMut(u32)) {
-        let r = ring as isize;
-        let mut off = [-r; D];
-        loop {
-            if off.iter().any(|o| o.abs() == r) {
-                let mut lin = 0usize;
-                let mut ok = true;
-                for d in (0..D).rev() {
-                    let x = c[d] as isize + off[d];
-                    if x < 0 || x >= self.dims[d] as isize {
-                        ok = false;
-                        break;
-                    }
-                    lin = lin * self.dims[d] + x as usize;
-                }
-                if ok {
-                    for &s in &self.items[self.starts[lin] as usize..self.starts[lin + 1] as usize]
-                    {
-                        f(s);
-                    }
-                }
-            }
-            let mut d = 0;
-            loop {
-                if d == D {
-                    return;
-                }
-                if off[d] < r {
-                    off[d] += 1;
-                    break;
-                }
-                off[d] = -r;
-                d += 1;
-            }
-        }
-    }
+    (KdTree::new(&cents), (dmin.max(f64::MIN_POSITIVE), dmax))
 }
 
 #[cfg(test)]

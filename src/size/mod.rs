@@ -85,18 +85,30 @@ impl SizeField {
     /// h at a point of dimension `D` (unchecked: may be non-positive or NaN for a bad field).
     #[inline]
     pub fn h<const D: usize>(&self, p: &[f64; D]) -> f64 {
+        self.h_near(p, 0.0)
+    }
+
+    /// h at a point where it is expected to be about `hint` (0 when unknown): the same value,
+    /// found faster on a background mesh.
+    #[inline]
+    pub fn h_near<const D: usize>(&self, p: &[f64; D], hint: f64) -> f64 {
         match &self.kind {
             Kind::Uniform(h) => *h,
             Kind::Expr(e) => e.eval_at(p),
-            Kind::Background2(b) => b.eval_slice(p),
-            Kind::Background3(b) => b.eval_slice(p),
+            Kind::Background2(b) => b.eval_slice(p, hint),
+            Kind::Background3(b) => b.eval_slice(p, hint),
         }
     }
 
     /// h at a point, or the error that names the field and the point where it is not a
     /// positive finite length.
     pub fn h_checked<const D: usize>(&self, p: &[f64; D]) -> Result<f64> {
-        let h = self.h(p);
+        self.h_checked_near(p, 0.0)
+    }
+
+    /// [`SizeField::h_checked`] with a hint of the expected size (see [`SizeField::h_near`]).
+    pub fn h_checked_near<const D: usize>(&self, p: &[f64; D], hint: f64) -> Result<f64> {
+        let h = self.h_near(p, hint);
         if h > 0.0 && h.is_finite() {
             Ok(h)
         } else {

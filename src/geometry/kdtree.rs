@@ -1,5 +1,5 @@
-//! A static kd-tree over `[f64; D]` points for the fixed-radius neighbour queries of the packer
-//! (each query has its own radius, set by the bubble's size). Built in O(n log n) by median
+//! A static kd-tree over `[f64; D]` points for fixed-radius queries (each with its own radius):
+//! the packer's neighbours and the background size field's point location. Built in O(n log n) by median
 //! splits over an index permutation; queries visit only the boxes that meet the ball.
 //! Written here because it is 100 lines, allocation-free to query, and deterministic.
 
@@ -7,13 +7,14 @@
 const LEAF: usize = 12;
 
 /// The tree: a permutation of point indices, split recursively at medians.
+#[derive(Clone, Debug)]
 pub struct KdTree<const D: usize> {
     pts: Vec<[f64; D]>,
     idx: Vec<u32>,
     nodes: Vec<Node>,
 }
 
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, Debug)]
 struct Node {
     // leaf: [start, end) in idx; inner: split value, axis, children at nodes[left], nodes[left+1]
     start: u32,
