@@ -191,6 +191,30 @@ fn same_bytes_for_any_thread_count() {
     assert_eq!(outs[1], outs[2]);
 }
 
+/// `bubblemesh mesh` on `text` exits 2 with one line starting `bubblemesh: want`, and leaves
+/// no file in `dir` but the `inputs`.
+fn assert_bad_input(dir: &Path, text: &str, want: &str, inputs: &[&str]) {
+    std::fs::write(dir.join("p.toml"), text).unwrap();
+    let o = bin()
+        .current_dir(dir)
+        .args(["mesh", "p.toml", "-o", "out.msh", "-o", "out.vtu"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{text}: {err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.starts_with(&format!("bubblemesh: {want}")),
+        "got: {err}\nwant: {want}"
+    );
+    let leftovers: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| !inputs.iter().any(|i| e.file_name() == *i))
+        .collect();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
+}
+
 #[test]
 fn bad_input_exits_2_with_one_line_and_no_file() {
     let dir = tempfile::tempdir().unwrap();
@@ -208,28 +232,7 @@ fn bad_input_exits_2_with_one_line_and_no_file() {
         ("dimension = 2\n[geometry\n", "p.toml:2:"),
     ];
     for (text, want) in cases {
-        let prob = dir.path().join("p.toml");
-        std::fs::write(&prob, text).unwrap();
-        let out = dir.path().join("out.msh");
-        let o = bin()
-            .current_dir(dir.path())
-            .args(["mesh", "p.toml", "-o", "out.msh"])
-            .output()
-            .unwrap();
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(2), "{text}: {err}");
-        assert_eq!(err.lines().count(), 1, "{err}");
-        assert!(
-            err.starts_with(&format!("bubblemesh: {want}")),
-            "got: {err}\nwant: {want}"
-        );
-        assert!(!out.exists());
-        let leftovers: Vec<_> = std::fs::read_dir(dir.path())
-            .unwrap()
-            .filter_map(|e| e.ok())
-            .filter(|e| e.file_name() != "p.toml")
-            .collect();
-        assert!(leftovers.is_empty(), "{leftovers:?}");
+        assert_bad_input(dir.path(), text, want, &["p.toml"]);
     }
 }
 
@@ -254,20 +257,7 @@ fn more_bad_input() {
     )
     .unwrap();
     for (text, want) in &cases {
-        std::fs::write(dir.path().join("p.toml"), text).unwrap();
-        let o = bin()
-            .current_dir(dir.path())
-            .args(["mesh", "p.toml", "-o", "out.vtu"])
-            .output()
-            .unwrap();
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(2), "{text}: {err}");
-        assert_eq!(err.lines().count(), 1, "{err}");
-        assert!(
-            err.starts_with(&format!("bubblemesh: {want}")),
-            "got: {err}\nwant: {want}"
-        );
-        assert!(!dir.path().join("out.vtu").exists());
+        assert_bad_input(dir.path(), text, want, &["p.toml", "bad.poly"]);
     }
 }
 
