@@ -356,7 +356,7 @@ pub fn adapt_to_dir(
                 w.write_all(svg.as_bytes())
             })?;
             distributions.push((
-                format!("step {k} ({} elements)", step.report.elements),
+                format!("step {k}"),
                 step.estimate.element_errors.clone(),
             ));
             Ok(())
