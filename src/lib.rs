@@ -355,10 +355,7 @@ pub fn adapt_to_dir(
             io::write_atomic(&out_dir.join(format!("step_{k}_error.svg")), |w| {
                 w.write_all(svg.as_bytes())
             })?;
-            distributions.push((
-                format!("step {k}"),
-                step.estimate.element_errors.clone(),
-            ));
+            distributions.push((format!("step {k}"), step.estimate.element_errors.clone()));
             Ok(())
         },
     )?;

@@ -122,6 +122,35 @@ enum Cmd {
     },
 }
 
+/// Writes to stdout; a closed pipe (`bubblemesh quality m.msh | head`) ends the program quietly
+/// instead of panicking.
+fn emit(text: std::fmt::Arguments<'_>, newline: bool) {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    let r = out.write_fmt(text).and_then(|_| {
+        if newline {
+            out.write_all(b"\n")
+        } else {
+            Ok(())
+        }
+    });
+    if let Err(e) = r.and_then(|_| out.flush()) {
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            std::process::exit(0);
+        }
+        eprintln!("bubblemesh: writing to stdout: {e}");
+        std::process::exit(1);
+    }
+}
+
+macro_rules! outln {
+    ($($t:tt)*) => { emit(format_args!($($t)*), true) };
+}
+
+macro_rules! out {
+    ($($t:tt)*) => { emit(format_args!($($t)*), false) };
+}
+
 struct Progress(Option<indicatif::ProgressBar>);
 
 impl Progress {
@@ -209,7 +238,7 @@ fn run(cli: Cli) -> Result<()> {
             write_all(&output, &out.mesh, &MeshData::none(), opts)?;
             let (n, e, s) = (out.mesh.nodes.len(), out.mesh.n_elements(), out.seconds());
             if json {
-                println!(
+                outln!(
                     "{}",
                     serde_json::json!({"nodes": n, "elements": e, "seconds": s,
                         "seconds_seed": out.packing.seconds_seed, "seconds_relax": out.packing.seconds_relax,
@@ -217,7 +246,7 @@ fn run(cli: Cli) -> Result<()> {
                         "bubbles_deleted": out.packing.deleted, "steps": out.packing.steps})
                 );
             } else if !common.quiet {
-                println!("{n} nodes, {e} triangles in {s:.3} s (seed {:.3}, relax {:.3}, triangulate {:.3})",
+                outln!("{n} nodes, {e} triangles in {s:.3} s (seed {:.3}, relax {:.3}, triangulate {:.3})",
                     out.packing.seconds_seed, out.packing.seconds_relax, out.seconds_triangulate);
             }
         }
@@ -246,9 +275,9 @@ fn run(cli: Cli) -> Result<()> {
                 }
             };
             if json {
-                println!("{}", rep.to_json());
+                outln!("{}", rep.to_json());
             } else {
-                print!("{rep}");
+                out!("{rep}");
             }
         }
         Cmd::Delaunay {
@@ -286,12 +315,12 @@ fn run(cli: Cli) -> Result<()> {
                 (mesh.nodes.len(), mesh.n_elements(), s)
             };
             if json {
-                println!(
+                outln!(
                     "{}",
                     serde_json::json!({"nodes": nn, "elements": ne, "seconds": s})
                 );
             } else if !common.quiet {
-                println!("{nn} nodes, {ne} elements in {s:.3} s");
+                outln!("{nn} nodes, {ne} elements in {s:.3} s");
             }
         }
         Cmd::Solve {
@@ -311,13 +340,13 @@ fn run(cli: Cli) -> Result<()> {
             let data = bubblemesh::solution_data(&m, &p.elasticity, &sol, &est, None);
             write_all(&output, &m, &data, WriteOptions::default())?;
             if json {
-                println!(
+                outln!(
                     "{}",
                     serde_json::json!({"nodes": m.nodes.len(), "elements": m.n_elements(), "seconds": s,
                         "eta": est.eta, "dofs": sol.dofs, "energy_norm": est.energy_norm, "error_norm": est.error_norm})
                 );
             } else if !common.quiet {
-                println!(
+                outln!(
                     "eta = {:.3} % ({} nodes, {} elements, {} dofs, {s:.3} s)",
                     100.0 * est.eta,
                     m.nodes.len(),
@@ -342,7 +371,7 @@ fn run(cli: Cli) -> Result<()> {
         } => {
             if list || name.is_none() {
                 for (n, what, _) in bubblemesh::demos::DEMOS {
-                    println!("{n:10} {what}");
+                    outln!("{n:10} {what}");
                 }
                 return Ok(());
             }
@@ -353,7 +382,7 @@ fn run(cli: Cli) -> Result<()> {
                 ))
             })?;
             if print {
-                print!("{text}");
+                out!("{text}");
                 return Ok(());
             }
             let mut p = Problem::parse(text, Path::new(&format!("demo {name}")))?;
@@ -379,13 +408,19 @@ fn adapt(
         .map_err(|e| e.context(p.path.display()))?;
     progress.done();
     if !quiet {
-        println!(
+        outln!(
             "{:>4} {:>9} {:>9} {:>9} {:>9} {:>7} {:>8}",
-            "step", "nodes", "elements", "dofs", "eta %", "q_mean", "seconds"
+            "step",
+            "nodes",
+            "elements",
+            "dofs",
+            "eta %",
+            "q_mean",
+            "seconds"
         );
         for s in &report.steps {
             let t = s.seconds.pack + s.seconds.triangulate + s.seconds.solve + s.seconds.estimate;
-            println!(
+            outln!(
                 "{:>4} {:>9} {:>9} {:>9} {:>9.3} {:>7.4} {:>8.3}",
                 s.step,
                 s.nodes,
@@ -396,7 +431,7 @@ fn adapt(
                 t
             );
         }
-        println!(
+        outln!(
             "{} (target {:.2} %); wrote {}/report.json, step_K.msh/.vtu, pictures",
             if report.converged {
                 "converged"
