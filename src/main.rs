@@ -215,6 +215,14 @@ fn run(cli: Cli) -> Result<()> {
             .map_err(|e| Error::internal(e.to_string()))?;
     }
     let progress = Progress::new(common.quiet);
+    // a mistyped output name is found before the work, not after it
+    if let Cmd::Mesh { output, .. } | Cmd::Delaunay { output, .. } | Cmd::Solve { output, .. } =
+        &cli.cmd
+    {
+        for o in output {
+            io::check_output_path(o)?;
+        }
+    }
     match cli.cmd {
         Cmd::Mesh {
             problem,

@@ -175,6 +175,14 @@ pub fn write_mesh<const D: usize>(path: &Path, mesh: &Mesh<D>, data: &MeshData) 
     write_mesh_with(path, mesh, data, WriteOptions::default())
 }
 
+/// Checks, before any work is done, that `path` names a format [`write_mesh`] writes.
+pub fn check_output_path(path: &Path) -> Result<()> {
+    match extension(path).as_str() {
+        "msh" | "vtu" | "mesh" | "node" | "ele" | "svg" => Ok(()),
+        e => Err(unknown_format(path, e)),
+    }
+}
+
 /// [`write_mesh`] with format options.
 pub fn write_mesh_with<const D: usize>(
     path: &Path,
