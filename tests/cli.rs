@@ -179,3 +179,35 @@ fn delaunay_command_2d_and_3d() {
         String::from_utf8_lossy(&o.stderr)
     );
 }
+
+#[test]
+fn adapt_gives_the_same_bytes_for_any_thread_count() {
+    let d = tempfile::tempdir().unwrap();
+    for (dir, threads) in [("a", "1"), ("b", "2")] {
+        let o = bm(
+            d.path(),
+            &[
+                "demo",
+                "lshape2d",
+                "--out-dir",
+                dir,
+                "--threads",
+                threads,
+                "--quiet",
+            ],
+        );
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    let mut n = 0;
+    for e in std::fs::read_dir(d.path().join("a")).unwrap() {
+        let name = e.unwrap().file_name();
+        if name == "report.json" {
+            continue; // holds the seconds
+        }
+        let a = std::fs::read(d.path().join("a").join(&name)).unwrap();
+        let b = std::fs::read(d.path().join("b").join(&name)).unwrap();
+        assert!(a == b, "{name:?} differs");
+        n += 1;
+    }
+    assert!(n >= 8);
+}
