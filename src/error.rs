@@ -18,6 +18,9 @@ pub enum Error {
         #[source]
         source: std::io::Error,
     },
+    /// Valid input asking for what is not built yet (exit code 1, as it is not the user's fault).
+    #[error("{0}")]
+    Unsupported(String),
     /// Something that should not happen on valid input (a bug, or a numerical breakdown).
     #[error("internal error: {0}")]
     Internal(String),
@@ -52,6 +55,7 @@ impl Error {
         match self {
             Error::Input(m) => Error::Input(format!("{context}: {m}")),
             Error::Internal(m) => Error::Internal(format!("{context}: {m}")),
+            Error::Unsupported(m) => Error::Unsupported(format!("{context}: {m}")),
             Error::Io { path, source } => {
                 Error::Input(format!("{context}: {}: {source}", path.display()))
             }

@@ -184,7 +184,12 @@ impl Problem {
     fn build(raw: Raw, base: &Path) -> Result<Problem> {
         let dimension = match raw.dimension {
             2 => 2,
-            3 => return Err(Error::input("dimension = 3: the 3D mesher is not built yet (the 3D Delaunay kernel is: `bubblemesh delaunay`)")),
+            3 => {
+                return Err(Error::Unsupported(
+                    "dimension = 3: the 3D mesher is not built yet (the 3D Delaunay kernel is: `bubblemesh delaunay`)"
+                        .into(),
+                ))
+            }
             d => return Err(Error::input(format!("dimension = {d}: must be 2 or 3"))),
         };
         let g = raw.geometry;
