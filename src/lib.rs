@@ -108,15 +108,11 @@ pub fn triangulate_bubbles(domain: &Domain2, bubbles: &Bubbles<2>) -> Result<Mes
         }
     }
     let pts = &bubbles.pos;
-    let tris = delaunay::d2::constrained_delaunay(pts, &constraints)?;
+    let tris = delaunay::d2::constrained_delaunay_inside(pts, &constraints)?;
     let mut elements = Vec::with_capacity(tris.len() * 3);
     let mut directed = std::collections::HashSet::new();
     for t in tris {
         let [a, b, c] = t.map(|v| pts[v as usize]);
-        let centroid = [(a[0] + b[0] + c[0]) / 3.0, (a[1] + b[1] + c[1]) / 3.0];
-        if !domain.contains(centroid) {
-            continue;
-        }
         let t = if geometry::predicates::orient2d(a, b, c) > 0.0 {
             t
         } else {

@@ -27,6 +27,9 @@ const CASES: &[&str] = &[
     "dimension = 2\n[geometry]\nouter = [[0.0, 0.0], [1.0, 0.0], [1.0, 0.5], [0.5, 0.5], [0.5, 1.0], [0.0, 1.0]]\n[size]\nexpr = \"min(0.05, 0.004 + 0.2*sqrt((x-0.5)^2 + (y-0.5)^2))\"\n",
     // a plate with two holes of either orientation, graded
     "dimension = 2\n[geometry]\nouter = [[0,0],[4,0],[4,2],[0,2]]\nholes = [[[1,0.5],[1.5,0.5],[1.5,1.5],[1,1.5]], [[3,1],[2.6,0.6],[2.6,1.4]]]\nhole_markers = [[7,7,7,7],[8,8,8]]\n[size]\nexpr = \"0.04 + 0.05*abs(x-2)\"\n",
+    // a thin sliver of a triangle (5.7 degree corners) with a hole 0.01 from its edge, graded
+    // to 0.002: edge bubbles on slanted edges whose interpolated positions round off the line
+    "dimension = 2\n[geometry]\nouter = [[0,0],[1,0],[0.02,0.1]]\nholes = [[[0.3,0.01],[0.5,0.01],[0.4,0.04]]]\n[size]\nexpr = \"0.002 + 0.1*x\"\n",
     // a non-convex comb with a sharp 20 degree spike and a steep size jump to be graded
     "dimension = 2\n[geometry]\nouter = [[0,0],[3,0],[3,1],[2.5,1],[2.5,0.3],[2.0,1.8],[1.5,0.3],[1.5,1],[0,1]]\n[size]\nexpr = \"0.02 + 0.2*max(0, min(1, 50*(x-1.5)))\"\n",
 ];

@@ -50,6 +50,70 @@ pub fn constrained_delaunay(pts: &[[f64; 2]], constraints: &[[u32; 2]]) -> Resul
         .collect())
 }
 
+/// The triangles of the constrained Delaunay triangulation that the closed loops of
+/// `constraints` enclose, by parity: a flood fill from the convex hull that toggles between
+/// outside and inside at every constraint it crosses. Topological, so it cannot be fooled by a
+/// sliver whose centroid rounds onto the boundary.
+pub fn constrained_delaunay_inside(
+    pts: &[[f64; 2]],
+    constraints: &[[u32; 2]],
+) -> Result<Vec<[u32; 3]>> {
+    let edges = constraints
+        .iter()
+        .map(|e| [e[0] as usize, e[1] as usize])
+        .collect();
+    let mut conflict = None;
+    let cdt = ConstrainedDelaunayTriangulation::<Point2<f64>>::try_bulk_load_cdt(
+        points(pts)?,
+        edges,
+        |e| {
+            conflict.get_or_insert(e);
+        },
+    )
+    .map_err(|e| Error::internal(format!("constrained Delaunay: {e:?}")))?;
+    if cdt.num_vertices() != pts.len() {
+        return Err(Error::internal("constrained Delaunay: two points coincide"));
+    }
+    if let Some(e) = conflict {
+        return Err(Error::internal(format!(
+            "constrained Delaunay: constraint {}-{} crosses another",
+            e[0], e[1]
+        )));
+    }
+    let nf = cdt.num_all_faces();
+    let mut inside: Vec<Option<bool>> = vec![None; nf];
+    let mut queue = std::collections::VecDeque::new();
+    for f in cdt.inner_faces() {
+        for e in f.adjacent_edges() {
+            if e.rev().face().is_outer() {
+                let v = cdt.is_constraint_edge(e.as_undirected().fix());
+                let slot = &mut inside[f.fix().index()];
+                if slot.is_none() {
+                    *slot = Some(v);
+                    queue.push_back(f);
+                }
+            }
+        }
+    }
+    while let Some(f) = queue.pop_front() {
+        let here = inside[f.fix().index()].unwrap_or(false);
+        for e in f.adjacent_edges() {
+            if let Some(g) = e.rev().face().as_inner() {
+                let slot = &mut inside[g.fix().index()];
+                if slot.is_none() {
+                    *slot = Some(here ^ cdt.is_constraint_edge(e.as_undirected().fix()));
+                    queue.push_back(g);
+                }
+            }
+        }
+    }
+    Ok(cdt
+        .inner_faces()
+        .filter(|f| inside[f.fix().index()] == Some(true))
+        .map(|f| f.vertices().map(|v| v.fix().index() as u32))
+        .collect())
+}
+
 /// The Delaunay triangulation of `pts` over their convex hull (like `triangle` on a .node
 /// file). Duplicate points are an error that names them.
 pub fn delaunay(pts: &[[f64; 2]]) -> Result<Vec<[u32; 3]>> {
@@ -86,6 +150,40 @@ mod tests {
             let has = |a: u32, b: u32| t.iter().any(|t| t.contains(&a) && t.contains(&b));
             assert!(has(c[0], c[1]) && !has(other[0], other[1]));
         }
+    }
+
+    #[test]
+    fn parity_keeps_what_the_loops_enclose() {
+        // a square with a square hole, both as constraint loops
+        let p = [
+            [0.0, 0.0],
+            [3.0, 0.0],
+            [3.0, 3.0],
+            [0.0, 3.0],
+            [1.0, 1.0],
+            [2.0, 1.0],
+            [2.0, 2.0],
+            [1.0, 2.0],
+        ];
+        let c = [
+            [0, 1],
+            [1, 2],
+            [2, 3],
+            [3, 0],
+            [4, 5],
+            [5, 6],
+            [6, 7],
+            [7, 4],
+        ];
+        let t = constrained_delaunay_inside(&p, &c).unwrap();
+        let area: f64 = t
+            .iter()
+            .map(|t| {
+                let [a, b, c] = t.map(|v| p[v as usize]);
+                0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]))
+            })
+            .sum();
+        assert!((area - 8.0).abs() < 1e-12, "{area}");
     }
 
     #[test]

@@ -19,6 +19,41 @@ pub struct Segment {
     pub marker: i32,
     /// Indices of the start and end vertices in `Domain2::vertices`.
     pub ends: [usize; 2],
+    /// True when the domain lies to the left of a -> b.
+    pub inside_left: bool,
+}
+
+impl Segment {
+    /// The point at parameter `u` in [0, 1], on the segment or, where rounding puts it off the
+    /// line, a few ulps to the domain's side of it, never outside: three consecutive boundary
+    /// points then never enclose a sliver triangle inside the domain.
+    pub fn point_at(&self, u: f64) -> [f64; 2] {
+        let (a, b) = (self.a, self.b);
+        let mut p = [a[0] + u * (b[0] - a[0]), a[1] + u * (b[1] - a[1])];
+        let t = [b[0] - a[0], b[1] - a[1]];
+        let n = if self.inside_left {
+            [-t[1], t[0]]
+        } else {
+            [t[1], -t[0]]
+        };
+        for _ in 0..16 {
+            let o = orient2d(a, b, p);
+            if o == 0.0 || (o > 0.0) == self.inside_left {
+                break;
+            }
+            let step = |x: f64, d: f64| {
+                if d > 0.0 {
+                    x.next_up()
+                } else if d < 0.0 {
+                    x.next_down()
+                } else {
+                    x
+                }
+            };
+            p = [step(p[0], n[0]), step(p[1], n[1])];
+        }
+        p
+    }
 }
 
 /// A polygon with holes: loop 0 is the outer boundary, the others are holes. Loops may have
@@ -83,16 +118,19 @@ impl Domain2 {
         let mut vertices = Vec::new();
         let mut loop_starts = vec![0];
         let mut segments = Vec::new();
-        for (lp, mk) in loops.iter().zip(&markers) {
+        for (k, (lp, mk)) in loops.iter().zip(&markers).enumerate() {
             let s = vertices.len();
             let n = lp.len();
             vertices.extend_from_slice(lp);
+            // the inside is left of a counter-clockwise outer loop and of a clockwise hole
+            let inside_left = (signed_area(lp) > 0.0) == (k == 0);
             for i in 0..n {
                 segments.push(Segment {
                     a: lp[i],
                     b: lp[(i + 1) % n],
                     marker: mk[i],
                     ends: [s + i, s + (i + 1) % n],
+                    inside_left,
                 });
             }
             loop_starts.push(vertices.len());

@@ -4,7 +4,7 @@
 //! follows h, thinned greedily from the smallest h so that the start is near the target density.
 
 use super::{Bubbles, Constraint, PackingDomain, PackingParams};
-use crate::geometry::Domain2;
+use crate::geometry::{Domain2, Segment};
 use crate::packing::kdtree::KdTree;
 use crate::size::SizeField;
 use crate::{Error, Result};
@@ -37,7 +37,7 @@ impl PackingDomain<2> for Domain2 {
                 let margin = (0.5 * radius / l2.sqrt()).min(0.5);
                 let u = (((new[0] - s.a[0]) * t[0] + (new[1] - s.a[1]) * t[1]) / l2)
                     .clamp(margin, 1.0 - margin);
-                [s.a[0] + u * t[0], s.a[1] + u * t[1]]
+                s.point_at(u)
             }
             _ => {
                 if self.contains(new) {
@@ -86,12 +86,8 @@ pub fn segment_chains(domain: &Domain2, b: &Bubbles<2>) -> Vec<Vec<u32>> {
 
 /// Positions along a segment at equal steps of the integral of 1/h, so that the count and the
 /// spacing follow h (the paper's one-dimensional edge calculation). Returns the interior points.
-fn edge_points(
-    a: [f64; 2],
-    b: [f64; 2],
-    size: &SizeField,
-    max_bubbles: usize,
-) -> Result<Vec<[f64; 2]>> {
+fn edge_points(seg: &Segment, size: &SizeField, max_bubbles: usize) -> Result<Vec<[f64; 2]>> {
+    let (a, b) = (seg.a, seg.b);
     let len = crate::geometry::dist2(a, b).sqrt();
     let at = |t: f64| [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])];
     // a table of (t, integral of 1/h) with steps of a quarter of the local h
@@ -126,7 +122,7 @@ fn edge_points(
         let (t0, s0) = table[k];
         let (t1, s1) = table[k + 1];
         let t = t0 + (t1 - t0) * (target - s0) / (s1 - s0);
-        out.push(at(t));
+        out.push(seg.point_at(t));
     }
     Ok(out)
 }
@@ -234,7 +230,7 @@ pub fn seed(domain: &Domain2, size: &SizeField, params: &PackingParams) -> Resul
         )));
     }
     for (k, s) in domain.segments.iter().enumerate() {
-        for p in edge_points(s.a, s.b, size, params.max_bubbles)? {
+        for p in edge_points(s, size, params.max_bubbles)? {
             b.push(p, 0.5 * size.h_checked(&p)?, Constraint::Edge(k as u32));
         }
     }
