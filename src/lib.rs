@@ -12,6 +12,16 @@
 //! `geometry` → `size` → `packing` → `delaunay` → `mesh` (with `quality`) → `fem` →
 //! `estimate` → `adapt`, beside `io` (formats) and `report` (pictures, tables).
 //!
+//! The 2D pipeline, from a domain and a size field to a mesh:
+//! ```
+//! use bubblemesh::{geometry::Domain2, packing::PackingParams, size::{Expr, SizeField}};
+//! let square = vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+//! let domain = Domain2::from_loops(vec![square], vec![vec![1, 2, 3, 4]]).unwrap();
+//! let size = SizeField::expr(Expr::parse("0.05 + 0.1 * x").unwrap());
+//! let out = bubblemesh::mesh_2d(&domain, &size, &PackingParams::default(), |_| {}).unwrap();
+//! assert!((out.mesh.measure() - 1.0).abs() < 1e-9);
+//! assert_eq!(out.mesh.boundary_markers.iter().filter(|&&m| m == 4).count() > 0, true);
+//! ```
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
