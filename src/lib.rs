@@ -20,7 +20,7 @@
 //! let size = SizeField::expr(Expr::parse("0.05 + 0.1 * x").unwrap());
 //! let out = bubblemesh::mesh_2d(&domain, &size, &PackingParams::default(), |_| {}).unwrap();
 //! assert!((out.mesh.measure() - 1.0).abs() < 1e-9);
-//! assert_eq!(out.mesh.boundary_markers.iter().filter(|&&m| m == 4).count() > 0, true);
+//! assert!(out.mesh.boundary_markers.contains(&4));
 //! ```
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
