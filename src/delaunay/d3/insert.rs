@@ -91,7 +91,8 @@ impl EdgeTable {
 pub struct Delaunay3 {
     pts: Vec<[f64; 3]>,
     /// The same points padded to 32 bytes, so that a point never straddles two cache lines:
-    /// the predicates read these.
+    /// the predicates read these. The fourth lane is scratch (the local vertex numbers of
+    /// [`Self::glue_dense`], as bits), never read by a predicate.
     pad: Vec<[f64; 4]>,
     /// The tets, ghost tets included.
     pub(crate) st: TetStore,
@@ -99,6 +100,9 @@ pub struct Delaunay3 {
     cavity: Vec<u32>,
     bnd: Vec<BoundaryFace>,
     table: EdgeTable,
+    /// The dense map of directed boundary edges `32 * a + b` (local numbers) to the new face
+    /// across them.
+    emap: Box<[u32; 1024]>,
     rng: SplitMix,
     inserted: usize,
     /// Bounding box of the points and the static filter it gives.
@@ -166,6 +170,7 @@ impl Delaunay3 {
             cavity: Vec::new(),
             bnd: Vec::new(),
             table: EdgeTable::default(),
+            emap: Box::new([0; 1024]),
             rng: SplitMix(0x5EED ^ n as u64),
             inserted: 4,
             bbox,
@@ -373,8 +378,13 @@ impl Delaunay3 {
         let nb = self.bnd.len();
         self.stats[0] += self.cavity.len() as u64;
         self.stats[1] += nb as u64;
-        self.table.reset(3 * nb / 2);
         let mut first_finite = u32::MAX;
+        // A boundary of nb triangles has nb / 2 + 2 vertices; up to 31 of them (INF is number
+        // 0) fit the 32 x 32 dense map, the common case by far.
+        let dense = nb <= 58;
+        if !dense {
+            self.table.reset(3 * nb / 2);
+        }
         for i in 0..nb {
             let BoundaryFace { w, f, adj } = self.bnd[i];
             let t = if i < self.cavity.len() {
@@ -384,20 +394,27 @@ impl Delaunay3 {
             } else {
                 self.st.alloc(w)
             };
-            if first_finite == u32::MAX && !w.contains(&INF) {
+            if first_finite == u32::MAX && w[0].max(w[1]).max(w[2]).max(w[3]) != INF {
                 first_finite = t;
             }
             let f = f as usize;
             self.st.link(4 * t + f as u32, adj);
-            for &(k, a, b) in &INNER[f] {
-                // The face opposite slot k holds q and the edge of slots a and b.
-                let (x, y) = (w[a as usize], w[b as usize]);
-                let key = (u64::from(x.min(y)) << 32) | u64::from(x.max(y));
-                let e = 4 * t + u32::from(k);
-                if let Some(m) = self.table.mate(key, e) {
-                    self.st.link(e, m);
+            // The boundary entry now names the new tet (its face f is the outer one).
+            self.bnd[i].adj = 4 * t + f as u32;
+            if !dense {
+                for &(k, a, b) in &INNER[f] {
+                    // The face opposite slot k holds q and the edge of slots a and b.
+                    let (x, y) = (w[a as usize], w[b as usize]);
+                    let key = (u64::from(x.min(y)) << 32) | u64::from(x.max(y));
+                    let e = 4 * t + u32::from(k);
+                    if let Some(m) = self.table.mate(key, e) {
+                        self.st.link(e, m);
+                    }
                 }
             }
+        }
+        if dense {
+            self.glue_dense();
         }
         // A cavity may hold more tets than it has boundary faces (3D tet counts are not fixed
         // by the vertex count): the slots left over go to the free list.
@@ -406,14 +423,74 @@ impl Delaunay3 {
         }
         // Reused and killed cavity slots lost their flags when rewritten; the outside tets keep
         // theirs until here.
-        for b in &self.bnd {
-            self.st.unflag(b.adj >> 2);
+        for i in 0..nb {
+            let e = self.bnd[i].adj;
+            self.st.unflag(self.st.mate(e) >> 2);
         }
         self.last = if first_finite != u32::MAX {
             first_finite
         } else {
             self.cavity[0]
         };
+    }
+
+    /// Glue the new tets of a small cavity to each other (HXT's `computeAdjacenciesFast`): the
+    /// boundary vertices get local numbers, and every inner face, seen from its tet as the
+    /// directed edge that follows the new point in the face's outward order, finds its mate
+    /// under the reversed edge. Orientation is consistent over all tets, ghosts included, so
+    /// each face is found exactly once; no hashing, no probing.
+    fn glue_dense(&mut self) {
+        // The local numbers live in the padding lane of each point, whose cache line the
+        // in-sphere tests have just loaded (a separate array costs a miss per vertex); they
+        // carry the insertion count above the low byte, so stale ones need no clearing.
+        let pad = &mut self.pad;
+        let stamp = (self.inserted as u64 + 1) << 8;
+        let map = &mut *self.emap;
+        // Local number 0 is INF; a boundary sphere of nb <= 58 triangles has at most 31 other
+        // vertices.
+        let mut next = stamp | 1;
+        let mut local = |v: u32| -> usize {
+            match pad.get_mut(v as usize) {
+                None => 0,
+                Some(p) => {
+                    let b = p[3].to_bits();
+                    if b & !0xFF == stamp {
+                        (b & 0xFF) as usize
+                    } else {
+                        p[3] = f64::from_bits(next);
+                        next += 1;
+                        (next - 1 - stamp) as usize
+                    }
+                }
+            }
+        };
+        for b in &mut self.bnd {
+            let f = (b.adj & 3) as usize;
+            let t4 = b.adj & !3;
+            let d = &DIRECTED[f];
+            let mut l = [0usize; 4];
+            for &(_, x, _) in d {
+                l[x as usize] = local(b.w[x as usize]);
+            }
+            for &(k, x, y) in d {
+                let (lx, ly) = (l[x as usize], l[y as usize]);
+                map[(lx * 32 + ly) & 1023] = t4 | u32::from(k);
+            }
+            // Keep the local numbers for the second pass in the (now unused) vertex slot f.
+            b.w[f] = (l[0] | l[1] << 8 | l[2] << 16 | l[3] << 24) as u32;
+        }
+        for b in &self.bnd {
+            let f = (b.adj & 3) as usize;
+            let t4 = b.adj & !3;
+            let d = &DIRECTED[f];
+            let c = b.w[f] as usize;
+            let l = [c & 0xFF, (c >> 8) & 0xFF, (c >> 16) & 0xFF, c >> 24];
+            for &(k, x, y) in d {
+                let (lx, ly) = (l[x as usize], l[y as usize]);
+                self.st
+                    .set_mate(t4 | u32::from(k), map[(ly * 32 + lx) & 1023]);
+            }
+        }
     }
 
     /// Checks every topological identity: neighbour symmetry and shared vertex sets, positive
@@ -553,6 +630,34 @@ const INNER: [[(u8, u8, u8); 3]; 4] = [
     [(0, 1, 3), (1, 0, 3), (3, 0, 1)],
     [(0, 1, 2), (1, 0, 2), (2, 0, 1)],
 ];
+
+/// For a new tet whose slot `f` holds the new point: its three other faces, as (slot k of the
+/// face, slots x and y) where (new point, x, y) is face k in its outward order of [`FACE`]. The
+/// tet across that face sees the same edge as (y, x).
+const DIRECTED: [[(u8, u8, u8); 3]; 4] = directed();
+
+const fn directed() -> [[(u8, u8, u8); 3]; 4] {
+    let mut out = [[(0u8, 0u8, 0u8); 3]; 4];
+    let mut f = 0;
+    while f < 4 {
+        let mut n = 0;
+        let mut k = 0;
+        while k < 4 {
+            if k != f {
+                let face = FACE[k];
+                let mut i = 0;
+                while face[i] != f {
+                    i += 1;
+                }
+                out[f][n] = (k as u8, face[(i + 1) % 3] as u8, face[(i + 2) % 3] as u8);
+                n += 1;
+            }
+            k += 1;
+        }
+        f += 1;
+    }
+    out
+}
 
 /// The sorted vertex triple of face `f` of `w`.
 #[inline]
