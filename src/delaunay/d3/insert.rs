@@ -5,10 +5,13 @@
 //! the new point, gluing the new tets to each other through a small hash table on edges.
 
 use super::predicates::{
-    insphere_perturbed, insphere_s, insphere_sos, orient, orient_s, StaticFilter,
+    insphere_perturbed, insphere_s, insphere_sos, orient, orient_det, orient_s, StaticFilter,
 };
 use super::sort::SplitMix;
 use super::tet_store::{TetStore, FACE, INF};
+
+/// Steps of the steepest walk before it turns stochastic (see [`Delaunay3::locate`]).
+const WALK_STEPS: u32 = 1 << 16;
 
 /// Search flags of a tet: in the cavity, or tested and kept (see [`TetStore`]).
 const IN: u8 = 1;
@@ -235,6 +238,13 @@ impl Delaunay3 {
 
     /// Walk from the last tet towards `q`: a finite tet containing it (possibly on its
     /// boundary), or a ghost tet whose hull face `q` sees strictly.
+    ///
+    /// Each step computes the four face orientations at once and leaves through the face `q`
+    /// is farthest beyond (the most negative volume), as HXT's walk prefers: fewer steps than
+    /// a random separating face, and no branch per face. The sign of every step is certain
+    /// (static filter, else exact). Any separating face ends the walk in a Delaunay
+    /// tetrahedralization (Edelsbrunner's acyclicity); after many steps the walk still turns
+    /// stochastic, a guard for non-Delaunay states.
     fn locate(&mut self, q: &[f64; 3]) -> u32 {
         let mut t = self.last;
         if self.st.is_dead(t) {
@@ -244,6 +254,58 @@ impl Delaunay3 {
             t = self.st.adj(t, k) >> 2;
         }
         let mut prev = u32::MAX;
+        let bound = self.sf.orient;
+        for _ in 0..WALK_STEPS {
+            let w = self.st.tet(t);
+            let adjs = self.st.adjs(t);
+            let p = [self.p(w[0]), self.p(w[1]), self.p(w[2]), self.p(w[3])];
+            let mut best = 4usize;
+            let mut best_d = -bound;
+            let mut unsure = false;
+            for f in 0..4 {
+                let mut c = p;
+                c[f] = q;
+                let d = orient_det(c[0], c[1], c[2], c[3]);
+                let d = if adjs[f] >> 2 == prev {
+                    f64::INFINITY
+                } else {
+                    d
+                };
+                if d < best_d {
+                    best_d = d;
+                    best = f;
+                }
+                unsure |= d.abs() <= bound;
+            }
+            if best == 4 {
+                if !unsure {
+                    return t;
+                }
+                best = (0..4)
+                    .find(|&f| {
+                        let mut c = p;
+                        c[f] = q;
+                        adjs[f] >> 2 != prev && orient(c[0], c[1], c[2], c[3]) < 0
+                    })
+                    .unwrap_or(4);
+                if best == 4 {
+                    return t;
+                }
+            }
+            prev = t;
+            t = adjs[best] >> 2;
+            self.stats[2] += 1;
+            if self.st.inf_pos(t).is_some() {
+                return t;
+            }
+        }
+        self.walk_stochastic(t, prev, q)
+    }
+
+    /// The remembering stochastic walk (random order of the faces, first separating face).
+    #[cold]
+    #[inline(never)]
+    fn walk_stochastic(&mut self, mut t: u32, mut prev: u32, q: &[f64; 3]) -> u32 {
         'walk: loop {
             let w = self.st.tet(t);
             let r = (self.rng.next_u64() >> 40) as usize;

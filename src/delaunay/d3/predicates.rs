@@ -45,7 +45,7 @@ fn min(a: f64, b: f64) -> f64 {
 /// bounds become constants, and the filter costs no more than the determinant itself.
 #[derive(Clone, Copy, Debug)]
 pub struct StaticFilter {
-    orient: f64,
+    pub(crate) orient: f64,
     insphere: f64,
 }
 
@@ -70,13 +70,20 @@ impl StaticFilter {
     }
 }
 
-/// [`orient`] with a static filter first.
+/// The floating-point orientation determinant of [`orient_s`]: its sign is certain when its
+/// magnitude exceeds the static filter's `orient` bound.
 #[inline(always)]
-pub fn orient_s(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3], sf: &StaticFilter) -> i32 {
+pub fn orient_det(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> f64 {
     let (bx, by, bz) = (b[0] - a[0], b[1] - a[1], b[2] - a[2]);
     let (cx, cy, cz) = (c[0] - a[0], c[1] - a[1], c[2] - a[2]);
     let (dx, dy, dz) = (d[0] - a[0], d[1] - a[1], d[2] - a[2]);
-    let det = bx * (cy * dz - cz * dy) - by * (cx * dz - cz * dx) + bz * (cx * dy - cy * dx);
+    bx * (cy * dz - cz * dy) - by * (cx * dz - cz * dx) + bz * (cx * dy - cy * dx)
+}
+
+/// [`orient`] with a static filter first.
+#[inline(always)]
+pub fn orient_s(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3], sf: &StaticFilter) -> i32 {
+    let det = orient_det(a, b, c, d);
     if det > sf.orient {
         1
     } else if det < -sf.orient {
