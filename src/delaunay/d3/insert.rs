@@ -377,11 +377,12 @@ impl Delaunay3 {
 
     /// Insert point `qi` (an index into [`Delaunay3::points`]).
     pub fn insert(&mut self, qi: u32) -> Inserted {
-        let q = self.pts[qi as usize];
+        // Read the padded copies only: their cache lines are the ones the walk warms.
+        let q = *self.p(qi);
         let t0 = self.locate(&q);
         if self.st.inf_pos(t0).is_none() {
             for &v in &self.st.tet(t0) {
-                if self.pts[v as usize] == q {
+                if *self.p(v) == q {
                     return Inserted::Duplicate(v);
                 }
             }
