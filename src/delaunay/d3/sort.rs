@@ -25,7 +25,9 @@ impl SplitMix {
     }
 }
 
-/// Skilling's transform ("Programming the Hilbert curve", 2004) from axes to the curve index.
+/// Skilling's transform ("Programming the Hilbert curve", 2004) from axes to the curve index:
+/// the one-point reference of [`hilbert_keys4`], which the tests hold it to.
+#[cfg(test)]
 fn hilbert_key(mut x: [u32; 3]) -> u64 {
     let m = 1u32 << (BITS - 1);
     let mut q = m;
@@ -62,6 +64,50 @@ fn hilbert_key(mut x: [u32; 3]) -> u64 {
     key
 }
 
+/// [`hilbert_key`] of four points at once, `x[axis][lane]`: the same operations lane by lane,
+/// which the compiler turns into SIMD (the keys cost as much as a third of the sort).
+fn hilbert_keys4(mut x: [[u32; 4]; 3]) -> [u64; 4] {
+    let m = 1u32 << (BITS - 1);
+    let mut q = m;
+    while q > 1 {
+        let p = q - 1;
+        for i in 0..3 {
+            for l in 0..4 {
+                let set = 0u32.wrapping_sub(u32::from(x[i][l] & q != 0));
+                let t = (x[0][l] ^ x[i][l]) & p & !set;
+                x[0][l] ^= (p & set) | t;
+                x[i][l] ^= t;
+            }
+        }
+        q >>= 1;
+    }
+    for i in 1..3 {
+        for l in 0..4 {
+            x[i][l] ^= x[i - 1][l];
+        }
+    }
+    let mut t = [0u32; 4];
+    let mut q = m;
+    while q > 1 {
+        for l in 0..4 {
+            t[l] ^= (q - 1) & 0u32.wrapping_sub(u32::from(x[2][l] & q != 0));
+        }
+        q >>= 1;
+    }
+    let mut key = [0u64; 4];
+    for l in 0..4 {
+        let v = [x[0][l] ^ t[l], x[1][l] ^ t[l], x[2][l] ^ t[l]];
+        let mut k = 0u64;
+        for b in (0..BITS).rev() {
+            for c in &v {
+                k = (k << 1) | u64::from((c >> b) & 1);
+            }
+        }
+        key[l] = k;
+    }
+    key
+}
+
 /// Hilbert keys of all points, quantized in their common bounding box.
 fn keys(points: &[[f64; 3]]) -> Vec<u64> {
     let mut lo = [f64::INFINITY; 3];
@@ -79,13 +125,22 @@ fn keys(points: &[[f64; 3]]) -> Vec<u64> {
     } else {
         0.0
     };
-    points
-        .par_iter()
-        .map(|p| {
-            let q = |k: usize| ((p[k] - lo[k]) * scale) as u32;
-            hilbert_key([q(0), q(1), q(2)])
-        })
-        .collect()
+    let mut out = vec![0u64; points.len()];
+    out.par_chunks_mut(1024)
+        .zip(points.par_chunks(1024))
+        .for_each(|(out, pts)| {
+            for (o, p) in out.chunks_mut(4).zip(pts.chunks(4)) {
+                let mut x = [[0u32; 4]; 3];
+                for (l, p) in p.iter().enumerate() {
+                    for k in 0..3 {
+                        x[k][l] = ((p[k] - lo[k]) * scale) as u32;
+                    }
+                }
+                let key = hilbert_keys4(x);
+                o.copy_from_slice(&key[..o.len()]);
+            }
+        });
+    out
 }
 
 /// Indices of `points` in Hilbert order (ties by index, so the order is deterministic).
@@ -149,6 +204,24 @@ mod tests {
         for w in cells.windows(2) {
             let d: u32 = (0..3).map(|k| w[0].1[k].abs_diff(w[1].1[k])).sum();
             assert_eq!(d, 1, "{:?} -> {:?}", w[0].1, w[1].1);
+        }
+    }
+
+    #[test]
+    fn four_lanes_match_one() {
+        let mut s = 9u64;
+        for _ in 0..2000 {
+            let mut x = [[0u32; 4]; 3];
+            for a in x.iter_mut() {
+                for v in a.iter_mut() {
+                    s = s.wrapping_mul(6364136223846793005).wrapping_add(1);
+                    *v = (s >> 40) as u32 & 0xFFFF;
+                }
+            }
+            let k = hilbert_keys4(x);
+            for l in 0..4 {
+                assert_eq!(k[l], hilbert_key([x[0][l], x[1][l], x[2][l]]));
+            }
         }
     }
 
