@@ -140,23 +140,24 @@ pub fn build(points: &[[f64; 3]]) -> Result<Built, D3Error> {
     let pts: Vec<[f64; 3]> = order.iter().map(|&i| points[i as usize]).collect();
     let first = first_tet(&pts).ok_or(D3Error::AllCoplanar)?;
     let mut kernel = Delaunay3::new(pts, first);
-    let mut vertex_of_input = vec![u32::MAX; n];
-    for &v in &first {
-        vertex_of_input[order[v as usize] as usize] = v;
-    }
     let mut duplicates = Vec::new();
+    let mut merged = Vec::new();
     for i in 0..n as u32 {
         if first.contains(&i) {
             continue;
         }
-        let kept = match kernel.insert(i) {
-            Inserted::New => i,
-            Inserted::Duplicate(v) => {
-                duplicates.push([order[i as usize], order[v as usize]]);
-                v
-            }
-        };
-        vertex_of_input[order[i as usize] as usize] = kept;
+        if let Inserted::Duplicate(v) = kernel.insert(i) {
+            duplicates.push([order[i as usize], order[v as usize]]);
+            merged.push((i, v));
+        }
+    }
+    // One scatter pass after the insertions, not a random write per insertion in between.
+    let mut vertex_of_input = vec![u32::MAX; n];
+    for (i, &o) in order.iter().enumerate() {
+        vertex_of_input[o as usize] = i as u32;
+    }
+    for (i, v) in merged {
+        vertex_of_input[order[i as usize] as usize] = v;
     }
     duplicates.sort_unstable();
     Ok(Built {
