@@ -5,10 +5,13 @@
 //! the new point, gluing the new tets to each other through a small hash table on edges.
 
 use super::predicates::{
-    insphere_perturbed, insphere_s, insphere_sos, orient, orient_s, StaticFilter,
+    insphere_perturbed, insphere_s, insphere_sos, orient, orient_det, orient_s, StaticFilter,
 };
 use super::sort::SplitMix;
 use super::tet_store::{TetStore, FACE, INF};
+
+/// Steps of the steepest walk before it turns stochastic (see [`Delaunay3::locate`]).
+const WALK_STEPS: u32 = 1 << 16;
 
 /// Search flags of a tet: in the cavity, or tested and kept (see [`TetStore`]).
 const IN: u8 = 1;
@@ -91,7 +94,8 @@ impl EdgeTable {
 pub struct Delaunay3 {
     pts: Vec<[f64; 3]>,
     /// The same points padded to 32 bytes, so that a point never straddles two cache lines:
-    /// the predicates read these.
+    /// the predicates read these. The fourth lane is scratch (the local vertex numbers of
+    /// [`Self::glue_dense`], as bits), never read by a predicate.
     pad: Vec<[f64; 4]>,
     /// The tets, ghost tets included.
     pub(crate) st: TetStore,
@@ -99,6 +103,9 @@ pub struct Delaunay3 {
     cavity: Vec<u32>,
     bnd: Vec<BoundaryFace>,
     table: EdgeTable,
+    /// The dense map of directed boundary edges `32 * a + b` (local numbers) to the new face
+    /// across them.
+    emap: Box<[u32; 1024]>,
     rng: SplitMix,
     inserted: usize,
     /// Bounding box of the points and the static filter it gives.
@@ -166,6 +173,7 @@ impl Delaunay3 {
             cavity: Vec::new(),
             bnd: Vec::new(),
             table: EdgeTable::default(),
+            emap: Box::new([0; 1024]),
             rng: SplitMix(0x5EED ^ n as u64),
             inserted: 4,
             bbox,
@@ -230,6 +238,13 @@ impl Delaunay3 {
 
     /// Walk from the last tet towards `q`: a finite tet containing it (possibly on its
     /// boundary), or a ghost tet whose hull face `q` sees strictly.
+    ///
+    /// Each step computes the four face orientations at once and leaves through the face `q`
+    /// is farthest beyond (the most negative volume), as HXT's walk prefers: fewer steps than
+    /// a random separating face, and no branch per face. The sign of every step is certain
+    /// (static filter, else exact). Any separating face ends the walk in a Delaunay
+    /// tetrahedralization (Edelsbrunner's acyclicity); after many steps the walk still turns
+    /// stochastic, a guard for non-Delaunay states.
     fn locate(&mut self, q: &[f64; 3]) -> u32 {
         let mut t = self.last;
         if self.st.is_dead(t) {
@@ -239,6 +254,58 @@ impl Delaunay3 {
             t = self.st.adj(t, k) >> 2;
         }
         let mut prev = u32::MAX;
+        let bound = self.sf.orient;
+        for _ in 0..WALK_STEPS {
+            let w = self.st.tet(t);
+            let adjs = self.st.adjs(t);
+            let p = [self.p(w[0]), self.p(w[1]), self.p(w[2]), self.p(w[3])];
+            let mut best = 4usize;
+            let mut best_d = -bound;
+            let mut unsure = false;
+            for f in 0..4 {
+                let mut c = p;
+                c[f] = q;
+                let d = orient_det(c[0], c[1], c[2], c[3]);
+                let d = if adjs[f] >> 2 == prev {
+                    f64::INFINITY
+                } else {
+                    d
+                };
+                if d < best_d {
+                    best_d = d;
+                    best = f;
+                }
+                unsure |= d.abs() <= bound;
+            }
+            if best == 4 {
+                if !unsure {
+                    return t;
+                }
+                best = (0..4)
+                    .find(|&f| {
+                        let mut c = p;
+                        c[f] = q;
+                        adjs[f] >> 2 != prev && orient(c[0], c[1], c[2], c[3]) < 0
+                    })
+                    .unwrap_or(4);
+                if best == 4 {
+                    return t;
+                }
+            }
+            prev = t;
+            t = adjs[best] >> 2;
+            self.stats[2] += 1;
+            if self.st.inf_pos(t).is_some() {
+                return t;
+            }
+        }
+        self.walk_stochastic(t, prev, q)
+    }
+
+    /// The remembering stochastic walk (random order of the faces, first separating face).
+    #[cold]
+    #[inline(never)]
+    fn walk_stochastic(&mut self, mut t: u32, mut prev: u32, q: &[f64; 3]) -> u32 {
         'walk: loop {
             let w = self.st.tet(t);
             let r = (self.rng.next_u64() >> 40) as usize;
@@ -310,11 +377,12 @@ impl Delaunay3 {
 
     /// Insert point `qi` (an index into [`Delaunay3::points`]).
     pub fn insert(&mut self, qi: u32) -> Inserted {
-        let q = self.pts[qi as usize];
+        // Read the padded copies only: their cache lines are the ones the walk warms.
+        let q = *self.p(qi);
         let t0 = self.locate(&q);
         if self.st.inf_pos(t0).is_none() {
             for &v in &self.st.tet(t0) {
-                if self.pts[v as usize] == q {
+                if *self.p(v) == q {
                     return Inserted::Duplicate(v);
                 }
             }
@@ -373,8 +441,13 @@ impl Delaunay3 {
         let nb = self.bnd.len();
         self.stats[0] += self.cavity.len() as u64;
         self.stats[1] += nb as u64;
-        self.table.reset(3 * nb / 2);
         let mut first_finite = u32::MAX;
+        // A boundary of nb triangles has nb / 2 + 2 vertices; up to 31 of them (INF is number
+        // 0) fit the 32 x 32 dense map, the common case by far.
+        let dense = nb <= 58;
+        if !dense {
+            self.table.reset(3 * nb / 2);
+        }
         for i in 0..nb {
             let BoundaryFace { w, f, adj } = self.bnd[i];
             let t = if i < self.cavity.len() {
@@ -384,20 +457,27 @@ impl Delaunay3 {
             } else {
                 self.st.alloc(w)
             };
-            if first_finite == u32::MAX && !w.contains(&INF) {
+            if first_finite == u32::MAX && w[0].max(w[1]).max(w[2]).max(w[3]) != INF {
                 first_finite = t;
             }
             let f = f as usize;
             self.st.link(4 * t + f as u32, adj);
-            for &(k, a, b) in &INNER[f] {
-                // The face opposite slot k holds q and the edge of slots a and b.
-                let (x, y) = (w[a as usize], w[b as usize]);
-                let key = (u64::from(x.min(y)) << 32) | u64::from(x.max(y));
-                let e = 4 * t + u32::from(k);
-                if let Some(m) = self.table.mate(key, e) {
-                    self.st.link(e, m);
+            // The boundary entry now names the new tet (its face f is the outer one).
+            self.bnd[i].adj = 4 * t + f as u32;
+            if !dense {
+                for &(k, a, b) in &INNER[f] {
+                    // The face opposite slot k holds q and the edge of slots a and b.
+                    let (x, y) = (w[a as usize], w[b as usize]);
+                    let key = (u64::from(x.min(y)) << 32) | u64::from(x.max(y));
+                    let e = 4 * t + u32::from(k);
+                    if let Some(m) = self.table.mate(key, e) {
+                        self.st.link(e, m);
+                    }
                 }
             }
+        }
+        if dense {
+            self.glue_dense();
         }
         // A cavity may hold more tets than it has boundary faces (3D tet counts are not fixed
         // by the vertex count): the slots left over go to the free list.
@@ -406,14 +486,74 @@ impl Delaunay3 {
         }
         // Reused and killed cavity slots lost their flags when rewritten; the outside tets keep
         // theirs until here.
-        for b in &self.bnd {
-            self.st.unflag(b.adj >> 2);
+        for i in 0..nb {
+            let e = self.bnd[i].adj;
+            self.st.unflag(self.st.mate(e) >> 2);
         }
         self.last = if first_finite != u32::MAX {
             first_finite
         } else {
             self.cavity[0]
         };
+    }
+
+    /// Glue the new tets of a small cavity to each other (HXT's `computeAdjacenciesFast`): the
+    /// boundary vertices get local numbers, and every inner face, seen from its tet as the
+    /// directed edge that follows the new point in the face's outward order, finds its mate
+    /// under the reversed edge. Orientation is consistent over all tets, ghosts included, so
+    /// each face is found exactly once; no hashing, no probing.
+    fn glue_dense(&mut self) {
+        // The local numbers live in the padding lane of each point, whose cache line the
+        // in-sphere tests have just loaded (a separate array costs a miss per vertex); they
+        // carry the insertion count above the low byte, so stale ones need no clearing.
+        let pad = &mut self.pad;
+        let stamp = (self.inserted as u64 + 1) << 8;
+        let map = &mut *self.emap;
+        // Local number 0 is INF; a boundary sphere of nb <= 58 triangles has at most 31 other
+        // vertices.
+        let mut next = stamp | 1;
+        let mut local = |v: u32| -> usize {
+            match pad.get_mut(v as usize) {
+                None => 0,
+                Some(p) => {
+                    let b = p[3].to_bits();
+                    if b & !0xFF == stamp {
+                        (b & 0xFF) as usize
+                    } else {
+                        p[3] = f64::from_bits(next);
+                        next += 1;
+                        (next - 1 - stamp) as usize
+                    }
+                }
+            }
+        };
+        for b in &mut self.bnd {
+            let f = (b.adj & 3) as usize;
+            let t4 = b.adj & !3;
+            let d = &DIRECTED[f];
+            let mut l = [0usize; 4];
+            for &(_, x, _) in d {
+                l[x as usize] = local(b.w[x as usize]);
+            }
+            for &(k, x, y) in d {
+                let (lx, ly) = (l[x as usize], l[y as usize]);
+                map[(lx * 32 + ly) & 1023] = t4 | u32::from(k);
+            }
+            // Keep the local numbers for the second pass in the (now unused) vertex slot f.
+            b.w[f] = (l[0] | l[1] << 8 | l[2] << 16 | l[3] << 24) as u32;
+        }
+        for b in &self.bnd {
+            let f = (b.adj & 3) as usize;
+            let t4 = b.adj & !3;
+            let d = &DIRECTED[f];
+            let c = b.w[f] as usize;
+            let l = [c & 0xFF, (c >> 8) & 0xFF, (c >> 16) & 0xFF, c >> 24];
+            for &(k, x, y) in d {
+                let (lx, ly) = (l[x as usize], l[y as usize]);
+                self.st
+                    .set_mate(t4 | u32::from(k), map[(ly * 32 + lx) & 1023]);
+            }
+        }
     }
 
     /// Checks every topological identity: neighbour symmetry and shared vertex sets, positive
@@ -553,6 +693,34 @@ const INNER: [[(u8, u8, u8); 3]; 4] = [
     [(0, 1, 3), (1, 0, 3), (3, 0, 1)],
     [(0, 1, 2), (1, 0, 2), (2, 0, 1)],
 ];
+
+/// For a new tet whose slot `f` holds the new point: its three other faces, as (slot k of the
+/// face, slots x and y) where (new point, x, y) is face k in its outward order of [`FACE`]. The
+/// tet across that face sees the same edge as (y, x).
+const DIRECTED: [[(u8, u8, u8); 3]; 4] = directed();
+
+const fn directed() -> [[(u8, u8, u8); 3]; 4] {
+    let mut out = [[(0u8, 0u8, 0u8); 3]; 4];
+    let mut f = 0;
+    while f < 4 {
+        let mut n = 0;
+        let mut k = 0;
+        while k < 4 {
+            if k != f {
+                let face = FACE[k];
+                let mut i = 0;
+                while face[i] != f {
+                    i += 1;
+                }
+                out[f][n] = (k as u8, face[(i + 1) % 3] as u8, face[(i + 2) % 3] as u8);
+                n += 1;
+            }
+            k += 1;
+        }
+        f += 1;
+    }
+    out
+}
 
 /// The sorted vertex triple of face `f` of `w`.
 #[inline]
