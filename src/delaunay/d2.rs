@@ -19,9 +19,12 @@ fn points(pts: &[[f64; 2]]) -> Result<Vec<Point2<f64>>> {
         .collect()
 }
 
-/// The constrained Delaunay triangulation of `pts` over their convex hull, with every segment
-/// of `constraints` an edge. Points must be distinct and constraints must not cross.
-pub fn constrained_delaunay(pts: &[[f64; 2]], constraints: &[[u32; 2]]) -> Result<Vec<[u32; 3]>> {
+/// The constrained Delaunay triangulation, bulk loaded; two coincident points or crossing
+/// constraints are internal errors (the mesher never makes them).
+fn build(
+    pts: &[[f64; 2]],
+    constraints: &[[u32; 2]],
+) -> Result<ConstrainedDelaunayTriangulation<Point2<f64>>> {
     let edges = constraints
         .iter()
         .map(|e| [e[0] as usize, e[1] as usize])
@@ -44,6 +47,13 @@ pub fn constrained_delaunay(pts: &[[f64; 2]], constraints: &[[u32; 2]]) -> Resul
             e[0], e[1]
         )));
     }
+    Ok(cdt)
+}
+
+/// The constrained Delaunay triangulation of `pts` over their convex hull, with every segment
+/// of `constraints` an edge. Points must be distinct and constraints must not cross.
+pub fn constrained_delaunay(pts: &[[f64; 2]], constraints: &[[u32; 2]]) -> Result<Vec<[u32; 3]>> {
+    let cdt = build(pts, constraints)?;
     Ok(cdt
         .inner_faces()
         .map(|f| f.vertices().map(|v| v.fix().index() as u32))
@@ -58,28 +68,7 @@ pub fn constrained_delaunay_inside(
     pts: &[[f64; 2]],
     constraints: &[[u32; 2]],
 ) -> Result<Vec<[u32; 3]>> {
-    let edges = constraints
-        .iter()
-        .map(|e| [e[0] as usize, e[1] as usize])
-        .collect();
-    let mut conflict = None;
-    let cdt = ConstrainedDelaunayTriangulation::<Point2<f64>>::try_bulk_load_cdt(
-        points(pts)?,
-        edges,
-        |e| {
-            conflict.get_or_insert(e);
-        },
-    )
-    .map_err(|e| Error::internal(format!("constrained Delaunay: {e:?}")))?;
-    if cdt.num_vertices() != pts.len() {
-        return Err(Error::internal("constrained Delaunay: two points coincide"));
-    }
-    if let Some(e) = conflict {
-        return Err(Error::internal(format!(
-            "constrained Delaunay: constraint {}-{} crosses another",
-            e[0], e[1]
-        )));
-    }
+    let cdt = build(pts, constraints)?;
     let nf = cdt.num_all_faces();
     let mut inside: Vec<Option<bool>> = vec![None; nf];
     let mut queue = std::collections::VecDeque::new();
