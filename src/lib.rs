@@ -275,7 +275,6 @@ fn drop_unused_nodes<const D: usize>(mesh: &mut Mesh<D>) {
 /// The fields of a solved mesh for `.vtu` and `.msh` output: displacement, stress, von Mises
 /// stress, the element error and (when given) the target size at the nodes.
 pub fn solution_data(
-    mesh: &Mesh2,
     problem: &fem::Problem2,
     sol: &fem::Solution,
     est: &estimate::ErrorEstimate,
@@ -301,7 +300,6 @@ pub fn solution_data(
     if let Some(h) = size {
         point_data.push(DataArray::scalar("size", h.to_vec()));
     }
-    let _ = mesh;
     io::MeshData {
         point_data,
         cell_data: vec![
@@ -344,7 +342,6 @@ pub fn adapt_to_dir(
         |step| {
             let k = step.report.step;
             let data = solution_data(
-                step.mesh,
                 &problem.elasticity,
                 step.solution,
                 step.estimate,

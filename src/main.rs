@@ -184,7 +184,6 @@ fn recovery(s: &str) -> Result<estimate::Recovery> {
 
 fn read_problem(path: &Path, common: &Common) -> Result<Problem> {
     let mut p = Problem::read(path)?;
-    p.path = path.to_path_buf();
     if let Some(s) = common.seed {
         p.packing.seed = s;
     }
@@ -345,7 +344,7 @@ fn run(cli: Cli) -> Result<()> {
             let sol = fem::solve(&m, &p.elasticity).map_err(|e| e.context(problem.display()))?;
             let est = estimate::estimate(&m, &p.elasticity.material, &sol, rec)?;
             let s = t.elapsed().as_secs_f64();
-            let data = bubblemesh::solution_data(&m, &p.elasticity, &sol, &est, None);
+            let data = bubblemesh::solution_data(&p.elasticity, &sol, &est, None);
             write_all(&output, &m, &data, WriteOptions::default())?;
             if json {
                 outln!(
@@ -394,7 +393,6 @@ fn run(cli: Cli) -> Result<()> {
                 return Ok(());
             }
             let mut p = Problem::parse(text, Path::new(&format!("demo {name}")))?;
-            p.path = PathBuf::from(format!("demo {name}"));
             if let Some(s) = common.seed {
                 p.packing.seed = s;
             }

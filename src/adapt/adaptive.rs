@@ -6,7 +6,7 @@ use super::sizes::{nodal_sizes, sizes_by_rule, SizeParams};
 use crate::estimate::{self, ErrorEstimate, Recovery};
 use crate::fem::{self, Solution};
 use crate::geometry::Domain2;
-use crate::mesh::quality::element_qs;
+use crate::mesh::quality::element_qualities;
 use crate::mesh::Mesh2;
 use crate::packing::PackingParams;
 use crate::size::{Background, SizeField};
@@ -133,11 +133,8 @@ pub fn adapt_2d(
         let t = Instant::now();
         let est = estimate::estimate(&mesh, &problem.material, &solution, settings.recovery)?;
         let t_est = t.elapsed().as_secs_f64();
-        let qs = element_qs(&mesh);
-        let taus: Vec<f64> = (0..mesh.n_elements())
-            .map(|e| crate::mesh::quality::element_tau(&mesh.element_coords(e)))
-            .collect();
-        let n = qs.len().max(1) as f64;
+        let eq = element_qualities(&mesh);
+        let n = eq.len().max(1) as f64;
         let sr = StepReport {
             step,
             nodes: mesh.nodes.len(),
@@ -147,9 +144,9 @@ pub fn adapt_2d(
             energy_norm: est.energy_norm,
             error_norm: est.error_norm,
             quality: StepQuality {
-                tau_mean: taus.iter().sum::<f64>() / n,
-                q_mean: qs.iter().sum::<f64>() / n,
-                q_min: qs.iter().copied().fold(f64::INFINITY, f64::min),
+                tau_mean: eq.iter().map(|e| e.tau).sum::<f64>() / n,
+                q_mean: eq.iter().map(|e| e.q).sum::<f64>() / n,
+                q_min: eq.iter().map(|e| e.q).fold(f64::INFINITY, f64::min),
             },
             seconds: StepSeconds {
                 pack: out.packing.seconds_seed + out.packing.seconds_relax,

@@ -7,6 +7,7 @@ use std::path::Path;
 
 use super::lines::Lines;
 use super::read_text;
+use super::triangle::index;
 use crate::error::{Error, Result};
 
 /// A polygonal surface: vertices, faces as vertex loops, one marker per face.
@@ -170,17 +171,6 @@ pub fn read_stl(path: &Path) -> Result<SurfaceFile> {
         out.face_markers.push(0);
     }
     Ok(out)
-}
-
-fn index(l: &Lines<'_>, v: i64, base: usize, n: usize) -> Result<usize> {
-    let i = v - base as i64;
-    if i < 0 || i as usize >= n {
-        return Err(l.err(format!(
-            "vertex {v} does not exist (vertices are {base}..={})",
-            n as i64 - 1 + base as i64
-        )));
-    }
-    Ok(i as usize)
 }
 
 /// Reads a TetGen `.poly` file (3D): vertices (or those of the `.node` beside it), facets of

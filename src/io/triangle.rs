@@ -209,7 +209,7 @@ pub fn read_node(path: &Path) -> Result<NodePoints> {
 }
 
 /// Converts a vertex number of the file to a 0-based index, checking its range.
-fn index(l: &Lines<'_>, v: i64, base: usize, n: usize) -> Result<usize> {
+pub(super) fn index(l: &Lines<'_>, v: i64, base: usize, n: usize) -> Result<usize> {
     let i = v - base as i64;
     if i < 0 || i as usize >= n {
         return Err(l.err(format!(

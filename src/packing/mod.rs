@@ -531,7 +531,6 @@ pub fn population_control<const D: usize, G: PackingDomain<D>>(
     // accept candidates inside, far enough from every bubble and from each other
     let tree = KdTree::new(&b.pos);
     let mut added: Vec<([f64; D], f64)> = Vec::new();
-    let mut added_tree_pts: Vec<[f64; D]> = Vec::new();
     for p in cand {
         if !dom.contains(p) {
             continue;
@@ -548,14 +547,13 @@ pub fn population_control<const D: usize, G: PackingDomain<D>>(
             }
         });
         if ok {
-            ok = added_tree_pts.iter().zip(&added).all(|(q, (_, rq))| {
+            ok = added.iter().all(|(q, rq)| {
                 let r0 = r + rq;
                 crate::geometry::dist2(*q, p) >= (0.75 * r0) * (0.75 * r0)
             });
         }
         if ok {
             added.push((p, r));
-            added_tree_pts.push(p);
         }
     }
     let inserted = added.len();
