@@ -1,6 +1,8 @@
 //! Exactness and topology of the 3D Delaunay kernel on random, gridded and cospherical points.
 
-use bubblemesh::delaunay::d3::{build, predicates, tetrahedralize, D3Error, Tetrahedralization};
+use bubblemesh::delaunay::d3::{
+    build, predicates, tetrahedralize, D3Error, Delaunay3, Tetrahedralization,
+};
 use std::collections::HashMap;
 
 fn lcg(s: &mut u64) -> f64 {
@@ -278,4 +280,83 @@ fn same_bytes_whatever_the_thread_count() {
     let one = run(1);
     assert_eq!(one, run(2));
     assert_eq!(one, run(3));
+}
+
+fn sorted_tets(tets: &[[u32; 4]]) -> Vec<[u32; 4]> {
+    let mut v: Vec<[u32; 4]> = tets
+        .iter()
+        .map(|w| {
+            let mut k = *w;
+            k.sort_unstable();
+            k
+        })
+        .collect();
+    v.sort_unstable();
+    v
+}
+
+/// The parallel passes of the large BRIO rounds against one-by-one serial insertion of the same
+/// points in the same order: the Delaunay tetrahedralization of points in general position is
+/// unique, so the tet sets must agree. 300k points give a last round of 262k, postponed points
+/// in every pass and a serial tail, all of which must be exercised here.
+#[test]
+fn parallel_rounds_match_serial_insertion() {
+    let p = random(300_000, 21);
+    let b = build(&p).unwrap();
+    let postponed = b.kernel.stats()[3];
+    assert!(postponed > 20_000, "only {postponed} postponed");
+    b.kernel.sanity_check().unwrap();
+    b.kernel.check_delaunay().unwrap();
+    let pts = b.kernel.points().to_vec();
+    let mut serial = Delaunay3::new(pts, [0, 1, 2, 3]);
+    for i in 4..p.len() as u32 {
+        serial.insert(i);
+    }
+    assert_eq!(serial.stats()[3], 0);
+    assert_eq!(
+        sorted_tets(&serial.finite_tets()),
+        sorted_tets(&b.kernel.finite_tets())
+    );
+}
+
+/// The same bytes on 1, 2 and 3 threads when the parallel passes postpone points and the
+/// regions' pools run side by side.
+#[test]
+fn parallel_rounds_same_bytes_whatever_the_thread_count() {
+    let p = random(200_000, 12);
+    let run = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| tetrahedralize(&p).unwrap())
+    };
+    let one = run(1);
+    assert_eq!(one, run(2));
+    assert_eq!(one, run(3));
+}
+
+/// Duplicates inside a parallel round, and points on a sphere (every one on the hull, so the
+/// regions meet through ghost tets everywhere).
+#[test]
+fn parallel_rounds_with_duplicates_and_on_a_sphere() {
+    let mut p = random(100_000, 5);
+    let copies: Vec<usize> = (0..50).map(|i| i * 1999).collect();
+    for &i in &copies {
+        p.push(p[i]);
+    }
+    let t = tetrahedralize(&p).unwrap();
+    let expect: Vec<[u32; 2]> = copies
+        .iter()
+        .enumerate()
+        .map(|(k, &i)| [(100_000 + k) as u32, i as u32])
+        .collect();
+    assert_eq!(t.duplicates, expect);
+    check_output(&t);
+    let s = sphere(40_000);
+    let b = build(&s).unwrap();
+    assert!(b.kernel.stats()[3] > 0);
+    b.kernel.sanity_check().unwrap();
+    b.kernel.check_delaunay().unwrap();
+    check_output(&tetrahedralize(&s).unwrap());
 }

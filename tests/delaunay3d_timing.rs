@@ -117,7 +117,7 @@ fn work_counts() {
             .map(|_| [lcg(&mut s), lcg(&mut s), lcg(&mut s)])
             .collect();
         let b = bubblemesh::delaunay::d3::build(&p).unwrap();
-        let st = b.kernel.stats;
+        let st = b.kernel.stats();
         println!(
             "n={n} cavity/pt={:.2} bnd/pt={:.2} walk/pt={:.2}",
             st[0] as f64 / n as f64,
@@ -167,8 +167,8 @@ fn sphere_run() {
     let secs = t0.elapsed().as_secs_f64();
     b.kernel.sanity_check().unwrap();
     b.kernel.check_delaunay().unwrap();
-    let st = b.kernel.stats;
-    println!("sphere n={n} tets={} seconds={secs:.3} cavity/pt={:.1} walk/pt={:.1} (sanity and empty-sphere checks passed)", b.kernel.finite_tets().len(), st[0] as f64 / n as f64, st[2] as f64 / n as f64);
+    let st = b.kernel.stats();
+    println!("sphere n={n} tets={} seconds={secs:.3} cavity/pt={:.1} walk/pt={:.1} postponed={} (sanity and empty-sphere checks passed)", b.kernel.finite_tets().len(), st[0] as f64 / n as f64, st[2] as f64 / n as f64, st[3]);
 }
 
 #[test]

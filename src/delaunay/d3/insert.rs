@@ -9,6 +9,7 @@ use super::predicates::{
 };
 use super::sort::SplitMix;
 use super::tet_store::{TetStore, FACE, INF};
+use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
 
 /// Steps of the steepest walk before it turns stochastic (see [`Delaunay3::locate`]).
 const WALK_STEPS: u32 = 1 << 16;
@@ -87,19 +88,169 @@ impl EdgeTable {
     }
 }
 
-/// An incremental Delaunay tetrahedralization of points given once, inserted in any order.
-///
-/// Vertex indices are indices into [`Delaunay3::points`]; the symbolic perturbation ranks
-/// points by these indices, so the result is a function of the point list alone.
-pub struct Delaunay3 {
-    pts: Vec<[f64; 3]>,
-    /// The same points padded to 32 bytes, so that a point never straddles two cache lines:
-    /// the predicates read these. The fourth lane is scratch (the local vertex numbers of
-    /// [`Self::glue_dense`], as bits), never read by a predicate.
-    pad: Vec<[f64; 4]>,
-    /// The tets, ghost tets included.
-    pub(crate) st: TetStore,
-    last: u32,
+/// A point padded to 32 bytes, so that it never straddles two cache lines: the predicates read
+/// these. `mark` is the scratch of [`Scratch::glue_dense`] (local vertex numbers, stamped by the
+/// insertion), and `region` the owner of the vertex in a parallel round; both live in the cache
+/// line that the in-sphere tests have just loaded, where a separate array would cost a miss.
+#[derive(Debug)]
+#[repr(C, align(32))]
+pub(crate) struct PadPoint {
+    pub(crate) c: [f64; 3],
+    pub(crate) mark: AtomicU32,
+    pub(crate) region: AtomicU32,
+}
+
+impl PadPoint {
+    fn new(c: [f64; 3]) -> Self {
+        PadPoint {
+            c,
+            mark: AtomicU32::new(0),
+            region: AtomicU32::new(0),
+        }
+    }
+}
+
+/// What an insertion reads and writes of the tetrahedralization: all of it ([`Whole`], the
+/// serial kernel), or the share of one region of a parallel round (`super::parallel`).
+pub(crate) trait Access {
+    /// Are all finite vertices of `w` this inserter's? Always, in the serial kernel; the walk
+    /// and the cavity of a region stay in the tets this holds for.
+    fn mine(&self, w: &[u32; 4]) -> bool;
+    /// What the walk may do with a tet whose vertex words read `w`. The serial kernel owns
+    /// them all; a region's walk also crosses the tets it shares with others, but stops at the
+    /// tets of another region (see `super::parallel`).
+    fn walk_class(&self, w: &[u32; 4]) -> Walk;
+    /// Room for `extra` more tets.
+    fn room(&self, extra: usize) -> bool;
+    fn p(&self, v: u32) -> &[f64; 3];
+    /// The scratch word of finite vertex `v`, and setting it.
+    fn mark(&self, v: u32) -> u32;
+    fn set_mark(&mut self, v: u32, m: u32);
+    fn tet_flags(&self, t: u32) -> ([u32; 4], u8);
+    fn adjs(&self, t: u32) -> [u32; 4];
+    fn mate(&self, e: u32) -> u32;
+    fn flag_in(&mut self, t: u32);
+    fn flag_out(&mut self, t: u32);
+    fn unflag(&mut self, t: u32);
+    fn set(&mut self, t: u32, w: [u32; 4]);
+    fn set_mate(&mut self, e: u32, to: u32);
+    fn alloc(&mut self, w: [u32; 4]) -> u32;
+    fn kill(&mut self, t: u32);
+
+    #[inline(always)]
+    fn tet(&self, t: u32) -> [u32; 4] {
+        self.tet_flags(t).0
+    }
+
+    #[inline(always)]
+    fn link(&mut self, a: u32, b: u32) {
+        self.set_mate(a, b);
+        self.set_mate(b, a);
+    }
+}
+
+/// The whole tetrahedralization, for the serial kernel.
+pub(crate) struct Whole<'a> {
+    pub(crate) st: &'a mut TetStore,
+    pub(crate) pad: &'a mut [PadPoint],
+}
+
+impl Access for Whole<'_> {
+    #[inline(always)]
+    fn mine(&self, _: &[u32; 4]) -> bool {
+        true
+    }
+    #[inline(always)]
+    fn walk_class(&self, _: &[u32; 4]) -> Walk {
+        Walk::Mine
+    }
+    #[inline(always)]
+    fn room(&self, _: usize) -> bool {
+        true
+    }
+    #[inline(always)]
+    fn p(&self, v: u32) -> &[f64; 3] {
+        &self.pad[v as usize].c
+    }
+    #[inline(always)]
+    fn mark(&self, v: u32) -> u32 {
+        self.pad[v as usize].mark.load(Relaxed)
+    }
+    #[inline(always)]
+    fn set_mark(&mut self, v: u32, m: u32) {
+        *self.pad[v as usize].mark.get_mut() = m;
+    }
+    #[inline(always)]
+    fn tet_flags(&self, t: u32) -> ([u32; 4], u8) {
+        self.st.tet_flags(t)
+    }
+    #[inline(always)]
+    fn adjs(&self, t: u32) -> [u32; 4] {
+        self.st.adjs(t)
+    }
+    #[inline(always)]
+    fn mate(&self, e: u32) -> u32 {
+        self.st.mate(e)
+    }
+    #[inline(always)]
+    fn flag_in(&mut self, t: u32) {
+        self.st.flag_in(t)
+    }
+    #[inline(always)]
+    fn flag_out(&mut self, t: u32) {
+        self.st.flag_out(t)
+    }
+    #[inline(always)]
+    fn unflag(&mut self, t: u32) {
+        self.st.unflag(t)
+    }
+    #[inline(always)]
+    fn set(&mut self, t: u32, w: [u32; 4]) {
+        self.st.set(t, w)
+    }
+    #[inline(always)]
+    fn set_mate(&mut self, e: u32, to: u32) {
+        self.st.set_mate(e, to)
+    }
+    #[inline(always)]
+    fn alloc(&mut self, w: [u32; 4]) -> u32 {
+        self.st.alloc(w)
+    }
+    #[inline(always)]
+    fn kill(&mut self, t: u32) {
+        self.st.kill(t)
+    }
+}
+
+/// A tet as the walk sees it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Walk {
+    /// The inserter's own tet.
+    Mine,
+    /// A tet that no insertion can change now: pass through.
+    Shared,
+    /// Another inserter's tet: stop.
+    Stop,
+}
+
+/// An insertion that a region of a parallel round leaves to the serial pass: its walk or its
+/// cavity reached a tet that is not the region's, or the region ran out of tet slots.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct Postponed;
+
+/// Insertions below this point index may glue through [`Scratch::glue_dense`], whose stamp is
+/// the index plus one in 27 bits above the 5 bits of a local vertex number.
+const DENSE_STAMPS: u32 = (1 << 27) - 1;
+
+#[inline(always)]
+fn is_ghost(w: &[u32; 4]) -> bool {
+    w[0].max(w[1]).max(w[2]).max(w[3]) == INF
+}
+
+/// The working state of one inserter (the serial kernel, or one region of a parallel round):
+/// where its walks start, and the buffers of a cavity.
+pub(crate) struct Scratch {
+    pub(crate) last: u32,
     cavity: Vec<u32>,
     bnd: Vec<BoundaryFace>,
     table: EdgeTable,
@@ -107,12 +258,461 @@ pub struct Delaunay3 {
     /// across them.
     emap: Box<[u32; 1024]>,
     rng: SplitMix,
-    inserted: usize,
+    /// Work counters: cavity tets, boundary faces, walk steps, insertions postponed.
+    pub(crate) stats: [u64; 4],
+}
+
+impl Scratch {
+    pub(crate) fn new(last: u32, seed: u64) -> Self {
+        Scratch {
+            last,
+            cavity: Vec::new(),
+            bnd: Vec::new(),
+            table: EdgeTable::default(),
+            emap: Box::new([0; 1024]),
+            rng: SplitMix(seed),
+            stats: [0; 4],
+        }
+    }
+
+    /// Insert point `qi`, walking from `self.last` (a live tet).
+    pub(crate) fn insert<S: Access>(
+        &mut self,
+        s: &mut S,
+        sf: &StaticFilter,
+        qi: u32,
+    ) -> Result<Inserted, Postponed> {
+        let q = *s.p(qi);
+        let t0 = self.locate(s, sf, &q).ok_or(Postponed)?;
+        let w = s.tet(t0);
+        if !s.mine(&w) {
+            return Err(Postponed);
+        }
+        if !is_ghost(&w) {
+            for v in w {
+                if *s.p(v) == q {
+                    return Ok(Inserted::Duplicate(v));
+                }
+            }
+        }
+        if !self.grow(s, sf, t0, qi, &q)
+            || !s.room(self.bnd.len().saturating_sub(self.cavity.len()))
+        {
+            self.abort(s);
+            return Err(Postponed);
+        }
+        self.fill(s, qi);
+        Ok(Inserted::New)
+    }
+
+    /// Walk from the last tet towards `q`: a finite tet containing it (possibly on its
+    /// boundary), or a ghost tet whose hull face `q` sees strictly. `None` if the walk meets a
+    /// tet of [`Walk::Stop`]; the next walk then starts from the last own tet of this one.
+    ///
+    /// Each step computes the four face orientations at once and leaves through the face `q`
+    /// is farthest beyond (the most negative volume), as HXT's walk prefers: fewer steps than
+    /// a random separating face, and no branch per face. The sign of every step is certain
+    /// (static filter, else exact). Any separating face ends the walk in a Delaunay
+    /// tetrahedralization (Edelsbrunner's acyclicity); after many steps the walk still turns
+    /// stochastic, a guard for non-Delaunay states.
+    pub(crate) fn locate<S: Access>(
+        &mut self,
+        s: &S,
+        sf: &StaticFilter,
+        q: &[f64; 3],
+    ) -> Option<u32> {
+        let mut t = self.last;
+        let mut w = s.tet(t);
+        if let Some(k) = w.iter().position(|&v| v == INF) {
+            if !s.mine(&w) {
+                return None;
+            }
+            t = s.adjs(t)[k] >> 2;
+            w = s.tet(t);
+        }
+        let mut prev = u32::MAX;
+        let bound = sf.orient;
+        let mut own = self.last;
+        for _ in 0..WALK_STEPS {
+            // Before any coordinate is read: another region's tet may read as garbage.
+            match s.walk_class(&w) {
+                Walk::Mine => own = t,
+                Walk::Shared => {}
+                Walk::Stop => {
+                    self.last = own;
+                    return None;
+                }
+            }
+            let adjs = s.adjs(t);
+            let p = [s.p(w[0]), s.p(w[1]), s.p(w[2]), s.p(w[3])];
+            let mut best = 4usize;
+            let mut best_d = -bound;
+            let mut unsure = false;
+            for f in 0..4 {
+                let mut c = p;
+                c[f] = q;
+                let d = orient_det(c[0], c[1], c[2], c[3]);
+                let d = if adjs[f] >> 2 == prev {
+                    f64::INFINITY
+                } else {
+                    d
+                };
+                if d < best_d {
+                    best_d = d;
+                    best = f;
+                }
+                unsure |= d.abs() <= bound;
+            }
+            if best == 4 {
+                if !unsure {
+                    return Some(t);
+                }
+                best = (0..4)
+                    .find(|&f| {
+                        let mut c = p;
+                        c[f] = q;
+                        adjs[f] >> 2 != prev && orient(c[0], c[1], c[2], c[3]) < 0
+                    })
+                    .unwrap_or(4);
+                if best == 4 {
+                    return Some(t);
+                }
+            }
+            prev = t;
+            t = adjs[best] >> 2;
+            self.stats[2] += 1;
+            w = s.tet(t);
+            if is_ghost(&w) {
+                return self.ghost_end(s, &w, t, own);
+            }
+        }
+        self.walk_stochastic(s, sf, t, prev, q, own)
+    }
+
+    /// The end of a walk at ghost `t` (vertex words `w`), `own` the last own tet before it.
+    #[inline(always)]
+    fn ghost_end<S: Access>(&mut self, s: &S, w: &[u32; 4], t: u32, own: u32) -> Option<u32> {
+        if s.walk_class(w) == Walk::Stop {
+            self.last = own;
+            return None;
+        }
+        Some(t)
+    }
+
+    /// The remembering stochastic walk (random order of the faces, first separating face).
+    #[cold]
+    #[inline(never)]
+    fn walk_stochastic<S: Access>(
+        &mut self,
+        s: &S,
+        sf: &StaticFilter,
+        mut t: u32,
+        mut prev: u32,
+        q: &[f64; 3],
+        mut own: u32,
+    ) -> Option<u32> {
+        'walk: loop {
+            let w = s.tet(t);
+            match s.walk_class(&w) {
+                Walk::Mine => own = t,
+                Walk::Shared => {}
+                Walk::Stop => {
+                    self.last = own;
+                    return None;
+                }
+            }
+            let adjs = s.adjs(t);
+            let r = (self.rng.next_u64() >> 40) as usize;
+            for k in 0..4 {
+                let f = (r + k) & 3;
+                let nb = adjs[f] >> 2;
+                if nb == prev {
+                    continue;
+                }
+                let mut c = [s.p(w[0]), s.p(w[1]), s.p(w[2]), s.p(w[3])];
+                c[f] = q;
+                if orient_s(c[0], c[1], c[2], c[3], sf) < 0 {
+                    prev = t;
+                    t = nb;
+                    self.stats[2] += 1;
+                    let wn = s.tet(t);
+                    if is_ghost(&wn) {
+                        return self.ghost_end(s, &wn, t, own);
+                    }
+                    continue 'walk;
+                }
+            }
+            return Some(t);
+        }
+    }
+
+    /// Grow the cavity of `q` from `t0`, listing its tets and its boundary faces. False if the
+    /// cavity reaches a tet that is not [`Access::mine`].
+    fn grow<S: Access>(
+        &mut self,
+        s: &mut S,
+        sf: &StaticFilter,
+        t0: u32,
+        qi: u32,
+        q: &[f64; 3],
+    ) -> bool {
+        self.cavity.clear();
+        self.bnd.clear();
+        s.flag_in(t0);
+        self.cavity.push(t0);
+        // The cavity list is its own queue: a breadth-first search over neighbours.
+        let mut head = 0;
+        while head < self.cavity.len() {
+            let t = self.cavity[head];
+            head += 1;
+            let wt = s.tet(t);
+            let adjs = s.adjs(t);
+            // Load the four neighbours together: their cache misses then overlap.
+            let ws = [
+                s.tet_flags(adjs[0] >> 2),
+                s.tet_flags(adjs[1] >> 2),
+                s.tet_flags(adjs[2] >> 2),
+                s.tet_flags(adjs[3] >> 2),
+            ];
+            for f in 0..4 {
+                let adj = adjs[f];
+                let nt = adj >> 2;
+                // The four neighbours are distinct tets, so the flags loaded above are current.
+                let m = ws[f].1;
+                if m & IN != 0 {
+                    continue;
+                }
+                if m & OUT == 0 {
+                    // Only a region's own tets carry its flags: a shared one is tested each
+                    // time it is met, and must not be in the cavity.
+                    let mine = s.mine(&ws[f].0);
+                    match conflict(s, sf, &ws[f].0, nt, qi, q, mine) {
+                        Some(true) if mine => {
+                            s.flag_in(nt);
+                            self.cavity.push(nt);
+                            continue;
+                        }
+                        Some(false) => {
+                            if mine {
+                                s.flag_out(nt);
+                            }
+                        }
+                        _ => return false,
+                    }
+                }
+                let mut w = wt;
+                w[f] = qi;
+                self.bnd.push(BoundaryFace { w, f: f as u8, adj });
+            }
+        }
+        true
+    }
+
+    /// Undo the flags of a cavity that is not filled.
+    fn abort<S: Access>(&mut self, s: &mut S) {
+        for &t in &self.cavity {
+            s.unflag(t);
+        }
+        for b in &self.bnd {
+            s.unflag(b.adj >> 2);
+        }
+    }
+
+    /// Star the cavity boundary from the new point `qi`: new tets in the old slots first.
+    fn fill<S: Access>(&mut self, s: &mut S, qi: u32) {
+        let nb = self.bnd.len();
+        self.stats[0] += self.cavity.len() as u64;
+        self.stats[1] += nb as u64;
+        let mut first_finite = u32::MAX;
+        // A boundary of nb triangles has nb / 2 + 2 vertices; up to 31 of them (INF is number
+        // 0) fit the 32 x 32 dense map, the common case by far.
+        let dense = nb <= 58 && qi < DENSE_STAMPS;
+        if !dense {
+            self.table.reset(3 * nb / 2);
+        }
+        for i in 0..nb {
+            let BoundaryFace { w, f, adj } = self.bnd[i];
+            let t = if i < self.cavity.len() {
+                let t = self.cavity[i];
+                s.set(t, w);
+                t
+            } else {
+                s.alloc(w)
+            };
+            if first_finite == u32::MAX && !is_ghost(&w) {
+                first_finite = t;
+            }
+            let f = f as usize;
+            s.link(4 * t + f as u32, adj);
+            // The boundary entry now names the new tet (its face f is the outer one).
+            self.bnd[i].adj = 4 * t + f as u32;
+            if !dense {
+                for &(k, a, b) in &INNER[f] {
+                    // The face opposite slot k holds q and the edge of slots a and b.
+                    let (x, y) = (w[a as usize], w[b as usize]);
+                    let key = (u64::from(x.min(y)) << 32) | u64::from(x.max(y));
+                    let e = 4 * t + u32::from(k);
+                    if let Some(m) = self.table.mate(key, e) {
+                        s.link(e, m);
+                    }
+                }
+            }
+        }
+        if dense {
+            self.glue_dense(s, qi);
+        }
+        // A cavity may hold more tets than it has boundary faces (3D tet counts are not fixed
+        // by the vertex count): the slots left over go to the free list.
+        for i in nb..self.cavity.len() {
+            s.kill(self.cavity[i]);
+        }
+        // Reused and killed cavity slots lost their flags when rewritten; the outside tets keep
+        // theirs until here.
+        for i in 0..nb {
+            let e = self.bnd[i].adj;
+            s.unflag(s.mate(e) >> 2);
+        }
+        self.last = if first_finite != u32::MAX {
+            first_finite
+        } else {
+            self.cavity[0]
+        };
+    }
+
+    /// Glue the new tets of a small cavity to each other (HXT's `computeAdjacenciesFast`): the
+    /// boundary vertices get local numbers, and every inner face, seen from its tet as the
+    /// directed edge that follows the new point in the face's outward order, finds its mate
+    /// under the reversed edge. Orientation is consistent over all tets, ghosts included, so
+    /// each face is found exactly once; no hashing, no probing.
+    fn glue_dense<S: Access>(&mut self, s: &mut S, qi: u32) {
+        // The local numbers carry the insertion's stamp above the low 5 bits, so stale ones
+        // need no clearing; every point is inserted (filled) once, so stamps never repeat.
+        let stamp = (qi + 1) << 5;
+        let map = &mut *self.emap;
+        {
+            // Local number 0 is INF; a boundary sphere of nb <= 58 triangles has at most 31
+            // other vertices.
+            let mut next = stamp | 1;
+            let mut local = |v: u32| -> usize {
+                if v == INF {
+                    return 0;
+                }
+                let m = s.mark(v);
+                if m & !31 == stamp {
+                    (m & 31) as usize
+                } else {
+                    s.set_mark(v, next);
+                    next += 1;
+                    (next - 1 - stamp) as usize
+                }
+            };
+            for b in &mut self.bnd {
+                let f = (b.adj & 3) as usize;
+                let t4 = b.adj & !3;
+                let d = &DIRECTED[f];
+                let mut l = [0usize; 4];
+                for &(_, x, _) in d {
+                    l[x as usize] = local(b.w[x as usize]);
+                }
+                for &(k, x, y) in d {
+                    let (lx, ly) = (l[x as usize], l[y as usize]);
+                    map[(lx * 32 + ly) & 1023] = t4 | u32::from(k);
+                }
+                // Keep the local numbers for the second pass in the (now unused) vertex slot f.
+                b.w[f] = (l[0] | l[1] << 8 | l[2] << 16 | l[3] << 24) as u32;
+            }
+        }
+        for b in &self.bnd {
+            let f = (b.adj & 3) as usize;
+            let t4 = b.adj & !3;
+            let d = &DIRECTED[f];
+            let c = b.w[f] as usize;
+            let l = [c & 0xFF, (c >> 8) & 0xFF, (c >> 16) & 0xFF, c >> 24];
+            for &(k, x, y) in d {
+                let (lx, ly) = (l[x as usize], l[y as usize]);
+                s.set_mate(t4 | u32::from(k), map[(ly * 32 + lx) & 1023]);
+            }
+        }
+    }
+}
+
+/// Is vertex `qi` in conflict with tet `t` (inside its perturbed circumsphere)? `w` are the
+/// vertices of `t`, loaded by the caller; `None` when deciding would read a neighbour of a
+/// tet that is not `mine`.
+///
+/// A ghost tet conflicts when `q` sees its hull face strictly; when `q` is on the plane of
+/// that face, exactly when the finite tet behind the face conflicts (geogram's rule: the
+/// limit of the circumsphere as its centre goes to infinity).
+#[inline(always)]
+fn conflict<S: Access>(
+    s: &S,
+    sf: &StaticFilter,
+    w: &[u32; 4],
+    t: u32,
+    qi: u32,
+    q: &[f64; 3],
+    mine: bool,
+) -> Option<bool> {
+    let w = *w;
+    if !is_ghost(&w) {
+        let p = [s.p(w[0]), s.p(w[1]), s.p(w[2]), s.p(w[3])];
+        let r = insphere_s(p[0], p[1], p[2], p[3], q, sf);
+        if r != 0 {
+            return Some(r > 0);
+        }
+        return Some(insphere_perturbed(
+            [p[0], p[1], p[2], p[3], q],
+            [w[0], w[1], w[2], w[3], qi],
+        ));
+    }
+    conflict_ghost(s, w, t, qi, q, mine)
+}
+
+#[cold]
+#[inline(never)]
+fn conflict_ghost<S: Access>(
+    s: &S,
+    w: [u32; 4],
+    t: u32,
+    qi: u32,
+    q: &[f64; 3],
+    mine: bool,
+) -> Option<bool> {
+    let k = w.iter().position(|&v| v == INF).unwrap_or(3);
+    let mut c = [q; 4];
+    for i in 0..4 {
+        if i != k {
+            c[i] = s.p(w[i]);
+        }
+    }
+    match orient(c[0], c[1], c[2], c[3]) {
+        1 => Some(true),
+        -1 => Some(false),
+        _ if !mine => None,
+        _ => {
+            let u = s.tet(s.adjs(t)[k] >> 2);
+            Some(insphere_sos(
+                [s.p(u[0]), s.p(u[1]), s.p(u[2]), s.p(u[3]), q],
+                [u[0], u[1], u[2], u[3], qi],
+            ))
+        }
+    }
+}
+
+/// An incremental Delaunay tetrahedralization of points given once, inserted in any order.
+///
+/// Vertex indices are indices into [`Delaunay3::points`]; the symbolic perturbation ranks
+/// points by these indices, so the result is a function of the point list alone.
+pub struct Delaunay3 {
+    pts: Vec<[f64; 3]>,
+    pub(super) pad: Vec<PadPoint>,
+    /// The tets, ghost tets included.
+    pub(crate) st: TetStore,
+    pub(super) sc: Scratch,
+    pub(super) inserted: usize,
     /// Bounding box of the points and the static filter it gives.
     bbox: ([f64; 3], [f64; 3]),
-    sf: StaticFilter,
-    /// Work counters: cavity tets, boundary faces, walk steps (for profiling and reports).
-    pub stats: [u64; 3],
+    pub(super) sf: StaticFilter,
 }
 
 impl Delaunay3 {
@@ -128,7 +728,9 @@ impl Delaunay3 {
         if o < 0 {
             w.swap(0, 1);
         }
-        let mut st = TetStore::with_capacity(7 * points.len() + 64);
+        // About 6.75 tets per point, and the slack of the parallel rounds' slot pools: room
+        // reserved, not touched, so the array never moves.
+        let mut st = TetStore::with_capacity(8 * points.len() + 8192);
         let t0 = st.alloc(w);
         for f in 0..4 {
             // The ghost on face f: its finite face seen from outside, with INF in slot f.
@@ -166,19 +768,13 @@ impl Delaunay3 {
         let n = points.len();
         let bbox = bounding_box(&points);
         Delaunay3 {
-            pad: points.iter().map(|p| [p[0], p[1], p[2], 0.0]).collect(),
+            pad: points.iter().map(|&c| PadPoint::new(c)).collect(),
             pts: points,
             st,
-            last: t0,
-            cavity: Vec::new(),
-            bnd: Vec::new(),
-            table: EdgeTable::default(),
-            emap: Box::new([0; 1024]),
-            rng: SplitMix(0x5EED ^ n as u64),
+            sc: Scratch::new(t0, 0x5EED ^ n as u64),
             inserted: 4,
             bbox,
             sf: StaticFilter::new(bbox.0, bbox.1),
-            stats: [0; 3],
         }
     }
 
@@ -192,10 +788,16 @@ impl Delaunay3 {
         self.inserted
     }
 
+    /// Work counters: tets removed by cavities, tets created, walk steps, and insertions that a
+    /// parallel pass postponed (each point counted once per pass that postponed it).
+    pub fn stats(&self) -> [u64; 4] {
+        self.sc.stats
+    }
+
     /// Append a point (not yet inserted) and return its index.
     pub fn push_point(&mut self, p: [f64; 3]) -> u32 {
         self.pts.push(p);
-        self.pad.push([p[0], p[1], p[2], 0.0]);
+        self.pad.push(PadPoint::new(p));
         let (mut lo, mut hi) = self.bbox;
         for k in 0..3 {
             lo[k] = lo[k].min(p[k]);
@@ -224,7 +826,7 @@ impl Delaunay3 {
         let mut out = Vec::with_capacity(self.st.slots());
         for t in self.st.live() {
             let w = self.st.tet(t);
-            if w[0].max(w[1]).max(w[2]).max(w[3]) != INF {
+            if !is_ghost(&w) {
                 out.push(w.map(&map));
             }
         }
@@ -233,329 +835,37 @@ impl Delaunay3 {
 
     #[inline(always)]
     fn p(&self, i: u32) -> &[f64; 3] {
-        self.pad[i as usize].first_chunk::<3>().unwrap()
+        &self.pad[i as usize].c
     }
 
-    /// Walk from the last tet towards `q`: a finite tet containing it (possibly on its
-    /// boundary), or a ghost tet whose hull face `q` sees strictly.
-    ///
-    /// Each step computes the four face orientations at once and leaves through the face `q`
-    /// is farthest beyond (the most negative volume), as HXT's walk prefers: fewer steps than
-    /// a random separating face, and no branch per face. The sign of every step is certain
-    /// (static filter, else exact). Any separating face ends the walk in a Delaunay
-    /// tetrahedralization (Edelsbrunner's acyclicity); after many steps the walk still turns
-    /// stochastic, a guard for non-Delaunay states.
-    fn locate(&mut self, q: &[f64; 3]) -> u32 {
-        let mut t = self.last;
-        if self.st.is_dead(t) {
-            t = self.st.live().next().expect("empty store");
+    /// The serial kernel's view of the whole tetrahedralization and its scratch.
+    pub(super) fn whole(&mut self) -> (Whole<'_>, &mut Scratch, &StaticFilter) {
+        if self.st.is_dead(self.sc.last) {
+            // Flips of the boundary recovery may have deleted it.
+            self.sc.last = self.st.live().next().expect("empty store");
         }
-        if let Some(k) = self.st.inf_pos(t) {
-            t = self.st.adj(t, k) >> 2;
-        }
-        let mut prev = u32::MAX;
-        let bound = self.sf.orient;
-        for _ in 0..WALK_STEPS {
-            let w = self.st.tet(t);
-            let adjs = self.st.adjs(t);
-            let p = [self.p(w[0]), self.p(w[1]), self.p(w[2]), self.p(w[3])];
-            let mut best = 4usize;
-            let mut best_d = -bound;
-            let mut unsure = false;
-            for f in 0..4 {
-                let mut c = p;
-                c[f] = q;
-                let d = orient_det(c[0], c[1], c[2], c[3]);
-                let d = if adjs[f] >> 2 == prev {
-                    f64::INFINITY
-                } else {
-                    d
-                };
-                if d < best_d {
-                    best_d = d;
-                    best = f;
-                }
-                unsure |= d.abs() <= bound;
-            }
-            if best == 4 {
-                if !unsure {
-                    return t;
-                }
-                best = (0..4)
-                    .find(|&f| {
-                        let mut c = p;
-                        c[f] = q;
-                        adjs[f] >> 2 != prev && orient(c[0], c[1], c[2], c[3]) < 0
-                    })
-                    .unwrap_or(4);
-                if best == 4 {
-                    return t;
-                }
-            }
-            prev = t;
-            t = adjs[best] >> 2;
-            self.stats[2] += 1;
-            if self.st.inf_pos(t).is_some() {
-                return t;
-            }
-        }
-        self.walk_stochastic(t, prev, q)
-    }
-
-    /// The remembering stochastic walk (random order of the faces, first separating face).
-    #[cold]
-    #[inline(never)]
-    fn walk_stochastic(&mut self, mut t: u32, mut prev: u32, q: &[f64; 3]) -> u32 {
-        'walk: loop {
-            let w = self.st.tet(t);
-            let r = (self.rng.next_u64() >> 40) as usize;
-            for k in 0..4 {
-                let f = (r + k) & 3;
-                let nb = self.st.adj(t, f) >> 2;
-                if nb == prev {
-                    continue;
-                }
-                let mut c = [self.p(w[0]), self.p(w[1]), self.p(w[2]), self.p(w[3])];
-                c[f] = q;
-                if orient_s(c[0], c[1], c[2], c[3], &self.sf) < 0 {
-                    prev = t;
-                    t = nb;
-                    self.stats[2] += 1;
-                    if self.st.inf_pos(t).is_some() {
-                        return t;
-                    }
-                    continue 'walk;
-                }
-            }
-            return t;
-        }
-    }
-
-    /// Is vertex `qi` in conflict with tet `t` (inside its perturbed circumsphere)?
-    ///
-    /// A ghost tet conflicts when `q` sees its hull face strictly; when `q` is on the plane of
-    /// that face, exactly when the finite tet behind the face conflicts (geogram's rule: the
-    /// limit of the circumsphere as its centre goes to infinity).
-    /// `w` are the vertices of `t`, loaded by the caller.
-    #[inline(always)]
-    fn conflict_w(&self, w: &[u32; 4], t: u32, qi: u32, q: &[f64; 3]) -> bool {
-        let w = *w;
-        if w[0].max(w[1]).max(w[2]).max(w[3]) != INF {
-            let p = [self.p(w[0]), self.p(w[1]), self.p(w[2]), self.p(w[3])];
-            let s = insphere_s(p[0], p[1], p[2], p[3], q, &self.sf);
-            if s != 0 {
-                return s > 0;
-            }
-            return insphere_perturbed([p[0], p[1], p[2], p[3], q], [w[0], w[1], w[2], w[3], qi]);
-        }
-        self.conflict_ghost(w, t, qi, q)
-    }
-
-    #[cold]
-    #[inline(never)]
-    fn conflict_ghost(&self, w: [u32; 4], t: u32, qi: u32, q: &[f64; 3]) -> bool {
-        let k = w.iter().position(|&v| v == INF).unwrap_or(3);
-        let mut c = [q; 4];
-        for i in 0..4 {
-            if i != k {
-                c[i] = self.p(w[i]);
-            }
-        }
-        match orient(c[0], c[1], c[2], c[3]) {
-            1 => true,
-            -1 => false,
-            _ => {
-                let t2 = self.st.adj(t, k) >> 2;
-                let u = self.st.tet(t2);
-                insphere_sos(
-                    [self.p(u[0]), self.p(u[1]), self.p(u[2]), self.p(u[3]), q],
-                    [u[0], u[1], u[2], u[3], qi],
-                )
-            }
-        }
+        (
+            Whole {
+                st: &mut self.st,
+                pad: &mut self.pad,
+            },
+            &mut self.sc,
+            &self.sf,
+        )
     }
 
     /// Insert point `qi` (an index into [`Delaunay3::points`]).
     pub fn insert(&mut self, qi: u32) -> Inserted {
-        // Read the padded copies only: their cache lines are the ones the walk warms.
-        let q = *self.p(qi);
-        let t0 = self.locate(&q);
-        if self.st.inf_pos(t0).is_none() {
-            for &v in &self.st.tet(t0) {
-                if *self.p(v) == q {
-                    return Inserted::Duplicate(v);
-                }
-            }
+        let (mut s, sc, sf) = self.whole();
+        // The whole tetrahedralization is the serial kernel's: nothing is ever postponed.
+        let r = sc
+            .insert(&mut s, sf, qi)
+            .expect("the serial kernel owns every tet");
+        if r == Inserted::New {
+            self.inserted += 1;
         }
-        self.grow(t0, qi, &q);
-        self.fill();
-        self.inserted += 1;
-        Inserted::New
+        r
     }
-
-    /// Grow the cavity of `q` from `t0`, listing its tets and its boundary faces.
-    fn grow(&mut self, t0: u32, qi: u32, q: &[f64; 3]) {
-        self.cavity.clear();
-        self.bnd.clear();
-        self.st.flag_in(t0);
-        self.cavity.push(t0);
-        // The cavity list is its own queue: a breadth-first search over neighbours.
-        let mut head = 0;
-        while head < self.cavity.len() {
-            let t = self.cavity[head];
-            head += 1;
-            let wt = self.st.tet(t);
-            let adjs = self.st.adjs(t);
-            // Load the four neighbours together: their cache misses then overlap.
-            let ws = [
-                self.st.tet_flags(adjs[0] >> 2),
-                self.st.tet_flags(adjs[1] >> 2),
-                self.st.tet_flags(adjs[2] >> 2),
-                self.st.tet_flags(adjs[3] >> 2),
-            ];
-            for f in 0..4 {
-                let adj = adjs[f];
-                let nt = adj >> 2;
-                // The four neighbours are distinct tets, so the flags loaded above are current.
-                let m = ws[f].1;
-                if m & IN != 0 {
-                    continue;
-                }
-                if m & OUT == 0 {
-                    if self.conflict_w(&ws[f].0, nt, qi, q) {
-                        self.st.flag_in(nt);
-                        self.cavity.push(nt);
-                        continue;
-                    }
-                    self.st.flag_out(nt);
-                }
-                let mut w = wt;
-                w[f] = qi;
-                self.bnd.push(BoundaryFace { w, f: f as u8, adj });
-            }
-        }
-    }
-
-    /// Star the cavity boundary from the new point: new tets in the old slots first.
-    fn fill(&mut self) {
-        let nb = self.bnd.len();
-        self.stats[0] += self.cavity.len() as u64;
-        self.stats[1] += nb as u64;
-        let mut first_finite = u32::MAX;
-        // A boundary of nb triangles has nb / 2 + 2 vertices; up to 31 of them (INF is number
-        // 0) fit the 32 x 32 dense map, the common case by far.
-        let dense = nb <= 58;
-        if !dense {
-            self.table.reset(3 * nb / 2);
-        }
-        for i in 0..nb {
-            let BoundaryFace { w, f, adj } = self.bnd[i];
-            let t = if i < self.cavity.len() {
-                let t = self.cavity[i];
-                self.st.set(t, w);
-                t
-            } else {
-                self.st.alloc(w)
-            };
-            if first_finite == u32::MAX && w[0].max(w[1]).max(w[2]).max(w[3]) != INF {
-                first_finite = t;
-            }
-            let f = f as usize;
-            self.st.link(4 * t + f as u32, adj);
-            // The boundary entry now names the new tet (its face f is the outer one).
-            self.bnd[i].adj = 4 * t + f as u32;
-            if !dense {
-                for &(k, a, b) in &INNER[f] {
-                    // The face opposite slot k holds q and the edge of slots a and b.
-                    let (x, y) = (w[a as usize], w[b as usize]);
-                    let key = (u64::from(x.min(y)) << 32) | u64::from(x.max(y));
-                    let e = 4 * t + u32::from(k);
-                    if let Some(m) = self.table.mate(key, e) {
-                        self.st.link(e, m);
-                    }
-                }
-            }
-        }
-        if dense {
-            self.glue_dense();
-        }
-        // A cavity may hold more tets than it has boundary faces (3D tet counts are not fixed
-        // by the vertex count): the slots left over go to the free list.
-        for i in nb..self.cavity.len() {
-            self.st.kill(self.cavity[i]);
-        }
-        // Reused and killed cavity slots lost their flags when rewritten; the outside tets keep
-        // theirs until here.
-        for i in 0..nb {
-            let e = self.bnd[i].adj;
-            self.st.unflag(self.st.mate(e) >> 2);
-        }
-        self.last = if first_finite != u32::MAX {
-            first_finite
-        } else {
-            self.cavity[0]
-        };
-    }
-
-    /// Glue the new tets of a small cavity to each other (HXT's `computeAdjacenciesFast`): the
-    /// boundary vertices get local numbers, and every inner face, seen from its tet as the
-    /// directed edge that follows the new point in the face's outward order, finds its mate
-    /// under the reversed edge. Orientation is consistent over all tets, ghosts included, so
-    /// each face is found exactly once; no hashing, no probing.
-    fn glue_dense(&mut self) {
-        // The local numbers live in the padding lane of each point, whose cache line the
-        // in-sphere tests have just loaded (a separate array costs a miss per vertex); they
-        // carry the insertion count above the low byte, so stale ones need no clearing.
-        let pad = &mut self.pad;
-        let stamp = (self.inserted as u64 + 1) << 8;
-        let map = &mut *self.emap;
-        // Local number 0 is INF; a boundary sphere of nb <= 58 triangles has at most 31 other
-        // vertices.
-        let mut next = stamp | 1;
-        let mut local = |v: u32| -> usize {
-            match pad.get_mut(v as usize) {
-                None => 0,
-                Some(p) => {
-                    let b = p[3].to_bits();
-                    if b & !0xFF == stamp {
-                        (b & 0xFF) as usize
-                    } else {
-                        p[3] = f64::from_bits(next);
-                        next += 1;
-                        (next - 1 - stamp) as usize
-                    }
-                }
-            }
-        };
-        for b in &mut self.bnd {
-            let f = (b.adj & 3) as usize;
-            let t4 = b.adj & !3;
-            let d = &DIRECTED[f];
-            let mut l = [0usize; 4];
-            for &(_, x, _) in d {
-                l[x as usize] = local(b.w[x as usize]);
-            }
-            for &(k, x, y) in d {
-                let (lx, ly) = (l[x as usize], l[y as usize]);
-                map[(lx * 32 + ly) & 1023] = t4 | u32::from(k);
-            }
-            // Keep the local numbers for the second pass in the (now unused) vertex slot f.
-            b.w[f] = (l[0] | l[1] << 8 | l[2] << 16 | l[3] << 24) as u32;
-        }
-        for b in &self.bnd {
-            let f = (b.adj & 3) as usize;
-            let t4 = b.adj & !3;
-            let d = &DIRECTED[f];
-            let c = b.w[f] as usize;
-            let l = [c & 0xFF, (c >> 8) & 0xFF, (c >> 16) & 0xFF, c >> 24];
-            for &(k, x, y) in d {
-                let (lx, ly) = (l[x as usize], l[y as usize]);
-                self.st
-                    .set_mate(t4 | u32::from(k), map[(ly * 32 + lx) & 1023]);
-            }
-        }
-    }
-
     /// Checks every topological identity: neighbour symmetry and shared vertex sets, positive
     /// orientation of finite tets, one vertex at infinity per ghost, a convex hull, and Euler's
     /// formula V - E + F - T = 1 for the finite complex (a ball).
@@ -751,8 +1061,8 @@ mod tests {
             if let Err(e) = d.sanity_check() {
                 panic!(
                     "after {i}: {e}, cavity {} bnd {}",
-                    d.cavity.len(),
-                    d.bnd.len()
+                    d.sc.cavity.len(),
+                    d.sc.bnd.len()
                 );
             }
         }

@@ -8,7 +8,8 @@
 //! reported in [`Tetrahedralization::duplicates`].
 //!
 //! Layout: [`tet_store`] (topology only), [`predicates`] (the only caller of `robust`),
-//! [`sort`] (BRIO/Hilbert order), [`insert`] (the kernel), [`recover`] (conforming boundary and
+//! [`sort`] (BRIO/Hilbert order), [`insert`] (the kernel), `parallel` (the rounds inserted by
+//! regions in parallel), [`recover`] (conforming boundary and
 //! the sliver flips), [`sliver`] (dihedral angles and counts).
 //!
 //! References: Bowyer (1981) and Watson (1981) for the insertion; Marot, Pellerin and Remacle,
@@ -18,9 +19,11 @@
 //! for the termination of the visibility walk in a Delaunay tetrahedralization.
 //!
 //! Limits: at most 2^31 - 3 points (vertex slots keep a flag bit) and 2^30 tet slots (the `4 * tet + face` encoding in a
-//! `u32`), about 150 million points. Serial: one core.
+//! `u32`), about 150 million points. The large BRIO rounds are inserted in parallel by regions
+//! along the Hilbert curve, with the same result on any number of threads.
 
 pub mod insert;
+mod parallel;
 pub mod predicates;
 pub mod recover;
 pub mod sliver;
@@ -110,7 +113,8 @@ const BRIO_SEED: u64 = 0x0B0B_B1E5;
 pub struct Built {
     /// The kernel; its points are the input points in insertion order.
     pub kernel: Delaunay3,
-    /// `input[i]` is the input index of internal vertex `i`.
+    /// `input[i]` is the input index of internal vertex `i` (of a kept vertex, the first input
+    /// index among its copies).
     pub input: Vec<u32>,
     /// `[duplicate, kept]` pairs, as input indices.
     pub duplicates: Vec<[u32; 2]>,
@@ -136,21 +140,43 @@ pub fn build(points: &[[f64; 3]]) -> Result<Built, D3Error> {
     }
     // BRIO rather than one Hilbert sweep: measured 15-20 % faster on 10^6 random points, and
     // it keeps the expected-case guarantees of randomized insertion.
-    let order = sort::brio_order(points, BRIO_SEED);
+    let brio = sort::brio_rounds(points, BRIO_SEED);
+    let order = brio.order;
     let pts: Vec<[f64; 3]> = order.iter().map(|&i| points[i as usize]).collect();
     let first = first_tet(&pts).ok_or(D3Error::AllCoplanar)?;
     let mut kernel = Delaunay3::new(pts, first);
-    let mut duplicates = Vec::new();
     let mut merged = Vec::new();
-    for i in 0..n as u32 {
-        if first.contains(&i) {
+    for w in brio.ends.windows(2) {
+        if w[1] - w[0] >= parallel::MIN_ROUND {
+            parallel::insert_round(&mut kernel, w[0]..w[1], &brio.keys, &first, &mut merged);
             continue;
         }
-        if let Inserted::Duplicate(v) = kernel.insert(i) {
-            duplicates.push([order[i as usize], order[v as usize]]);
-            merged.push((i, v));
+        for i in w[0] as u32..w[1] as u32 {
+            if first.contains(&i) {
+                continue;
+            }
+            if let Inserted::Duplicate(v) = kernel.insert(i) {
+                merged.push((i, v));
+            }
         }
     }
+    // A point that BRIO inserts before an earlier copy of it is the one kept: name every kept
+    // vertex by the first input index of its copies, as the contract says.
+    let mut input = order.clone();
+    for &(i, v) in &merged {
+        input[v as usize] = input[v as usize].min(order[i as usize]);
+    }
+    let mut duplicates: Vec<[u32; 2]> = Vec::with_capacity(merged.len());
+    for &(i, v) in &merged {
+        let first = input[v as usize];
+        for copy in [order[i as usize], order[v as usize]] {
+            if copy != first {
+                duplicates.push([copy, first]);
+            }
+        }
+    }
+    duplicates.sort_unstable();
+    duplicates.dedup();
     // One scatter pass after the insertions, not a random write per insertion in between.
     let mut vertex_of_input = vec![u32::MAX; n];
     for (i, &o) in order.iter().enumerate() {
@@ -159,10 +185,9 @@ pub fn build(points: &[[f64; 3]]) -> Result<Built, D3Error> {
     for (i, v) in merged {
         vertex_of_input[order[i as usize] as usize] = v;
     }
-    duplicates.sort_unstable();
     Ok(Built {
         kernel,
-        input: order,
+        input,
         duplicates,
         vertex_of_input,
     })

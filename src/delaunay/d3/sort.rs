@@ -110,6 +110,17 @@ fn hilbert_keys4(mut x: [[u32; 4]; 3]) -> [u64; 4] {
 
 /// Hilbert keys of all points, quantized in their common bounding box.
 fn keys(points: &[[f64; 3]]) -> Vec<u64> {
+    keys_in(points, 0.0)
+}
+
+/// Hilbert keys on another curve: the cube of the bounding box is doubled and shifted down by
+/// `shift` times its side, so the curve's cells, and the borders of runs along it, fall
+/// elsewhere (a parallel pass after the first, as HXT moves its partitions).
+pub(crate) fn shifted_keys(points: &[[f64; 3]], shift: f64) -> Vec<u64> {
+    keys_in(points, shift)
+}
+
+fn keys_in(points: &[[f64; 3]], shift: f64) -> Vec<u64> {
     let mut lo = [f64::INFINITY; 3];
     let mut hi = [f64::NEG_INFINITY; 3];
     for p in points {
@@ -119,7 +130,11 @@ fn keys(points: &[[f64; 3]]) -> Vec<u64> {
         }
     }
     // One scale for all axes keeps the curve's cells cubic.
-    let ext = (0..3).map(|k| hi[k] - lo[k]).fold(0.0f64, f64::max);
+    let mut ext = (0..3).map(|k| hi[k] - lo[k]).fold(0.0f64, f64::max);
+    if shift != 0.0 {
+        lo = lo.map(|l| l - shift * ext);
+        ext *= 2.0;
+    }
     let scale = if ext > 0.0 {
         ((1u64 << BITS) - 1) as f64 / ext
     } else {
@@ -150,9 +165,24 @@ pub fn hilbert_order(points: &[[f64; 3]]) -> Vec<u32> {
     pairs.into_iter().map(|p| p.1).collect()
 }
 
-/// Indices of `points` in BRIO order: a seeded shuffle cut into rounds of doubling size (the
-/// last round holds half the points), each round sorted along the Hilbert curve.
+/// Indices of `points` in BRIO order: a seeded shuffle cut into rounds growing eightfold (the
+/// last round holds seven eighths of the points), each round sorted along the Hilbert curve.
 pub fn brio_order(points: &[[f64; 3]], seed: u64) -> Vec<u32> {
+    brio_rounds(points, seed).order
+}
+
+/// A BRIO order with its rounds and the Hilbert keys it sorted by.
+pub struct Brio {
+    /// Indices of the points in insertion order.
+    pub order: Vec<u32>,
+    /// Round `r` is `order[ends[r]..ends[r + 1]]`; `ends` starts at 0 and ends at n.
+    pub ends: Vec<usize>,
+    /// `keys[i]`: the Hilbert key of point `order[i]`, ascending within each round.
+    pub keys: Vec<u64>,
+}
+
+/// [`brio_order`], keeping the rounds and the keys.
+pub fn brio_rounds(points: &[[f64; 3]], seed: u64) -> Brio {
     let n = points.len();
     let keys = keys(points);
     let mut idx: Vec<u32> = (0..n as u32).collect();
@@ -169,6 +199,7 @@ pub fn brio_order(points: &[[f64; 3]], seed: u64) -> Vec<u32> {
     }
     ends.push(0);
     ends.reverse();
+    let mut sorted = vec![0u64; n];
     for w in ends.windows(2) {
         // Sorting (key, index) pairs in place beats sorting indices by a key looked up at
         // every comparison: no random access during the sort.
@@ -177,11 +208,20 @@ pub fn brio_order(points: &[[f64; 3]], seed: u64) -> Vec<u32> {
             .map(|&i| (keys[i as usize], i))
             .collect();
         pairs.par_sort_unstable();
-        for (d, p) in idx[w[0]..w[1]].iter_mut().zip(&pairs) {
+        for ((d, k), p) in idx[w[0]..w[1]]
+            .iter_mut()
+            .zip(&mut sorted[w[0]..w[1]])
+            .zip(&pairs)
+        {
             *d = p.1;
+            *k = p.0;
         }
     }
-    idx
+    Brio {
+        order: idx,
+        ends,
+        keys: sorted,
+    }
 }
 
 #[cfg(test)]

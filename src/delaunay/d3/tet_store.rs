@@ -11,6 +11,9 @@
 //!   free list; a tet index is valid until the tet is deleted by an insertion or a flip.
 //! - The top bits of the first two vertex slots are the two flags of a cavity search (in, out),
 //!   so that testing a tet costs one cache line, not two; vertex indices are 31-bit.
+//! - The words are relaxed atomics, so that the regions of a parallel round (`super::parallel`)
+//!   can share the array in safe code: on x86 and ARM a relaxed load or store is a plain one,
+//!   and a `&mut` store reads and writes them as plain words.
 
 /// The vertex at infinity (larger than any point index).
 pub const INF: u32 = 0x7FFF_FFFF;
@@ -23,13 +26,34 @@ const FLAG: u32 = 0x8000_0000;
 /// Vertex positions of face `f` (opposite vertex `f`), ordered so the normal points outwards.
 pub const FACE: [[usize; 3]; 4] = [[1, 2, 3], [0, 3, 2], [0, 1, 3], [0, 2, 1]];
 
+use rayon::prelude::*;
+use std::sync::atomic::{AtomicU32, Ordering::Relaxed};
+
 /// The flat tet array with its free list: eight `u32` per tet, the four vertices then the four
 /// encoded neighbours, so that one cache line holds two whole tets (a cavity search touches
 /// both the vertices and the neighbours of every tet it visits).
-#[derive(Clone, Debug, Default)]
+#[derive(Debug, Default)]
 pub struct TetStore {
-    d: Vec<[u32; 8]>,
+    d: Vec<[AtomicU32; 8]>,
     free: Vec<u32>,
+}
+
+impl Clone for TetStore {
+    fn clone(&self) -> Self {
+        TetStore {
+            d: self
+                .d
+                .iter()
+                .map(|s| slot(s.each_ref().map(|w| w.load(Relaxed))))
+                .collect(),
+            free: self.free.clone(),
+        }
+    }
+}
+
+#[inline(always)]
+fn slot(w: [u32; 8]) -> [AtomicU32; 8] {
+    w.map(AtomicU32::new)
 }
 
 impl TetStore {
@@ -48,17 +72,32 @@ impl TetStore {
         self.d.len()
     }
 
+    #[inline(always)]
+    fn load(&self, t: u32, i: usize) -> u32 {
+        self.d[t as usize][i].load(Relaxed)
+    }
+
+    #[inline(always)]
+    fn word(&mut self, t: u32, i: usize) -> &mut u32 {
+        self.d[t as usize][i].get_mut()
+    }
+
     /// The four vertices of tet `t`.
     #[inline(always)]
     pub fn tet(&self, t: u32) -> [u32; 4] {
-        let s = &self.d[t as usize];
-        [s[0] & VMASK, s[1] & VMASK, s[2], s[3]]
+        self.tet_flags(t).0
     }
 
     /// The vertices of `t` and its search flags (bit 0: in, bit 1: out), from one load.
     #[inline(always)]
     pub(crate) fn tet_flags(&self, t: u32) -> ([u32; 4], u8) {
         let s = &self.d[t as usize];
+        let s = [
+            s[0].load(Relaxed),
+            s[1].load(Relaxed),
+            s[2].load(Relaxed),
+            s[3].load(Relaxed),
+        ];
         let f = ((s[0] >> 31) | ((s[1] >> 31) << 1)) as u8;
         ([s[0] & VMASK, s[1] & VMASK, s[2], s[3]], f)
     }
@@ -66,34 +105,38 @@ impl TetStore {
     /// Set the "in" flag of `t` (cleared by [`Self::set`] and [`Self::kill`]).
     #[inline(always)]
     pub(crate) fn flag_in(&mut self, t: u32) {
-        self.d[t as usize][0] |= FLAG;
+        *self.word(t, 0) |= FLAG;
     }
 
     /// Set the "out" flag of `t`.
     #[inline(always)]
     pub(crate) fn flag_out(&mut self, t: u32) {
-        self.d[t as usize][1] |= FLAG;
+        *self.word(t, 1) |= FLAG;
     }
 
     /// Clear both flags of `t`.
     #[inline(always)]
     pub(crate) fn unflag(&mut self, t: u32) {
-        let s = &mut self.d[t as usize];
-        s[0] &= VMASK;
-        s[1] &= VMASK;
+        *self.word(t, 0) &= VMASK;
+        *self.word(t, 1) &= VMASK;
     }
 
     /// The four encoded neighbours of tet `t`.
     #[inline(always)]
     pub fn adjs(&self, t: u32) -> [u32; 4] {
         let s = &self.d[t as usize];
-        [s[4], s[5], s[6], s[7]]
+        [
+            s[4].load(Relaxed),
+            s[5].load(Relaxed),
+            s[6].load(Relaxed),
+            s[7].load(Relaxed),
+        ]
     }
 
     /// Has tet `t` been deleted?
     #[inline(always)]
     pub fn is_dead(&self, t: u32) -> bool {
-        self.d[t as usize][0] & VMASK == DEAD
+        self.load(t, 0) & VMASK == DEAD
     }
 
     /// Position of the vertex at infinity in tet `t`, if it is a ghost tet.
@@ -105,19 +148,19 @@ impl TetStore {
     /// Encoded neighbour across face `f` of `t`.
     #[inline(always)]
     pub fn adj(&self, t: u32, f: usize) -> u32 {
-        self.d[t as usize][4 + (f & 3)]
+        self.load(t, 4 + (f & 3))
     }
 
     /// The encoded face that encoded face `e` is glued to.
     #[inline(always)]
     pub fn mate(&self, e: u32) -> u32 {
-        self.d[(e >> 2) as usize][4 + (e & 3) as usize]
+        self.load(e >> 2, 4 + (e & 3) as usize)
     }
 
     /// Set the neighbour of encoded face `e` only (one side of a gluing).
     #[inline(always)]
     pub fn set_mate(&mut self, e: u32, to: u32) {
-        self.d[(e >> 2) as usize][4 + (e & 3) as usize] = to;
+        *self.word(e >> 2, 4 + (e & 3) as usize) = to;
     }
 
     /// Make `a` and `b` (encoded faces) neighbours of each other.
@@ -135,7 +178,7 @@ impl TetStore {
             t
         } else {
             let t = self.slots() as u32;
-            self.d.push([
+            self.d.push(slot([
                 w[0],
                 w[1],
                 w[2],
@@ -144,7 +187,7 @@ impl TetStore {
                 u32::MAX,
                 u32::MAX,
                 u32::MAX,
-            ]);
+            ]));
             t
         }
     }
@@ -152,18 +195,84 @@ impl TetStore {
     /// Overwrite the vertices of tet `t`.
     #[inline(always)]
     pub fn set(&mut self, t: u32, w: [u32; 4]) {
-        self.d[t as usize][..4].copy_from_slice(&w);
+        for (d, v) in self.d[t as usize][..4].iter_mut().zip(w) {
+            *d.get_mut() = v;
+        }
     }
 
     /// Delete tet `t` (its slot goes to the free list).
     #[inline]
     pub fn kill(&mut self, t: u32) {
-        self.d[t as usize][0] = DEAD;
+        *self.word(t, 0) = DEAD;
         self.free.push(t);
     }
 
     /// Indices of the live tets, in slot order.
     pub fn live(&self) -> impl Iterator<Item = u32> + '_ {
         (0..self.slots() as u32).filter(move |&t| !self.is_dead(t))
+    }
+
+    /// Append `n` deleted slots, on no free list, and return the first: the pool that one region
+    /// of a parallel round allocates from.
+    pub(crate) fn append_dead(&mut self, n: usize) -> u32 {
+        let t = self.slots() as u32;
+        let dead = [DEAD, 0, 0, 0, u32::MAX, u32::MAX, u32::MAX, u32::MAX];
+        // In parallel: the first touch of these pages is most of the cost.
+        self.d
+            .par_extend((0..n).into_par_iter().map(|_| slot(dead)));
+        t
+    }
+
+    /// Put deleted slots on the free list (the last one is reused first).
+    pub(crate) fn free_extend(&mut self, slots: impl IntoIterator<Item = u32>) {
+        self.free.extend(slots);
+    }
+
+    // The shared writes of a parallel round: each region writes only the words of the tets it
+    // owns and, on a tet shared with other regions, only the neighbour word of the face it
+    // glues (`super::parallel` says why no two regions meet on a word).
+
+    #[inline(always)]
+    fn store(&self, t: u32, i: usize, v: u32) {
+        self.d[t as usize][i].store(v, Relaxed);
+    }
+
+    #[inline(always)]
+    pub(crate) fn shared_flag_in(&self, t: u32) {
+        self.store(t, 0, self.load(t, 0) | FLAG);
+    }
+
+    #[inline(always)]
+    pub(crate) fn shared_flag_out(&self, t: u32) {
+        self.store(t, 1, self.load(t, 1) | FLAG);
+    }
+
+    /// Clears the flags of `t`, writing only if one is set: a tet that no region may flag (one
+    /// shared between regions) is then only read.
+    #[inline(always)]
+    pub(crate) fn shared_unflag(&self, t: u32) {
+        let (a, b) = (self.load(t, 0), self.load(t, 1));
+        if (a | b) & FLAG != 0 {
+            self.store(t, 0, a & VMASK);
+            self.store(t, 1, b & VMASK);
+        }
+    }
+
+    #[inline(always)]
+    pub(crate) fn shared_set(&self, t: u32, w: [u32; 4]) {
+        for (i, v) in w.into_iter().enumerate() {
+            self.store(t, i, v);
+        }
+    }
+
+    #[inline(always)]
+    pub(crate) fn shared_set_mate(&self, e: u32, to: u32) {
+        self.store(e >> 2, 4 + (e & 3) as usize, to);
+    }
+
+    /// Mark `t` deleted; the caller keeps the slot on its own free list.
+    #[inline(always)]
+    pub(crate) fn shared_kill(&self, t: u32) {
+        self.store(t, 0, DEAD);
     }
 }
