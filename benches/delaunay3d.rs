@@ -1,4 +1,5 @@
-//! Criterion benchmark of the 3D Delaunay kernel: random points (10^4, 10^5), a regular grid,
+//! Criterion benchmark of the 3D Delaunay kernel: random points (10^4, 10^5, 10^6, and on one
+//! thread), a regular grid,
 //! points on a sphere, and conforming recovery of a cube. `cargo bench --bench delaunay3d`.
 
 use bubblemesh::delaunay::d3::{conforming_tetrahedralization, tetrahedralize, ConformingOptions};
@@ -98,11 +99,21 @@ fn cube_surface(k: u32, interior: usize) -> (Vec<[f64; 3]>, Vec<[u32; 3]>) {
 fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("tetrahedralize");
     g.sample_size(10);
-    for n in [10_000usize, 100_000] {
+    // The same algorithm on one thread: what the parallel passes of the large rounds buy.
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    for n in [10_000usize, 100_000, 1_000_000] {
         let p = random(n);
         g.bench_with_input(BenchmarkId::new("random", n), &p, |b, p| {
             b.iter(|| tetrahedralize(black_box(p)).unwrap())
         });
+        if n >= 100_000 {
+            g.bench_with_input(BenchmarkId::new("random_1_thread", n), &p, |b, p| {
+                b.iter(|| one.install(|| tetrahedralize(black_box(p)).unwrap()))
+            });
+        }
     }
     let p = grid(30);
     g.bench_with_input(BenchmarkId::new("grid", p.len()), &p, |b, p| {

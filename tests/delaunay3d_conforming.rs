@@ -396,3 +396,21 @@ fn hollow_box_conforms() {
     let c = check("hollow box", &s, &ConformingOptions::default());
     assert!(c.complete);
 }
+
+/// A solid large enough for the kernel's parallel rounds (35^3 grid points, a last round of
+/// 37.5k): complete recovery, and the same bytes on 1 and 2 threads.
+#[test]
+fn large_grid_cube_conforms_whatever_the_thread_count() {
+    let s = voxels([34, 34, 34], 1.0 / 34.0, &|_, _, _| true, 0, true, 1);
+    assert!(s.points.len() * 7 / 8 >= 1 << 15);
+    let o = ConformingOptions::default();
+    let run = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| check("cube 34^3 grid", &s, &o))
+    };
+    let one = run(1);
+    assert_eq!(one, run(2));
+}
