@@ -267,21 +267,6 @@ fn same_tets_as_any_order_for_random() {
     assert_eq!(norm(&a.tets, false), norm(&b.tets, true));
 }
 
-#[test]
-fn same_bytes_whatever_the_thread_count() {
-    let p = random(50_000, 11);
-    let run = |threads: usize| {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap()
-            .install(|| tetrahedralize(&p).unwrap())
-    };
-    let one = run(1);
-    assert_eq!(one, run(2));
-    assert_eq!(one, run(3));
-}
-
 fn sorted_tets(tets: &[[u32; 4]]) -> Vec<[u32; 4]> {
     let mut v: Vec<[u32; 4]> = tets
         .iter()
@@ -319,21 +304,23 @@ fn parallel_rounds_match_serial_insertion() {
     );
 }
 
-/// The same bytes on 1, 2 and 3 threads when the parallel passes postpone points and the
-/// regions' pools run side by side.
+/// The same bytes on 1, 2 and 3 threads: with one parallel pass (50k points, a last round of
+/// 43.75k), and with three passes and a serial tail (200k).
 #[test]
-fn parallel_rounds_same_bytes_whatever_the_thread_count() {
-    let p = random(200_000, 12);
-    let run = |threads: usize| {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(threads)
-            .build()
-            .unwrap()
-            .install(|| tetrahedralize(&p).unwrap())
-    };
-    let one = run(1);
-    assert_eq!(one, run(2));
-    assert_eq!(one, run(3));
+fn same_bytes_whatever_the_thread_count() {
+    for (n, seed) in [(50_000, 11), (200_000, 12)] {
+        let p = random(n, seed);
+        let run = |threads: usize| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| tetrahedralize(&p).unwrap())
+        };
+        let one = run(1);
+        assert_eq!(one, run(2));
+        assert_eq!(one, run(3));
+    }
 }
 
 /// Duplicates inside a parallel round, and points on a sphere (every one on the hull, so the

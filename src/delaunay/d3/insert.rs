@@ -122,13 +122,11 @@ pub(crate) trait Access {
     fn walk_class(&self, w: &[u32; 4]) -> Walk;
     /// Room for `extra` more tets.
     fn room(&self, extra: usize) -> bool;
-    fn p(&self, v: u32) -> &[f64; 3];
-    /// The scratch word of finite vertex `v`, and setting it.
-    fn mark(&self, v: u32) -> u32;
+    /// The tets and the points, to read.
+    fn store(&self) -> &TetStore;
+    fn pads(&self) -> &[PadPoint];
+    /// Set the scratch word of finite vertex `v`.
     fn set_mark(&mut self, v: u32, m: u32);
-    fn tet_flags(&self, t: u32) -> ([u32; 4], u8);
-    fn adjs(&self, t: u32) -> [u32; 4];
-    fn mate(&self, e: u32) -> u32;
     fn flag_in(&mut self, t: u32);
     fn flag_out(&mut self, t: u32);
     fn unflag(&mut self, t: u32);
@@ -137,6 +135,27 @@ pub(crate) trait Access {
     fn alloc(&mut self, w: [u32; 4]) -> u32;
     fn kill(&mut self, t: u32);
 
+    #[inline(always)]
+    fn p(&self, v: u32) -> &[f64; 3] {
+        &self.pads()[v as usize].c
+    }
+    /// The scratch word of finite vertex `v`.
+    #[inline(always)]
+    fn mark(&self, v: u32) -> u32 {
+        self.pads()[v as usize].mark.load(Relaxed)
+    }
+    #[inline(always)]
+    fn tet_flags(&self, t: u32) -> ([u32; 4], u8) {
+        self.store().tet_flags(t)
+    }
+    #[inline(always)]
+    fn adjs(&self, t: u32) -> [u32; 4] {
+        self.store().adjs(t)
+    }
+    #[inline(always)]
+    fn mate(&self, e: u32) -> u32 {
+        self.store().mate(e)
+    }
     #[inline(always)]
     fn tet(&self, t: u32) -> [u32; 4] {
         self.tet_flags(t).0
@@ -169,28 +188,16 @@ impl Access for Whole<'_> {
         true
     }
     #[inline(always)]
-    fn p(&self, v: u32) -> &[f64; 3] {
-        &self.pad[v as usize].c
+    fn store(&self) -> &TetStore {
+        self.st
     }
     #[inline(always)]
-    fn mark(&self, v: u32) -> u32 {
-        self.pad[v as usize].mark.load(Relaxed)
+    fn pads(&self) -> &[PadPoint] {
+        self.pad
     }
     #[inline(always)]
     fn set_mark(&mut self, v: u32, m: u32) {
         *self.pad[v as usize].mark.get_mut() = m;
-    }
-    #[inline(always)]
-    fn tet_flags(&self, t: u32) -> ([u32; 4], u8) {
-        self.st.tet_flags(t)
-    }
-    #[inline(always)]
-    fn adjs(&self, t: u32) -> [u32; 4] {
-        self.st.adjs(t)
-    }
-    #[inline(always)]
-    fn mate(&self, e: u32) -> u32 {
-        self.st.mate(e)
     }
     #[inline(always)]
     fn flag_in(&mut self, t: u32) {
@@ -335,13 +342,8 @@ impl Scratch {
         let mut own = self.last;
         for _ in 0..WALK_STEPS {
             // Before any coordinate is read: another region's tet may read as garbage.
-            match s.walk_class(&w) {
-                Walk::Mine => own = t,
-                Walk::Shared => {}
-                Walk::Stop => {
-                    self.last = own;
-                    return None;
-                }
+            if !self.may_enter(s, &w, t, &mut own) {
+                return None;
             }
             let adjs = s.adjs(t);
             let p = [s.p(w[0]), s.p(w[1]), s.p(w[2]), s.p(w[3])];
@@ -383,20 +385,25 @@ impl Scratch {
             self.stats[2] += 1;
             w = s.tet(t);
             if is_ghost(&w) {
-                return self.ghost_end(s, &w, t, own);
+                return self.may_enter(s, &w, t, &mut own).then_some(t);
             }
         }
         self.walk_stochastic(s, sf, t, prev, q, own)
     }
 
-    /// The end of a walk at ghost `t` (vertex words `w`), `own` the last own tet before it.
+    /// May the walk enter tet `t` (vertex words `w`)? If not, the next walk starts from `own`,
+    /// the last own tet of this one, which entering an own tet updates.
     #[inline(always)]
-    fn ghost_end<S: Access>(&mut self, s: &S, w: &[u32; 4], t: u32, own: u32) -> Option<u32> {
-        if s.walk_class(w) == Walk::Stop {
-            self.last = own;
-            return None;
+    fn may_enter<S: Access>(&mut self, s: &S, w: &[u32; 4], t: u32, own: &mut u32) -> bool {
+        match s.walk_class(w) {
+            Walk::Mine => *own = t,
+            Walk::Shared => {}
+            Walk::Stop => {
+                self.last = *own;
+                return false;
+            }
         }
-        Some(t)
+        true
     }
 
     /// The remembering stochastic walk (random order of the faces, first separating face).
@@ -413,13 +420,8 @@ impl Scratch {
     ) -> Option<u32> {
         'walk: loop {
             let w = s.tet(t);
-            match s.walk_class(&w) {
-                Walk::Mine => own = t,
-                Walk::Shared => {}
-                Walk::Stop => {
-                    self.last = own;
-                    return None;
-                }
+            if !self.may_enter(s, &w, t, &mut own) {
+                return None;
             }
             let adjs = s.adjs(t);
             let r = (self.rng.next_u64() >> 40) as usize;
@@ -437,7 +439,7 @@ impl Scratch {
                     self.stats[2] += 1;
                     let wn = s.tet(t);
                     if is_ghost(&wn) {
-                        return self.ghost_end(s, &wn, t, own);
+                        return self.may_enter(s, &wn, t, &mut own).then_some(t);
                     }
                     continue 'walk;
                 }

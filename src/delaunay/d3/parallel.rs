@@ -95,29 +95,17 @@ impl Access for Region<'_> {
         self.free.len() + self.pool.len() >= extra
     }
     #[inline(always)]
-    fn p(&self, v: u32) -> &[f64; 3] {
-        &self.pad[v as usize].c
+    fn store(&self) -> &TetStore {
+        self.st
     }
     #[inline(always)]
-    fn mark(&self, v: u32) -> u32 {
-        self.pad[v as usize].mark.load(Relaxed)
+    fn pads(&self) -> &[PadPoint] {
+        self.pad
     }
     #[inline(always)]
     fn set_mark(&mut self, v: u32, m: u32) {
         // Only vertices of own tets are marked, so only this region touches the word.
         self.pad[v as usize].mark.store(m, Relaxed);
-    }
-    #[inline(always)]
-    fn tet_flags(&self, t: u32) -> ([u32; 4], u8) {
-        self.st.tet_flags(t)
-    }
-    #[inline(always)]
-    fn adjs(&self, t: u32) -> [u32; 4] {
-        self.st.adjs(t)
-    }
-    #[inline(always)]
-    fn mate(&self, e: u32) -> u32 {
-        self.st.mate(e)
     }
     #[inline(always)]
     fn flag_in(&mut self, t: u32) {
