@@ -1,8 +1,6 @@
 //! Exactness and topology of the 3D Delaunay kernel on random, gridded and cospherical points.
 
-use bubblemesh::delaunay::d3::{
-    build, predicates, tetrahedralize, D3Error, Delaunay3, Tetrahedralization,
-};
+use bubblemesh::delaunay::d3::{build, tetrahedralize, D3Error, Delaunay3, Tetrahedralization};
 use std::collections::HashMap;
 
 fn lcg(s: &mut u64) -> f64 {
@@ -100,6 +98,26 @@ fn exact_sphere() -> Vec<[f64; 3]> {
 /// Checks the output alone, without the kernel: positive tets, every interior face shared by
 /// exactly two tets, Euler's formula for a ball, and the plain (unperturbed) empty-sphere
 /// property across every interior face: the opposite vertex is never strictly inside.
+fn c3(p: &[f64; 3]) -> robust::Coord3D<f64> {
+    robust::Coord3D {
+        x: p[0],
+        y: p[1],
+        z: p[2],
+    }
+}
+
+/// The kernel's conventions, from `robust` alone (the checks must not share the kernel's
+/// filters): 1 for a positive tet, and for a point strictly inside the circumsphere.
+fn orient_ref(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3]) -> i32 {
+    let s = -robust::orient3d(c3(a), c3(b), c3(c), c3(d));
+    (s > 0.0) as i32 - (s < 0.0) as i32
+}
+
+fn insphere_ref(a: &[f64; 3], b: &[f64; 3], c: &[f64; 3], d: &[f64; 3], e: &[f64; 3]) -> i32 {
+    let s = -robust::insphere(c3(a), c3(b), c3(c), c3(d), c3(e));
+    (s > 0.0) as i32 - (s < 0.0) as i32
+}
+
 fn check_output(t: &Tetrahedralization) {
     let p = &t.points;
     let fv = [[1, 2, 3], [0, 3, 2], [0, 1, 3], [0, 2, 1]];
@@ -108,7 +126,7 @@ fn check_output(t: &Tetrahedralization) {
     for (i, w) in t.tets.iter().enumerate() {
         let q = w.map(|v| &p[v as usize]);
         assert_eq!(
-            predicates::orient(q[0], q[1], q[2], q[3]),
+            orient_ref(q[0], q[1], q[2], q[3]),
             1,
             "tet {w:?} not positive"
         );
@@ -132,7 +150,7 @@ fn check_output(t: &Tetrahedralization) {
             let d = t.tets[t1][f1];
             let q = w.map(|v| &p[v as usize]);
             assert!(
-                predicates::insphere(q[0], q[1], q[2], q[3], &p[d as usize]) <= 0,
+                insphere_ref(q[0], q[1], q[2], q[3], &p[d as usize]) <= 0,
                 "vertex {d} inside sphere of {w:?}"
             );
             let _ = f0;

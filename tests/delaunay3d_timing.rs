@@ -278,3 +278,30 @@ fn conforming_cube_run() {
         c.slivers_before.min_angle, c.slivers_after.min_angle, c.flips
     );
 }
+
+#[test]
+#[ignore]
+fn grid_run() {
+    let k: usize = std::env::var("D3_K")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(30);
+    let mut p = Vec::new();
+    for i in 0..k {
+        for j in 0..k {
+            for l in 0..k {
+                p.push([i as f64, j as f64, l as f64]);
+            }
+        }
+    }
+    let t0 = Instant::now();
+    let b = bubblemesh::delaunay::d3::build(&p).unwrap();
+    let secs = t0.elapsed().as_secs_f64();
+    b.kernel.sanity_check().unwrap();
+    b.kernel.check_delaunay().unwrap();
+    println!(
+        "grid k={k} n={} tets={} seconds={secs:.3} (sanity and empty-sphere checks passed)",
+        p.len(),
+        b.kernel.finite_tets().len()
+    );
+}

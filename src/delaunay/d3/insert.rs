@@ -5,7 +5,8 @@
 //! the new point, gluing the new tets to each other through a small hash table on edges.
 
 use super::predicates::{
-    insphere_perturbed, insphere_s, insphere_sos, orient, orient_det, orient_s, StaticFilter,
+    insphere_perturbed, insphere_s, insphere_sos, insphere_sos_reference, orient, orient_det,
+    orient_s, StaticFilter,
 };
 use super::sort::SplitMix;
 use super::tet_store::{TetStore, FACE, INF};
@@ -952,7 +953,8 @@ impl Delaunay3 {
         Ok(())
     }
 
-    /// The exact, perturbed empty-sphere check: for every finite tet and every finite neighbour,
+    /// The exact, perturbed empty-sphere check, with `robust`'s predicates alone (not the
+    /// kernel's filters, so that it referees them): for every finite tet and every finite neighbour,
     /// the opposite vertex is not inside the perturbed circumsphere. This local condition is
     /// equivalent to the Delaunay property (Delaunay's lemma). Returns the first failure.
     pub fn check_delaunay(&self) -> Result<(), String> {
@@ -975,7 +977,7 @@ impl Delaunay3 {
                     self.p(w[3]),
                     self.p(d),
                 ];
-                if insphere_sos(p, [w[0], w[1], w[2], w[3], d]) {
+                if insphere_sos_reference(p, [w[0], w[1], w[2], w[3], d]) {
                     return Err(format!("vertex {d} inside the sphere of tet {t} {w:?}"));
                 }
             }
