@@ -191,6 +191,10 @@ fn grid_100k_points() {
 
 #[test]
 fn sphere_points() {
+    // 10^5 points on a sphere, all on the hull and nearly cospherical: the exact empty-sphere
+    // test on every tet (through the parallel rounds).
+    let p = sphere(100_000);
+    assert_eq!(check(&p), tetrahedralize(&p).unwrap().tets.len());
     for n in [10, 1000, 20000] {
         let p = sphere(n);
         check(&p);
@@ -364,4 +368,94 @@ fn parallel_rounds_with_duplicates_and_on_a_sphere() {
     b.kernel.sanity_check().unwrap();
     b.kernel.check_delaunay().unwrap();
     check_output(&tetrahedralize(&s).unwrap());
+}
+
+/// Awkward distributions through the parallel rounds (40k points, a last round of 35k): a
+/// dense cluster inside sparse points, half the points repeated, all but a few points on one
+/// plane, half the points on one line, and a thin needle. Each must pass the topology and exact
+/// empty-sphere checks, give the same bytes on 1 and 2 threads, and report its duplicates.
+#[test]
+fn parallel_rounds_on_awkward_distributions() {
+    let n = 40_000;
+    let mut s = 99u64;
+    let mut r = || lcg(&mut s);
+    let cluster: Vec<[f64; 3]> = (0..n)
+        .map(|i| {
+            let c = if i % 10 == 0 { 1.0 } else { 1e-4 };
+            [c * r(), c * r(), c * r()]
+        })
+        .collect();
+    let base = random(n / 2, 31);
+    let repeated: Vec<[f64; 3]> = base.iter().chain(base.iter()).copied().collect();
+    let plane: Vec<[f64; 3]> = (0..n)
+        .map(|i| [r(), r(), if i % 1000 == 0 { r() } else { 0.5 }])
+        .collect();
+    // Half on one line (points on two skew lines would give a quadratic number of tets).
+    let line: Vec<[f64; 3]> = (0..n)
+        .map(|i| {
+            if i % 2 == 0 {
+                [r(), 0.5, 0.5]
+            } else {
+                [r(), r(), r()]
+            }
+        })
+        .collect();
+    let needle: Vec<[f64; 3]> = (0..n).map(|_| [r(), 1e-3 * r(), 1e-3 * r()]).collect();
+    for (name, p) in [
+        ("cluster", cluster),
+        ("repeated", repeated),
+        ("plane", plane),
+        ("line", line),
+        ("needle", needle),
+    ] {
+        let b = build(&p).unwrap();
+        b.kernel
+            .sanity_check()
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        b.kernel
+            .check_delaunay()
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        let one = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap()
+            .install(|| tetrahedralize(&p).unwrap());
+        let two = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap()
+            .install(|| tetrahedralize(&p).unwrap());
+        assert_eq!(one, two, "{name}: thread counts differ");
+        // Every duplicate names an equal point with a smaller index, and each distinct point
+        // is either in a tet or a duplicate.
+        for &[d, k] in &one.duplicates {
+            assert!(
+                k < d && p[k as usize] == p[d as usize],
+                "{name}: {d} -> {k}"
+            );
+        }
+        let mut used = vec![false; p.len()];
+        for w in &one.tets {
+            for &v in w {
+                used[v as usize] = true;
+            }
+        }
+        let dups: std::collections::HashSet<u32> = one.duplicates.iter().map(|d| d[0]).collect();
+        for (i, u) in used.iter().enumerate() {
+            assert!(
+                *u != dups.contains(&(i as u32)),
+                "{name}: point {i} used {u}, duplicate {}",
+                dups.contains(&(i as u32))
+            );
+        }
+        if name == "repeated" {
+            assert_eq!(one.duplicates.len(), n / 2);
+        }
+        println!(
+            "{name}: {} tets, {} duplicates, {} postponed",
+            one.tets.len(),
+            one.duplicates.len(),
+            b.kernel.stats()[3]
+        );
+    }
 }
