@@ -75,6 +75,14 @@ pub fn mesh_2d(
     mut progress: impl FnMut(&str),
 ) -> Result<MeshOutput<2>> {
     let t = Instant::now();
+    // Where the geometry has features smaller than h, the size follows them (size::features);
+    // elsewhere the field is used as it is.
+    // Boundary samples are a small share of the bubbles they call for: at most an eighth.
+    let featured = match params.features {
+        true => size.with_features_2d(domain, params.grading, params.max_bubbles / 8)?,
+        false => None,
+    };
+    let size = featured.as_ref().unwrap_or(size);
     progress("seeding bubbles");
     let mut bubbles = packing::seed(domain, size, params)?;
     let mut report = PackingReport {

@@ -42,6 +42,16 @@ fn lshape_domain() -> Domain2 {
     .unwrap()
 }
 
+/// The packing for [`lshape_domain`]: no sizes from small features, since the 0.5 splits are
+/// not features of the problem but a device (above), and these runs measure uniform and
+/// adapted meshes from a uniform start.
+fn lshape_packing() -> PackingParams {
+    PackingParams {
+        features: false,
+        ..PackingParams::default()
+    }
+}
+
 /// Mode I at (40, 40) (the material wedge's bisector at 5π/4): exact displacement on the left
 /// edge (marker 6), exact tractions on the bottom and the arm ends, free notch faces.
 fn exact_lshape() -> (Arc<dyn ExactSolution>, Problem2) {
@@ -101,7 +111,7 @@ fn adapt_exact(target: f64, max_steps: usize, sizes: SizeParams) -> (AdaptReport
     let report = adapt_2d(
         &lshape_domain(),
         SizeField::uniform(10.0).unwrap(),
-        &PackingParams::default(),
+        &lshape_packing(),
         &p,
         &s,
         |_| {},
@@ -138,7 +148,7 @@ fn uniform_exact(hs: &[f64]) -> Vec<(f64, f64, f64)> {
     hs.iter()
         .map(|&h| {
             let size = SizeField::uniform(h).unwrap();
-            let mesh = bubblemesh::mesh_2d(&d, &size, &PackingParams::default(), |_| {})
+            let mesh = bubblemesh::mesh_2d(&d, &size, &lshape_packing(), |_| {})
                 .unwrap()
                 .mesh;
             let sol = solve(&mesh, &p).unwrap();
@@ -403,7 +413,7 @@ fn alternatives_for_the_record() {
     for target in [0.05, 0.02] {
         let mut size = SizeField::uniform(10.0).unwrap();
         for step in 0..9 {
-            let mesh = bubblemesh::mesh_2d(&d, &size, &PackingParams::default(), |_| {})
+            let mesh = bubblemesh::mesh_2d(&d, &size, &lshape_packing(), |_| {})
                 .unwrap()
                 .mesh;
             let sol = solve(&mesh, &p).unwrap();

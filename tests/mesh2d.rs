@@ -32,7 +32,15 @@ const CASES: &[&str] = &[
     "dimension = 2\n[geometry]\nouter = [[0,0],[1,0],[0.02,0.1]]\nholes = [[[0.3,0.01],[0.5,0.01],[0.4,0.04]]]\n[size]\nexpr = \"0.002 + 0.1*x\"\n",
     // a non-convex comb with a sharp 20 degree spike and a steep size jump to be graded
     "dimension = 2\n[geometry]\nouter = [[0,0],[3,0],[3,1],[2.5,1],[2.5,0.3],[2.0,1.8],[1.5,0.3],[1.5,1],[0,1]]\n[size]\nexpr = \"0.02 + 0.2*max(0, min(1, 50*(x-1.5)))\"\n",
+    // features far below h: a hole of 0.001, a slit 0.01 wide, a step of 0.005
+    TINY_HOLE,
+    SLIT,
+    STEP,
 ];
+
+const TINY_HOLE: &str = "dimension = 2\n[geometry]\nouter = [[0,0],[1,0],[1,1],[0,1]]\nholes = [[[0.5,0.5],[0.501,0.5],[0.501,0.501],[0.5,0.501]]]\n[size]\nh = 0.05\n";
+const SLIT: &str = "dimension = 2\n[geometry]\nouter = [[0,0],[1,0],[1,1],[0.5,1],[0.5,0.2],[0.49,0.2],[0.49,1],[0,1]]\n[size]\nh = 0.05\n";
+const STEP: &str = "dimension = 2\n[geometry]\nouter = [[0,0],[1,0],[1,0.3],[0.995,0.3],[0.995,1],[0,1]]\n[size]\nh = 0.05\n";
 
 fn segment_set(d: &Domain2) -> Vec<([f64; 2], [f64; 2], i32)> {
     d.segments.iter().map(|s| (s.a, s.b, s.marker)).collect()
@@ -317,4 +325,62 @@ fn poly_geometry_and_background_size() {
     let sr = rep.size_ratio.unwrap();
     assert!(sr.frac_in_07_14 > 0.9, "{sr:?}");
     assert!((sr.mean - 1.0).abs() < 0.1, "{sr:?}");
+}
+
+/// Features far below h get elements of their own size, graded back to h: the worst element
+/// (radius ratio q) goes from 0.03, 0.31 and 0.18 with h alone to at least 0.6, 0.6 and 0.28,
+/// while far from the features the edges keep the size h.
+#[test]
+fn small_features_keep_elements_well_shaped() {
+    use bubblemesh::mesh::quality::element_qualities;
+    for (text, want) in [(TINY_HOLE, 0.6), (SLIT, 0.6), (STEP, 0.28)] {
+        let p = problem(text);
+        let m = mesh(text);
+        let q = element_qualities(&m)
+            .iter()
+            .map(|e| e.q)
+            .fold(f64::INFINITY, f64::min);
+        assert!(q >= want, "worst q {q} < {want}: {text}");
+        // The same domain without the features' sizes is the baseline this improves on.
+        let plain = PackingParams {
+            features: false,
+            ..p.packing.clone()
+        };
+        let m0 = bubblemesh::mesh_2d(p.domain2(), &p.size, &plain, |_| {})
+            .unwrap()
+            .mesh;
+        let q0 = element_qualities(&m0)
+            .iter()
+            .map(|e| e.q)
+            .fold(f64::INFINITY, f64::min);
+        assert!(q > q0 + 0.1, "worst q {q} against {q0} without features");
+        // `packing.features = false` is that baseline.
+        let off = problem(&format!("{text}[packing]\nfeatures = false\n"));
+        assert!(!off.packing.features && p.packing.features);
+        // Edges away from the features (x < 0.3) keep h within the packing's spread.
+        let mut far = Vec::new();
+        for t in m.elements() {
+            for k in 0..3 {
+                let (a, b) = (m.nodes[t[k] as usize], m.nodes[t[(k + 1) % 3] as usize]);
+                if a[0] < 0.3 && b[0] < 0.3 {
+                    far.push(((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt());
+                }
+            }
+        }
+        let mean = far.iter().sum::<f64>() / far.len() as f64;
+        assert!((mean / 0.05 - 1.0).abs() < 0.15, "far edges {mean}");
+    }
+}
+
+#[test]
+fn a_feature_too_small_for_the_bubble_limit_is_bad_input() {
+    let dir = tempfile::tempdir().unwrap();
+    // A slit 1e-9 wide and 0.8 long under h = 0.05 would need 10^9 boundary samples.
+    let text = "dimension = 2\n[geometry]\nouter = [[0,0],[1,0],[1,1],[0.5,1],[0.5,0.2],[0.499999999,0.2],[0.499999999,1],[0,1]]\n[size]\nh = 0.05\n[packing]\nmax_bubbles = 100000\n";
+    assert_bad_input(
+        dir.path(),
+        text,
+        "p.toml: geometry: a feature of size",
+        &["p.toml"],
+    );
 }

@@ -248,6 +248,31 @@ impl Domain2 {
         best2.sqrt()
     }
 
+    /// The segments before and after segment `k` in its loop (they share its ends).
+    pub fn adjacent_segments(&self, k: usize) -> [usize; 2] {
+        let l = self.loop_of_vertex(k);
+        let (s, e) = (self.loop_starts[l], self.loop_starts[l + 1]);
+        let n = e - s;
+        [s + (k - s + n - 1) % n, s + (k - s + 1) % n]
+    }
+
+    /// [`Domain2::boundary_distance`] leaving out the segments `skip`.
+    pub fn boundary_distance_except(&self, p: [f64; 2], limit: f64, skip: &[usize]) -> f64 {
+        let mut best2 = limit * limit;
+        let b0 = self.bands.index(p[1] - limit);
+        let b1 = self.bands.index(p[1] + limit);
+        for band in &self.bands.lists[b0..=b1] {
+            for &s in band {
+                if skip.contains(&(s as usize)) {
+                    continue;
+                }
+                let s = &self.segments[s as usize];
+                best2 = best2.min(dist2(p, closest_on_segment(s.a, s.b, p)));
+            }
+        }
+        best2.sqrt()
+    }
+
     fn validate(&self, name: &dyn Fn(usize) -> String) -> Result<()> {
         let nl = self.n_loops();
         let loop_of_seg: Vec<usize> = (0..self.segments.len())

@@ -66,6 +66,7 @@ struct RawPacking {
     tolerance: Option<f64>,
     max_bubbles: Option<usize>,
     smoothing: Option<usize>,
+    features: Option<bool>,
 }
 
 #[derive(Deserialize)]
@@ -290,7 +291,10 @@ impl Problem {
             }
         };
         let size = size.graded_2d(lo, hi, grading)?;
-        let mut packing = PackingParams::default();
+        let mut packing = PackingParams {
+            grading,
+            ..PackingParams::default()
+        };
         if let Some(p) = raw.packing {
             let pos = |v: Option<f64>, name: &str, d: f64| -> Result<f64> {
                 match v {
@@ -310,6 +314,7 @@ impl Problem {
             packing.seed = p.seed.unwrap_or(packing.seed);
             packing.max_bubbles = p.max_bubbles.unwrap_or(packing.max_bubbles);
             packing.smoothing = p.smoothing.unwrap_or(packing.smoothing);
+            packing.features = p.features.unwrap_or(packing.features);
             if let Some(n) = p.neighbors_2d {
                 if n[0] > n[1] || n[1] == 0 {
                     return Err(Error::input(format!(

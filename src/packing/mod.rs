@@ -115,6 +115,12 @@ pub struct PackingParams {
     pub relax: bool,
     /// Refuse work beyond this many bubbles (absurd sizes).
     pub max_bubbles: usize,
+    /// Cap h by the geometry's small features, graded (`size::features`; `packing.features`,
+    /// on by default): a short edge, a narrow gap or a small hole gets elements of its size.
+    pub features: bool,
+    /// The limit on |grad h| of the sizes that the geometry's small features impose
+    /// (`size.grading`).
+    pub grading: f64,
     /// Sweeps of density-weighted ODT smoothing after packing (0 = none); 2 by default, measured:
     /// on the graded L-shape they raise the worst q from 0.59 to 0.78 for two re-triangulations.
     pub smoothing: usize,
@@ -132,6 +138,8 @@ impl Default for PackingParams {
             tolerance: 1e-3,
             relax: true,
             max_bubbles: 50_000_000,
+            features: true,
+            grading: crate::size::DEFAULT_GRADING,
             smoothing: 2,
         }
     }

@@ -4,10 +4,12 @@
 
 pub mod background;
 pub mod expr;
+pub mod features;
 
 use crate::{Error, Result};
 pub use background::Background;
 pub use expr::Expr;
+pub use features::Features;
 
 /// The default limit on |grad h| (the contract's `grading = 0.3`).
 pub const DEFAULT_GRADING: f64 = 0.3;
@@ -26,6 +28,8 @@ enum Kind {
     Expr(Expr),
     Background2(Background<2>),
     Background3(Background<3>),
+    /// A 2D field capped by the geometry's small features.
+    Featured(Box<SizeField>, std::sync::Arc<Features>),
 }
 
 impl SizeField {
@@ -97,6 +101,14 @@ impl SizeField {
             Kind::Expr(e) => e.eval_at(p),
             Kind::Background2(b) => b.eval_slice(p, hint),
             Kind::Background3(b) => b.eval_slice(p, hint),
+            Kind::Featured(base, f) => {
+                let h = base.h_near(p, hint);
+                if D == 2 {
+                    f.cap([p[0], p[1]], h)
+                } else {
+                    h
+                }
+            }
         }
     }
 
@@ -119,6 +131,23 @@ impl SizeField {
                 at.join(", ")
             )))
         }
+    }
+
+    /// This field capped by the small features of `domain` (see [`features`]), graded at
+    /// `grading`; `None` when no feature is smaller than h, so the field is used unchanged.
+    /// At most `limit` boundary samples.
+    pub fn with_features_2d(
+        &self,
+        domain: &crate::geometry::Domain2,
+        grading: f64,
+        limit: usize,
+    ) -> Result<Option<SizeField>> {
+        Ok(
+            features::boundary_features(domain, self, grading, limit)?.map(|f| SizeField {
+                origin: self.origin.clone(),
+                kind: Kind::Featured(Box::new(self.clone()), std::sync::Arc::new(f)),
+            }),
+        )
     }
 
     /// Limits |grad h| to `grading` on a 2D domain's bounding box: an expression whose gradient
@@ -146,7 +175,7 @@ impl SizeField {
                     origin: self.origin,
                 })
             }
-            Kind::Background3(_) => Ok(self),
+            Kind::Background3(_) | Kind::Featured(..) => Ok(self),
         }
     }
 }

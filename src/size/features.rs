@@ -1,0 +1,170 @@
+//! Sizes from the geometry's small features. Where a boundary point lies closer than h to a
+//! boundary segment other than its own and its two neighbours (a short edge, a narrow gap, a
+//! small hole), bubbles of diameter h cannot fit: h is capped there by that distance, the local
+//! feature size, and the cap grows away from the feature at the grading limit, so the elements
+//! stay well shaped. Gmsh's size from the boundary mesh and Triangle's quality refinement do the
+//! same job. A domain whose features are all at least h gets its size field back unchanged.
+
+use super::SizeField;
+use crate::geometry::kdtree::KdTree;
+use crate::geometry::{dist2, Domain2};
+use crate::{Error, Result};
+
+/// Boundary points with their local feature size, and the graded cap they give.
+#[derive(Clone, Debug)]
+pub struct Features {
+    tree: KdTree<2>,
+    size: Vec<f64>,
+    smallest: f64,
+    grading: f64,
+}
+
+impl Features {
+    /// min(h, s_i + grading |p - p_i|) over the features i.
+    #[inline]
+    pub fn cap(&self, p: [f64; 2], h: f64) -> f64 {
+        if h <= self.smallest {
+            return h;
+        }
+        let mut best = h;
+        // Only features closer than (h - smallest) / grading can go below h.
+        self.tree
+            .within(&p, (h - self.smallest) / self.grading, |i, d2| {
+                best = best.min(self.size[i as usize] + self.grading * d2.sqrt());
+            });
+        best
+    }
+
+    /// Number of feature points.
+    pub fn len(&self) -> usize {
+        self.size.len()
+    }
+
+    /// True when there is none.
+    pub fn is_empty(&self) -> bool {
+        self.size.is_empty()
+    }
+}
+
+/// The boundary points of `domain` whose local feature size is below `size` there, with that
+/// size; `None` when there is none. Each segment is bisected until its pieces are shorter than
+/// half the feature size at their ends, or until the distance, which changes at most as fast as
+/// the arc length, cannot fall below h on a piece. More than `limit` samples is an input error
+/// (a long feature far below h, which would need an absurd number of elements).
+///
+/// The cap is graded at `grading`, the limit the size field itself keeps, so a feature whose
+/// size is at least h at its own point never lowers h anywhere: only the others are kept.
+pub fn boundary_features(
+    domain: &Domain2,
+    size: &SizeField,
+    grading: f64,
+    limit: usize,
+) -> Result<Option<Features>> {
+    let mut pts = Vec::new();
+    let mut sizes = Vec::new();
+    let mut samples = 0usize;
+    for (k, seg) in domain.segments.iter().enumerate() {
+        let [prev, next] = domain.adjacent_segments(k);
+        let skip = [prev, k, next];
+        let mut eval = |u: f64| -> Result<([f64; 2], f64, f64)> {
+            let p = seg.point_at(u);
+            let h = size.h_checked(&p)?;
+            // Distances are looked for up to 64 h only: the bisection below uses them as lower
+            // bounds, and with that reach a boundary without features is sampled about every
+            // 100 h, each sample scanning only the segments nearby.
+            let d = domain.boundary_distance_except(p, 64.0 * h, &skip);
+            samples += 1;
+            if samples > limit {
+                let at = format!("({}, {})", p[0], p[1]);
+                return Err(Error::input(if d < h {
+                    format!(
+                        "geometry: a feature of size {d:.3e} at {at}, under h = {h}, needs more \
+                         than {limit} boundary samples; widen it or raise packing.max_bubbles"
+                    )
+                } else {
+                    format!(
+                        "size: h = {h} at {at} needs more than {limit} boundary samples; \
+                         raise h or packing.max_bubbles"
+                    )
+                }));
+            }
+            if d < h {
+                pts.push(p);
+                sizes.push(d);
+            }
+            Ok((p, d, h))
+        };
+        let a = eval(0.0)?;
+        let b = eval(1.0)?;
+        let mut stack = vec![(0.0, 1.0, a, b)];
+        while let Some((u0, u1, (p0, d0, h0), (p1, d1, h1))) = stack.pop() {
+            let len = dist2(p0, p1).sqrt();
+            // The distance changes at most as fast as the arc length, h at most `grading` times.
+            let lowest = 0.5 * (d0 + d1 - len);
+            let highest_h = 0.5 * (h0 + h1 + grading * len);
+            if lowest >= highest_h || len <= 0.5 * d0.min(d1) || u1 - u0 < 1e-12 {
+                continue;
+            }
+            let um = 0.5 * (u0 + u1);
+            let m = eval(um)?;
+            stack.push((um, u1, m, (p1, d1, h1)));
+            stack.push((u0, um, (p0, d0, h0), m));
+        }
+    }
+    if pts.is_empty() {
+        return Ok(None);
+    }
+    let smallest = sizes.iter().copied().fold(f64::INFINITY, f64::min);
+    Ok(Some(Features {
+        tree: KdTree::new(&pts),
+        size: sizes,
+        smallest,
+        grading,
+    }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn domain(holes: Vec<Vec<[f64; 2]>>) -> Domain2 {
+        let mut loops = vec![vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]];
+        loops.extend(holes);
+        let markers = loops.iter().map(|l| vec![1; l.len()]).collect();
+        Domain2::from_loops(loops, markers).unwrap()
+    }
+
+    #[test]
+    fn no_feature_below_h_leaves_the_field_alone() {
+        let d = domain(vec![vec![[0.4, 0.4], [0.6, 0.4], [0.5, 0.6]]]);
+        let h = SizeField::uniform(0.05).unwrap();
+        assert!(boundary_features(&d, &h, 0.3, 1 << 20).unwrap().is_none());
+        assert!(h.with_features_2d(&d, 0.3, 1 << 20).unwrap().is_none());
+    }
+
+    #[test]
+    fn a_gap_caps_h_and_the_cap_grows_at_the_grading_limit() {
+        // A square hole 0.01 from the bottom edge: the gap, and the hole's own 0.02 width.
+        let d = domain(vec![vec![
+            [0.4, 0.01],
+            [0.42, 0.01],
+            [0.42, 0.03],
+            [0.4, 0.03],
+        ]]);
+        let h = SizeField::uniform(0.1).unwrap();
+        let f = boundary_features(&d, &h, 0.3, 1 << 20).unwrap().unwrap();
+        assert!((f.smallest - 0.01).abs() < 1e-12, "{}", f.smallest);
+        // In the gap the cap is the gap; 0.2 away it is 0.01 + 0.3 * 0.2 at most; far, h.
+        assert!((f.cap([0.41, 0.0], 0.1) - 0.01).abs() < 1e-3);
+        let c = f.cap([0.41, 0.21], 0.1);
+        assert!(c > 0.02 && c <= 0.01 + 0.3 * 0.2 + 1e-12, "{c}");
+        assert_eq!(f.cap([0.9, 0.9], 0.1), 0.1);
+        // The graded field never changes faster than the grading limit.
+        let g = h.with_features_2d(&d, 0.3, 1 << 20).unwrap().unwrap();
+        for i in 0..200 {
+            let (a, b) = ([i as f64 / 200.0, 0.05], [(i + 1) as f64 / 200.0, 0.05]);
+            let slope = (g.h(&a) - g.h(&b)).abs() / 0.005;
+            assert!(slope <= 0.3 + 1e-9, "slope {slope} at {a:?}");
+        }
+    }
+}
