@@ -328,12 +328,12 @@ fn poly_geometry_and_background_size() {
 }
 
 /// Features far below h get elements of their own size, graded back to h: the worst element
-/// (radius ratio q) goes from 0.03, 0.31 and 0.18 with h alone to at least 0.6, 0.6 and 0.28,
-/// while far from the features the edges keep the size h.
+/// (radius ratio q) goes from 0.03, 0.31 and 0.18 with h alone to 0.78, 0.71 and 0.42
+/// (asserted: 0.7, 0.65, 0.35), while far from the features the edges keep the size h.
 #[test]
 fn small_features_keep_elements_well_shaped() {
     use bubblemesh::mesh::quality::element_qualities;
-    for (text, want) in [(TINY_HOLE, 0.6), (SLIT, 0.6), (STEP, 0.28)] {
+    for (text, want) in [(TINY_HOLE, 0.7), (SLIT, 0.65), (STEP, 0.35)] {
         let p = problem(text);
         let m = mesh(text);
         let q = element_qualities(&m)

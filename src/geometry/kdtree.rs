@@ -144,6 +144,69 @@ impl<const D: usize> KdTree<D> {
     }
 }
 
+impl<const D: usize> KdTree<D> {
+    /// The least of `w` over each node's points, for [`KdTree::min_weighted`].
+    pub fn node_minima(&self, w: &[f64]) -> Vec<f64> {
+        let mut m = vec![f64::INFINITY; self.nodes.len()];
+        // Children follow their parent in `nodes`, so one backward pass sees them first.
+        for n in (0..self.nodes.len()).rev() {
+            let nd = self.nodes[n];
+            m[n] = if nd.left == 0 {
+                self.idx[nd.start as usize..nd.end as usize]
+                    .iter()
+                    .map(|&i| w[i as usize])
+                    .fold(f64::INFINITY, f64::min)
+            } else {
+                m[nd.left as usize].min(m[nd.left as usize + 1])
+            };
+        }
+        m
+    }
+
+    /// min(`best`, min over points j of w[j] + g |q - p_j|), by branch and bound: a subtree is
+    /// skipped when its least weight plus g times its distance from `q` cannot go below the best
+    /// so far. `minima` is [`KdTree::node_minima`] of `w`; `g` > 0.
+    pub fn min_weighted(&self, q: &[f64; D], w: &[f64], minima: &[f64], g: f64, best: f64) -> f64 {
+        let mut best = best;
+        if self.pts.is_empty() {
+            return best;
+        }
+        // (node, a lower bound of the distance from q to its points); the nearer child on top.
+        let mut stack = [(0u32, 0.0f64); 128];
+        let mut top = 1usize;
+        while top > 0 {
+            top -= 1;
+            let (n, lb) = stack[top];
+            if minima[n as usize] + g * lb >= best {
+                continue;
+            }
+            let nd = self.nodes[n as usize];
+            if nd.left == 0 {
+                for &i in &self.idx[nd.start as usize..nd.end as usize] {
+                    let p = &self.pts[i as usize];
+                    let mut d2 = 0.0;
+                    for d in 0..D {
+                        d2 += (p[d] - q[d]) * (p[d] - q[d]);
+                    }
+                    best = best.min(w[i as usize] + g * d2.sqrt());
+                }
+                continue;
+            }
+            // the left child holds coordinates <= split, the right >= split
+            let diff = q[nd.axis as usize] - nd.split;
+            let (near, far) = if diff <= 0.0 {
+                (nd.left, nd.left + 1)
+            } else {
+                (nd.left + 1, nd.left)
+            };
+            stack[top] = (far, lb.max(diff.abs()));
+            stack[top + 1] = (near, lb);
+            top += 2;
+        }
+        best
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -169,6 +232,30 @@ mod tests {
                 .filter(|&j| crate::geometry::dist2(pts[j as usize], q) < r * r)
                 .collect();
             assert_eq!(got, want);
+        }
+    }
+
+    #[test]
+    fn min_weighted_matches_brute_force() {
+        let mut s = 777u64;
+        let mut rnd = || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let pts: Vec<[f64; 2]> = (0..2000).map(|_| [rnd(), rnd()]).collect();
+        let w: Vec<f64> = (0..2000).map(|_| 0.1 * rnd()).collect();
+        let t = KdTree::new(&pts);
+        let m = t.node_minima(&w);
+        for k in 0..200 {
+            let q = [2.0 * rnd() - 0.5, 2.0 * rnd() - 0.5];
+            let g = [0.1, 0.3, 2.0][k % 3];
+            let cap = [f64::INFINITY, 0.05, 0.2][k % 3];
+            let want = (0..pts.len())
+                .map(|j| w[j] + g * crate::geometry::dist2(pts[j], q).sqrt())
+                .fold(cap, f64::min);
+            assert_eq!(t.min_weighted(&q, &w, &m, g, cap), want);
         }
     }
 }

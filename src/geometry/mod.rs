@@ -221,16 +221,33 @@ impl Domain2 {
     }
 
     /// The closest boundary point to `p`, with the index of its segment.
+    ///
+    /// The bands within a strip around `p` are searched, the strip doubling until it holds the
+    /// best distance found (a segment nearer than r meets the strip of half-width r); ties go
+    /// to the lowest segment index.
     pub fn closest_boundary_point(&self, p: [f64; 2]) -> ([f64; 2], usize) {
-        let mut best = (f64::INFINITY, p, 0);
-        for (k, s) in self.segments.iter().enumerate() {
-            let q = closest_on_segment(s.a, s.b, p);
-            let d = dist2(p, q);
-            if d < best.0 {
-                best = (d, q, k);
+        let last = self.bands.lists.len() - 1;
+        let mut r = self.bands.dy;
+        loop {
+            let b0 = self.bands.index(p[1] - r);
+            let b1 = self.bands.index(p[1] + r);
+            let mut best = (f64::INFINITY, p, usize::MAX);
+            for band in &self.bands.lists[b0..=b1] {
+                for &k in band {
+                    let k = k as usize;
+                    let s = &self.segments[k];
+                    let q = closest_on_segment(s.a, s.b, p);
+                    let d = dist2(p, q);
+                    if d < best.0 || (d == best.0 && k < best.2) {
+                        best = (d, q, k);
+                    }
+                }
             }
+            if best.0.sqrt() <= r || (b0 == 0 && b1 == last) {
+                return (best.1, best.2.min(self.segments.len() - 1));
+            }
+            r *= 2.0;
         }
-        (best.1, best.2)
     }
 
     /// The distance from `p` to the nearest boundary segment, or `limit` when that is farther;

@@ -15,6 +15,8 @@ use crate::{Error, Result};
 pub struct Features {
     tree: KdTree<2>,
     size: Vec<f64>,
+    /// The least size under each node of the tree.
+    minima: Vec<f64>,
     smallest: f64,
     grading: f64,
 }
@@ -26,13 +28,10 @@ impl Features {
         if h <= self.smallest {
             return h;
         }
-        let mut best = h;
-        // Only features closer than (h - smallest) / grading can go below h.
+        // A weighted nearest-point search: along a fine curve every sample is a feature, and
+        // a ball of radius h / grading would hold hundreds of them.
         self.tree
-            .within(&p, (h - self.smallest) / self.grading, |i, d2| {
-                best = best.min(self.size[i as usize] + self.grading * d2.sqrt());
-            });
-        best
+            .min_weighted(&p, &self.size, &self.minima, self.grading, h)
     }
 
     /// Number of feature points.
@@ -102,7 +101,7 @@ pub fn boundary_features(
             // The distance changes at most as fast as the arc length, h at most `grading` times.
             let lowest = 0.5 * (d0 + d1 - len);
             let highest_h = 0.5 * (h0 + h1 + grading * len);
-            if lowest >= highest_h || len <= 0.5 * d0.min(d1) || u1 - u0 < 1e-12 {
+            if lowest >= highest_h || len <= d0.min(d1) || u1 - u0 < 1e-12 {
                 continue;
             }
             let um = 0.5 * (u0 + u1);
@@ -115,8 +114,10 @@ pub fn boundary_features(
         return Ok(None);
     }
     let smallest = sizes.iter().copied().fold(f64::INFINITY, f64::min);
+    let tree = KdTree::new(&pts);
     Ok(Some(Features {
-        tree: KdTree::new(&pts),
+        minima: tree.node_minima(&sizes),
+        tree,
         size: sizes,
         smallest,
         grading,
@@ -154,8 +155,10 @@ mod tests {
         let h = SizeField::uniform(0.1).unwrap();
         let f = boundary_features(&d, &h, 0.3, 1 << 20).unwrap().unwrap();
         assert!((f.smallest - 0.01).abs() < 1e-12, "{}", f.smallest);
-        // In the gap the cap is the gap; 0.2 away it is 0.01 + 0.3 * 0.2 at most; far, h.
-        assert!((f.cap([0.41, 0.0], 0.1) - 0.01).abs() < 1e-3);
+        // In the gap the cap is the gap, up to the sample spacing (at most the feature size,
+        // so at most s (1 + g / 2)); 0.2 away it is 0.01 + 0.3 * 0.2 at most; far, h.
+        let c = f.cap([0.41, 0.0], 0.1);
+        assert!((0.01..=0.01 * 1.15 + 1e-12).contains(&c), "{c}");
         let c = f.cap([0.41, 0.21], 0.1);
         assert!(c > 0.02 && c <= 0.01 + 0.3 * 0.2 + 1e-12, "{c}");
         assert_eq!(f.cap([0.9, 0.9], 0.1), 0.1);
