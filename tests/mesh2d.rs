@@ -260,7 +260,9 @@ fn more_bad_input() {
         (format!("dimension = 2\n[geometry]\n{sq}\n[size]\nexpr = \"0.1 + foo(x)\"\n"), "p.toml: size.expr: unknown name 'foo'"),
         (format!("dimension = 2\n[geometry]\n{sq}\n[size]\nbackground = \"missing.msh\"\n"), "p.toml: missing.msh"),
         ("dimension = 2\n[geometry]\nfile = \"bad.poly\"\n[size]\nh = 0.1\n".to_string(), "p.toml: "),
-        (format!("dimension = 2\n[geometry]\n{sq}\n[size]\nh = 0.1\n[packing]\niterations = -3\n"), "p.toml:7:"),
+        (format!("dimension = 2\n[geometry]\n{sq}\n[size]\nh = 0.1\n[packing]\niterations = -3\n"), "p.toml:7: packing.iterations: invalid value: integer `-3`"),
+        (format!("dimension = 2\n[geometry]\n{sq}\n[size]\nh = \"abc\"\n"), "p.toml:5: size.h: invalid type: string \"abc\", expected f64"),
+        ("dimension = 2\n[geometry]\nouter = [[0,0],[1,0],[1,1],\"x\"]\n[size]\nh = 0.1\n".to_string(), "p.toml:3: geometry.outer[3]: invalid type: string \"x\""),
     ];
     std::fs::write(
         dir.path().join("bad.poly"),

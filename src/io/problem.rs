@@ -169,12 +169,24 @@ impl Problem {
     /// Parses a problem from its text; `path` names it in errors and anchors relative paths.
     pub fn parse(text: &str, path: &Path) -> Result<Problem> {
         let file = path.display().to_string();
-        let raw: Raw = toml::from_str(text).map_err(|e| {
+        let toml_error = |e: toml::de::Error, key: String| {
             let msg = e.message().trim().replace('\n', " ");
+            // serde_path_to_error names the key of a wrongly typed value ("size.h"), which
+            // toml's own message leaves out.
+            let msg = if key.is_empty() || key == "." || msg.contains("unknown field") {
+                msg
+            } else {
+                format!("{key}: {msg}")
+            };
             match e.span() {
                 Some(s) => Error::input(format!("{file}:{}: {msg}", line_of(text, s.start))),
                 None => Error::input(format!("{file}: {msg}")),
             }
+        };
+        let de = toml::Deserializer::parse(text).map_err(|e| toml_error(e, String::new()))?;
+        let raw: Raw = serde_path_to_error::deserialize(de).map_err(|e| {
+            let key = e.path().to_string();
+            toml_error(e.into_inner(), key)
         })?;
         let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
         let mut p = Problem::build(raw, &base).map_err(|e| e.context(&file))?;
