@@ -142,18 +142,34 @@ fn adapt_exact(target: f64, max_steps: usize, sizes: SizeParams) -> (AdaptReport
 }
 
 /// (dofs, estimated eta, exact relative error) of bubble meshes with uniform h.
+/// Meshes `d` with `size` (the L's packing), solves, estimates (SPR) and measures the exact
+/// energy error.
+fn mesh_and_measure(
+    d: &Domain2,
+    size: &SizeField,
+    p: &Problem2,
+    ex: &Arc<dyn ExactSolution>,
+) -> (
+    bubblemesh::Mesh2,
+    bubblemesh::fem::Solution,
+    bubblemesh::estimate::ErrorEstimate,
+    exact::ExactError,
+) {
+    let mesh = bubblemesh::mesh_2d(d, size, &lshape_packing(), |_| {})
+        .unwrap()
+        .mesh;
+    let sol = solve(&mesh, p).unwrap();
+    let est = estimate(&mesh, &p.material, &sol, Recovery::Spr).unwrap();
+    let e = exact::energy_error(&mesh, &p.material, &sol, ex.as_ref());
+    (mesh, sol, est, e)
+}
+
 fn uniform_exact(hs: &[f64]) -> Vec<(f64, f64, f64)> {
     let (ex, p) = exact_lshape();
     let d = lshape_domain();
     hs.iter()
         .map(|&h| {
-            let size = SizeField::uniform(h).unwrap();
-            let mesh = bubblemesh::mesh_2d(&d, &size, &lshape_packing(), |_| {})
-                .unwrap()
-                .mesh;
-            let sol = solve(&mesh, &p).unwrap();
-            let est = estimate(&mesh, &p.material, &sol, Recovery::Spr).unwrap();
-            let e = exact::energy_error(&mesh, &p.material, &sol, ex.as_ref());
+            let (_, sol, est, e) = mesh_and_measure(&d, &SizeField::uniform(h).unwrap(), &p, &ex);
             println!(
                 "  uniform h {h} dofs {} eta {:.4} exact {:.4}",
                 sol.dofs,
@@ -413,12 +429,7 @@ fn alternatives_for_the_record() {
     for target in [0.05, 0.02] {
         let mut size = SizeField::uniform(10.0).unwrap();
         for step in 0..9 {
-            let mesh = bubblemesh::mesh_2d(&d, &size, &lshape_packing(), |_| {})
-                .unwrap()
-                .mesh;
-            let sol = solve(&mesh, &p).unwrap();
-            let est = estimate(&mesh, &p.material, &sol, Recovery::Spr).unwrap();
-            let e = exact::energy_error(&mesh, &p.material, &sol, ex.as_ref());
+            let (mesh, sol, est, e) = mesh_and_measure(&d, &size, &p, &ex);
             println!(
                 "  area-weighted target {target} step {step} dofs {} eta {:.4} exact {:.4}",
                 sol.dofs,

@@ -4,8 +4,8 @@
 
 use bubblemesh::adapt::{new_element_sizes, refinement_indices, SizeParams};
 use bubblemesh::estimate::{estimate, Recovery};
-use bubblemesh::fem::exact::{self, ExactSolution, LShapeMode1, Manufactured};
-use bubblemesh::fem::testmesh::{lshape, rectangle};
+use bubblemesh::fem::exact::{self, ExactSolution, Manufactured};
+use bubblemesh::fem::testmesh::{lshape, lshape_problem, rectangle};
 use bubblemesh::fem::{solve, Material, PlaneModel};
 use bubblemesh::Mesh;
 use std::sync::Arc;
@@ -104,19 +104,7 @@ fn compare_recoveries() {
             "spr {spr:?} l2 {l2:?}"
         );
     }
-    let m = Material {
-        young: 1.0,
-        poisson: 0.3,
-        model: PlaneModel::PlaneStrain,
-        thickness: 1.0,
-    };
-    let ex: Arc<dyn ExactSolution> = Arc::new(LShapeMode1::new(&m));
-    let p = exact::problem(
-        ex.clone(),
-        m,
-        &[6],
-        &[(1, [0.0, -1.0]), (4, [1.0, 0.0]), (5, [0.0, 1.0])],
-    );
+    let (m, ex, p) = lshape_problem();
     let meshes: Vec<Mesh<2>> = [4, 8, 16, 32, 64].iter().map(|&n| lshape(n)).collect();
     for r in [Recovery::Spr, Recovery::L2Projection] {
         let th = effectivities(&meshes, &m, ex.clone(), &p, r, "L-shape");
@@ -126,19 +114,7 @@ fn compare_recoveries() {
 
 #[test]
 fn lshape_sizes_refine_at_the_corner_and_coarsen_away() {
-    let m = Material {
-        young: 1.0,
-        poisson: 0.3,
-        model: PlaneModel::PlaneStrain,
-        thickness: 1.0,
-    };
-    let ex: Arc<dyn ExactSolution> = Arc::new(LShapeMode1::new(&m));
-    let p = exact::problem(
-        ex,
-        m,
-        &[6],
-        &[(1, [0.0, -1.0]), (4, [1.0, 0.0]), (5, [0.0, 1.0])],
-    );
+    let (m, _, p) = lshape_problem();
     let mesh = lshape(8);
     let sol = solve(&mesh, &p).unwrap();
     let est = estimate(&mesh, &m, &sol, Recovery::default()).unwrap();
@@ -178,19 +154,7 @@ fn graded_lshape(n: usize, gamma: f64) -> Mesh<2> {
 
 #[test]
 fn graded_lshape_recovers_the_optimal_rate() {
-    let m = Material {
-        young: 1.0,
-        poisson: 0.3,
-        model: PlaneModel::PlaneStrain,
-        thickness: 1.0,
-    };
-    let ex: Arc<dyn ExactSolution> = Arc::new(LShapeMode1::new(&m));
-    let p = exact::problem(
-        ex.clone(),
-        m,
-        &[6],
-        &[(1, [0.0, -1.0]), (4, [1.0, 0.0]), (5, [0.0, 1.0])],
-    );
+    let (m, ex, p) = lshape_problem();
     let mut points = Vec::new();
     for n in [8, 16, 32, 64] {
         let mesh = graded_lshape(n, 2.5);

@@ -3,7 +3,7 @@
 //! manufactured field and on the Szabo–Babuska L-shape, determinism, and bad-input messages.
 
 use bubblemesh::fem::exact::{self, ExactSolution, LShapeMode1, Manufactured};
-use bubblemesh::fem::testmesh::{lshape, rectangle};
+use bubblemesh::fem::testmesh::{lshape, lshape_problem, rectangle};
 use bubblemesh::fem::{
     constant, solve, BcKind, BoundaryCondition, Field, Material, PlaneModel, Problem2,
 };
@@ -220,20 +220,7 @@ fn smooth_solution_converges_like_n_to_minus_half() {
 
 #[test]
 fn lshape_converges_like_n_to_minus_lambda_over_two() {
-    let m = Material {
-        young: 1.0,
-        poisson: 0.3,
-        model: PlaneModel::PlaneStrain,
-        thickness: 1.0,
-    };
-    let ex: Arc<dyn ExactSolution> = Arc::new(LShapeMode1::new(&m));
-    // Exact displacement on x = −1, exact tractions on the other outer edges, free re-entrant faces.
-    let p = exact::problem(
-        ex.clone(),
-        m,
-        &[6],
-        &[(1, [0.0, -1.0]), (4, [1.0, 0.0]), (5, [0.0, 1.0])],
-    );
+    let (m, ex, p) = lshape_problem();
     let mut points = Vec::new();
     for n in [4, 8, 16, 32, 64] {
         let mesh = lshape(n);

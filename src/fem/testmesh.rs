@@ -2,8 +2,11 @@
 //! mesher is elsewhere: a (perturbed) rectangle grid and the Szabo–Babuska L-shape, both with the
 //! markers of INTERFACE.md (edge i of the outer loop carries marker i + 1).
 
+use super::exact::{self, ExactSolution, LShapeMode1};
+use super::{Material, PlaneModel, Problem2};
 use crate::mesh::Mesh;
 use std::collections::HashMap;
+use std::sync::Arc;
 
 /// A grid of `nx × ny` cells on `[lo, hi]`, each cell cut into two counter-clockwise triangles.
 /// Interior nodes move by up to `perturb` times the cell size (a fixed-seed pseudo-random shift),
@@ -140,4 +143,24 @@ pub fn lshape(n: usize) -> Mesh<2> {
         boundary,
         boundary_markers,
     }
+}
+
+/// The Szabo–Babuska problem on [`lshape`]'s domain: plane strain (E = 1, nu = 0.3), the exact
+/// mode I field of the re-entrant corner, its displacement on the left edge (marker 6) and its
+/// tractions on the bottom, right arm end and top (markers 1, 4, 5); the notch faces are free.
+pub fn lshape_problem() -> (Material, Arc<dyn ExactSolution>, Problem2) {
+    let m = Material {
+        young: 1.0,
+        poisson: 0.3,
+        model: PlaneModel::PlaneStrain,
+        thickness: 1.0,
+    };
+    let ex: Arc<dyn ExactSolution> = Arc::new(LShapeMode1::new(&m));
+    let p = exact::problem(
+        ex.clone(),
+        m,
+        &[6],
+        &[(1, [0.0, -1.0]), (4, [1.0, 0.0]), (5, [0.0, 1.0])],
+    );
+    (m, ex, p)
 }
