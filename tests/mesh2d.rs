@@ -36,7 +36,12 @@ const CASES: &[&str] = &[
     TINY_HOLE,
     SLIT,
     STEP,
+    SPIKE,
 ];
+
+/// A thin triangle with a 15.9 degree tip: the tip's first edge bubbles are pinned.
+const SPIKE: &str =
+    "dimension = 2\n[geometry]\nouter = [[0,0],[1,-0.14],[1,0.14]]\n[size]\nh = 0.05\n";
 
 const TINY_HOLE: &str = "dimension = 2\n[geometry]\nouter = [[0,0],[1,0],[1,1],[0,1]]\nholes = [[[0.5,0.5],[0.501,0.5],[0.501,0.501],[0.5,0.501]]]\n[size]\nh = 0.05\n";
 const SLIT: &str = "dimension = 2\n[geometry]\nouter = [[0,0],[1,0],[1,1],[0.5,1],[0.5,0.2],[0.49,0.2],[0.49,1],[0,1]]\n[size]\nh = 0.05\n";
@@ -385,4 +390,30 @@ fn a_feature_too_small_for_the_bubble_limit_is_bad_input() {
         "p.toml: geometry: a feature of size",
         &["p.toml"],
     );
+}
+
+/// At a corner of 15.9 degrees the two edges' first bubbles are pinned at the same distance
+/// from the tip: the worst element went from 0.17 (one of them pushed away along its edge by
+/// the other, across the wedge) to 0.43; an isosceles tip triangle would give 0.48.
+#[test]
+fn a_sharp_corner_gets_an_isosceles_tip() {
+    use bubblemesh::mesh::quality::element_qualities;
+    let m = mesh(SPIKE);
+    let q = element_qualities(&m)
+        .iter()
+        .map(|e| e.q)
+        .fold(f64::INFINITY, f64::min);
+    assert!(q > 0.4, "worst q {q}");
+    // The tip's triangle: the corner and two boundary nodes at the same distance from it.
+    let tip = m
+        .elements()
+        .find(|t| t.iter().any(|&v| m.nodes[v as usize] == [0.0, 0.0]))
+        .unwrap();
+    let d: Vec<f64> = tip
+        .iter()
+        .map(|&v| m.nodes[v as usize])
+        .filter(|p| *p != [0.0, 0.0])
+        .map(|p| (p[0] * p[0] + p[1] * p[1]).sqrt())
+        .collect();
+    assert!((d[0] - d[1]).abs() < 1e-9 * d[0], "{d:?}");
 }

@@ -23,6 +23,10 @@ pub enum Constraint {
     Fixed,
     /// Slides along boundary segment (2D) or edge (3D) `k`.
     Edge(u32),
+    /// On boundary segment `k` but never moves: the first bubble beside an acute corner, at
+    /// the same distance from it on both edges, so that the wedge's tip triangle is isosceles
+    /// (across a sharp wedge the first edge bubbles overlap, and sliding pushed one away).
+    Pinned(u32),
     /// Moves in the plane of facet `k` (3D surface packing).
     Face(u32),
     /// Free, but kept inside the domain.
@@ -269,7 +273,7 @@ fn force_on<const D: usize, G: PackingDomain<D>>(
     dom: &G,
 ) -> [f64; D] {
     let mut acc = [0.0; D];
-    if b.constraint[i] == Constraint::Fixed {
+    if matches!(b.constraint[i], Constraint::Fixed | Constraint::Pinned(_)) {
         return acc;
     }
     let xi = x[i];
@@ -335,7 +339,13 @@ pub fn relax<const D: usize, G: PackingDomain<D>>(
             }
         }
         let idx: Vec<u32> = (0..n as u32)
-            .filter(|&i| compute[i as usize] && b.constraint[i as usize] != Constraint::Fixed)
+            .filter(|&i| {
+                compute[i as usize]
+                    && !matches!(
+                        b.constraint[i as usize],
+                        Constraint::Fixed | Constraint::Pinned(_)
+                    )
+            })
             .collect();
         let m = idx.len();
         if m == 0 {
@@ -641,7 +651,7 @@ fn widest_gap<const D: usize>(
 /// Returns how many were dropped.
 pub fn remove_coincident<const D: usize>(b: &mut Bubbles<D>) -> usize {
     let rank = |c: Constraint| match c {
-        Constraint::Fixed => 0,
+        Constraint::Fixed | Constraint::Pinned(_) => 0,
         Constraint::Edge(_) => 1,
         Constraint::Face(_) => 2,
         Constraint::Interior => 3,
