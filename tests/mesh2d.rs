@@ -180,11 +180,21 @@ fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_bubblemesh"))
 }
 
+/// Separate processes (whose hash seeds differ) and thread counts give the same bytes. The
+/// star with a hole under a graded expression is sampled on a quadtree whose cocircular
+/// corners spade's order-keeping bulk loader had triangulated differently in every process.
 #[test]
 fn same_bytes_for_any_thread_count() {
+    const STAR: &str = "dimension = 2\n[geometry]\nouter = [[0.364109, 0.0], [0.27637, 0.478687], [-0.209179, 0.362309], [-0.866273, 0.0], [-0.448842, -0.777417], [0.238054, -0.412322]]\nholes = [[[-0.024065, -0.138134], [-0.012533, -0.018486], [0.076388, -0.068323]]]\n[size]\nexpr = \"0.025 + 0.1*sqrt(x^2+y^2)\"\n";
+    for case in [CASES[2], STAR, TINY_HOLE, SPIKE] {
+        same_bytes(case);
+    }
+}
+
+fn same_bytes(case: &str) {
     let dir = tempfile::tempdir().unwrap();
     let prob = dir.path().join("p.toml");
-    std::fs::write(&prob, CASES[2]).unwrap();
+    std::fs::write(&prob, case).unwrap();
     let mut outs = Vec::new();
     for (k, threads) in ["1", "2", "2"].iter().enumerate() {
         let out = dir.path().join(format!("m{k}.msh"));
@@ -203,8 +213,8 @@ fn same_bytes_for_any_thread_count() {
         assert!(st.success());
         outs.push(std::fs::read(out).unwrap());
     }
-    assert_eq!(outs[0], outs[1]);
-    assert_eq!(outs[1], outs[2]);
+    assert_eq!(outs[0], outs[1], "{case}");
+    assert_eq!(outs[1], outs[2], "{case}");
 }
 
 /// `bubblemesh mesh` on `text` exits 2 with one line starting `bubblemesh: want`, and leaves

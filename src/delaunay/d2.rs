@@ -1,51 +1,52 @@
 //! 2D Delaunay and constrained Delaunay triangulations, through spade (exact predicates,
 //! bulk loading in spatial order). Returns plain index triangles, counter-clockwise.
 
+use crate::geometry::{delaunay_triangles, indexed, IndexedPoint};
 use crate::{Error, Result};
-use spade::{ConstrainedDelaunayTriangulation, DelaunayTriangulation, Point2, Triangulation};
+use spade::{ConstrainedDelaunayTriangulation, Triangulation};
 
-fn points(pts: &[[f64; 2]]) -> Result<Vec<Point2<f64>>> {
-    pts.iter()
-        .enumerate()
-        .map(|(i, p)| {
-            if p[0].is_finite() && p[1].is_finite() {
-                Ok(Point2::new(p[0], p[1]))
-            } else {
-                Err(Error::input(format!(
-                    "point {i} has a non-finite coordinate"
-                )))
-            }
-        })
-        .collect()
+fn check_finite(pts: &[[f64; 2]]) -> Result<()> {
+    match pts
+        .iter()
+        .position(|p| !(p[0].is_finite() && p[1].is_finite()))
+    {
+        Some(i) => Err(Error::input(format!(
+            "point {i} has a non-finite coordinate"
+        ))),
+        None => Ok(()),
+    }
 }
 
-/// The constrained Delaunay triangulation, bulk loaded; two coincident points or crossing
+/// The constrained Delaunay triangulation: the points bulk loaded, then the constraints added
+/// in their order (spade's own constrained bulk loader re-inserts skipped points and edges in
+/// a hash set's order, which differs from run to run). Two coincident points or crossing
 /// constraints are internal errors (the mesher never makes them).
 fn build(
     pts: &[[f64; 2]],
     constraints: &[[u32; 2]],
-) -> Result<ConstrainedDelaunayTriangulation<Point2<f64>>> {
-    let edges = constraints
-        .iter()
-        .map(|e| [e[0] as usize, e[1] as usize])
-        .collect();
-    let mut conflict = None;
-    let cdt = ConstrainedDelaunayTriangulation::<Point2<f64>>::try_bulk_load_cdt(
-        points(pts)?,
-        edges,
-        |e| {
-            conflict.get_or_insert(e);
-        },
-    )
-    .map_err(|e| Error::internal(format!("constrained Delaunay: {e:?}")))?;
+) -> Result<ConstrainedDelaunayTriangulation<IndexedPoint>> {
+    check_finite(pts)?;
+    let mut cdt = ConstrainedDelaunayTriangulation::<IndexedPoint>::bulk_load(indexed(pts))
+        .map_err(|e| Error::internal(format!("constrained Delaunay: {e:?}")))?;
     if cdt.num_vertices() != pts.len() {
         return Err(Error::internal("constrained Delaunay: two points coincide"));
     }
-    if let Some(e) = conflict {
-        return Err(Error::internal(format!(
-            "constrained Delaunay: constraint {}-{} crosses another",
-            e[0], e[1]
-        )));
+    let mut handle = vec![None; pts.len()];
+    for v in cdt.vertices() {
+        handle[v.data().index as usize] = Some(v.fix());
+    }
+    for e in constraints {
+        let (Some(a), Some(b)) = (handle[e[0] as usize], handle[e[1] as usize]) else {
+            return Err(Error::internal(
+                "constrained Delaunay: a constraint names no point",
+            ));
+        };
+        if cdt.try_add_constraint(a, b).is_empty() {
+            return Err(Error::internal(format!(
+                "constrained Delaunay: constraint {}-{} crosses another",
+                e[0], e[1]
+            )));
+        }
     }
     Ok(cdt)
 }
@@ -56,7 +57,7 @@ pub fn constrained_delaunay(pts: &[[f64; 2]], constraints: &[[u32; 2]]) -> Resul
     let cdt = build(pts, constraints)?;
     Ok(cdt
         .inner_faces()
-        .map(|f| f.vertices().map(|v| v.fix().index() as u32))
+        .map(|f| f.vertices().map(|v| v.data().index))
         .collect())
 }
 
@@ -99,16 +100,16 @@ pub fn constrained_delaunay_inside(
     Ok(cdt
         .inner_faces()
         .filter(|f| inside[f.fix().index()] == Some(true))
-        .map(|f| f.vertices().map(|v| v.fix().index() as u32))
+        .map(|f| f.vertices().map(|v| v.data().index))
         .collect())
 }
 
 /// The Delaunay triangulation of `pts` over their convex hull (like `triangle` on a .node
 /// file). Duplicate points are an error that names them.
 pub fn delaunay(pts: &[[f64; 2]]) -> Result<Vec<[u32; 3]>> {
-    let dt = DelaunayTriangulation::<Point2<f64>>::bulk_load_stable(points(pts)?)
-        .map_err(|e| Error::input(format!("Delaunay: {e:?}")))?;
-    if dt.num_vertices() != pts.len() {
+    check_finite(pts)?;
+    let (tris, kept) = delaunay_triangles(pts);
+    if kept != pts.len() {
         let mut order: Vec<usize> = (0..pts.len()).collect();
         order.sort_by(|&a, &b| pts[a].partial_cmp(&pts[b]).unwrap().then(a.cmp(&b)));
         for w in order.windows(2) {
@@ -119,11 +120,9 @@ pub fn delaunay(pts: &[[f64; 2]]) -> Result<Vec<[u32; 3]>> {
                 )));
             }
         }
+        return Err(Error::input("Delaunay: the points are all on one line"));
     }
-    Ok(dt
-        .inner_faces()
-        .map(|f| f.vertices().map(|v| v.fix().index() as u32))
-        .collect())
+    Ok(tris)
 }
 
 #[cfg(test)]

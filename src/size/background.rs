@@ -335,17 +335,11 @@ impl Background<2> {
 
 /// Triangles (flat, counter-clockwise) of the Delaunay triangulation of distinct points.
 fn delaunay_2d(pts: &[[f64; 2]]) -> Vec<u32> {
-    use spade::{DelaunayTriangulation, Point2, Triangulation};
-    let verts: Vec<Point2<f64>> = pts.iter().map(|p| Point2::new(p[0], p[1])).collect();
-    let dt = DelaunayTriangulation::<Point2<f64>>::bulk_load_stable(verts)
-        .expect("finite sample points");
-    let mut out = Vec::with_capacity(dt.num_inner_faces() * 3);
-    for f in dt.inner_faces() {
-        for v in f.vertices() {
-            out.push(v.fix().index() as u32);
-        }
-    }
-    out
+    crate::geometry::delaunay_triangles(pts)
+        .0
+        .into_iter()
+        .flatten()
+        .collect()
 }
 
 /// The centroid of every simplex in a kd-tree, and the shortest and longest simplex diameter.
