@@ -3,30 +3,16 @@
 use bubblemesh::delaunay::d3::{build, tetrahedralize, D3Error, Delaunay3, Tetrahedralization};
 use std::collections::HashMap;
 
-fn lcg(s: &mut u64) -> f64 {
-    *s = s
-        .wrapping_mul(6364136223846793005)
-        .wrapping_add(1442695040888963407);
-    (*s >> 11) as f64 / (1u64 << 53) as f64
-}
+// The point sets the benchmark and the timing example use too.
+#[path = "../benches/common/mod.rs"]
+mod common;
+use common::{grid, lcg, sphere};
 
 fn random(n: usize, seed: u64) -> Vec<[f64; 3]> {
     let mut s = seed;
     (0..n)
         .map(|_| [lcg(&mut s), lcg(&mut s), lcg(&mut s)])
         .collect()
-}
-
-fn grid(k: usize) -> Vec<[f64; 3]> {
-    let mut p = Vec::new();
-    for i in 0..k {
-        for j in 0..k {
-            for l in 0..k {
-                p.push([i as f64, j as f64, l as f64]);
-            }
-        }
-    }
-    p
 }
 
 fn check(points: &[[f64; 3]]) -> usize {
@@ -67,20 +53,8 @@ fn tiny() {
     }
 }
 
-/// Points on the unit sphere (Fibonacci spiral), exactly cospherical only in the ideal; with
-/// `exact`, the points of a cube-corner/axis set that are exactly on the sphere of radius 5
-/// (integer solutions of x^2 + y^2 + z^2 = 25), exactly cospherical.
-fn sphere(n: usize) -> Vec<[f64; 3]> {
-    let g = std::f64::consts::PI * (3.0 - 5f64.sqrt());
-    (0..n)
-        .map(|i| {
-            let z = 1.0 - 2.0 * (i as f64 + 0.5) / n as f64;
-            let r = (1.0 - z * z).sqrt();
-            [r * (g * i as f64).cos(), r * (g * i as f64).sin(), z]
-        })
-        .collect()
-}
-
+/// The points of a cube-corner/axis set that lie exactly on the sphere of radius 5 (integer
+/// solutions of x^2 + y^2 + z^2 = 25): exactly cospherical.
 fn exact_sphere() -> Vec<[f64; 3]> {
     let mut p = Vec::new();
     for x in -5i32..=5 {

@@ -92,6 +92,7 @@ fn edge_points(
     size: &SizeField,
     max_bubbles: usize,
 ) -> Result<Vec<[f64; 2]>> {
+    // The whole edge from its exact ends: `point_at(1.0)` can miss b by an ulp.
     let (a, b) = if range == [0.0, 1.0] {
         (seg.a, seg.b)
     } else {
@@ -246,12 +247,10 @@ pub fn seed(domain: &Domain2, size: &SizeField, params: &PackingParams) -> Resul
     }
     // Beside a convex corner sharper than ACUTE, one pinned bubble on each edge at h(corner)
     // from it, where the edge is long enough; the edge's other bubbles go between its pins.
+    // The corner bubbles came first, one per vertex: their diameter is h there.
     let acute: Vec<Option<f64>> = (0..domain.vertices.len())
-        .map(|v| {
-            let h = size.h_checked(&domain.vertices[v])?;
-            Ok((domain.interior_angle(v) < ACUTE).then_some(h))
-        })
-        .collect::<Result<_>>()?;
+        .map(|v| (domain.interior_angle(v) < ACUTE).then_some(2.0 * b.radius[v]))
+        .collect();
     for (k, s) in domain.segments.iter().enumerate() {
         let len = crate::geometry::dist2(s.a, s.b).sqrt();
         let pin = |v: usize| acute[v].filter(|&h| len > 2.5 * h).map(|h| h / len);

@@ -15,9 +15,8 @@ use crate::{Error, Result};
 pub struct Features {
     tree: KdTree<2>,
     size: Vec<f64>,
-    /// The least size under each node of the tree.
+    /// The least size under each node of the tree (the root's first: the smallest of all).
     minima: Vec<f64>,
-    smallest: f64,
     grading: f64,
 }
 
@@ -25,23 +24,15 @@ impl Features {
     /// min(h, s_i + grading |p - p_i|) over the features i.
     #[inline]
     pub fn cap(&self, p: [f64; 2], h: f64) -> f64 {
-        if h <= self.smallest {
-            return h;
-        }
         // A weighted nearest-point search: along a fine curve every sample is a feature, and
         // a ball of radius h / grading would hold hundreds of them.
         self.tree
             .min_weighted(&p, &self.size, &self.minima, self.grading, h)
     }
 
-    /// Number of feature points.
-    pub fn len(&self) -> usize {
-        self.size.len()
-    }
-
-    /// True when there is none.
-    pub fn is_empty(&self) -> bool {
-        self.size.is_empty()
+    /// The smallest feature size (where h <= it, [`Features::cap`] returns at the tree's root).
+    pub fn smallest(&self) -> f64 {
+        self.minima[0]
     }
 }
 
@@ -113,13 +104,11 @@ pub fn boundary_features(
     if pts.is_empty() {
         return Ok(None);
     }
-    let smallest = sizes.iter().copied().fold(f64::INFINITY, f64::min);
     let tree = KdTree::new(&pts);
     Ok(Some(Features {
         minima: tree.node_minima(&sizes),
         tree,
         size: sizes,
-        smallest,
         grading,
     }))
 }
@@ -154,7 +143,7 @@ mod tests {
         ]]);
         let h = SizeField::uniform(0.1).unwrap();
         let f = boundary_features(&d, &h, 0.3, 1 << 20).unwrap().unwrap();
-        assert!((f.smallest - 0.01).abs() < 1e-12, "{}", f.smallest);
+        assert!((f.smallest() - 0.01).abs() < 1e-12, "{}", f.smallest());
         // In the gap the cap is the gap, up to the sample spacing (at most the feature size,
         // so at most s (1 + g / 2)); 0.2 away it is 0.01 + 0.3 * 0.2 at most; far, h.
         let c = f.cap([0.41, 0.0], 0.1);

@@ -338,16 +338,14 @@ fn insphere_dw(
     d: &[f64; 3],
     e: &[f64; 3],
 ) -> Option<i32> {
-    let rows = [a, b, c, d].map(|p| {
-        let x = [
+    let xs = [a, b, c, d].map(|p| {
+        [
             Dw::diff(p[0], e[0]),
             Dw::diff(p[1], e[1]),
             Dw::diff(p[2], e[2]),
-        ];
-        let w = x[0].mul(x[0]).add(x[1].mul(x[1])).add(x[2].mul(x[2]));
-        (x, w)
+        ]
     });
-    let diffs: [Dw; 12] = std::array::from_fn(|i| rows[i / 3].0[i % 3]);
+    let diffs: [Dw; 12] = std::array::from_fn(|i| xs[i / 3][i % 3]);
     if small_integers(&diffs, 512.0) {
         // At most 512 units: squares 2^18, lifted entries 3 * 2^18, 2x2 minors 2^19, 3x3
         // minors 3 * 2^28, the determinant and its partial sums 36 * 2^46 < 2^53 units^5: the
@@ -355,12 +353,13 @@ fn insphere_dw(
         let det = insphere_det(a, b, c, d, e);
         return Some((det < 0.0) as i32 - (det > 0.0) as i32);
     }
-    let abs = rows.map(|(x, _)| x.map(|v| v.0.abs()));
+    let abs = xs.map(|x| x.map(|v| v.0.abs()));
     let hi = abs.iter().flatten().fold(0.0f64, |m, &v| max(m, v));
     if !(hi < 1e30) {
         return None;
     }
-    let [(pa, aw), (pb, bw), (pc, cw), (pd, dw)] = rows;
+    let [aw, bw, cw, dw] = xs.map(|x| x[0].mul(x[0]).add(x[1].mul(x[1])).add(x[2].mul(x[2])));
+    let [pa, pb, pc, pd] = xs;
     let m = |p: &[Dw; 3], q: &[Dw; 3]| p[1].mul(q[2]).sub(p[2].mul(q[1]));
     let (ab, ac, ad) = (m(&pa, &pb), m(&pa, &pc), m(&pa, &pd));
     let (bc, bd, cd) = (m(&pb, &pc), m(&pb, &pd), m(&pc, &pd));
