@@ -25,7 +25,7 @@ import sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 BIN = os.environ.get("BUBBLEMESH", os.path.join(ROOT, "target", "release", "bubblemesh"))
-CASES = os.path.join(ROOT, "..", "shared", "referee", "cases")
+CASES = os.path.normpath(os.path.join(ROOT, "..", "shared", "referee", "cases"))
 FORMATS = [".msh", ".vtu", ".mesh", ".node", ".svg"]
 
 PLATE = """dimension = 2
