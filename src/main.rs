@@ -1,15 +1,14 @@
 //! The `bubblemesh` command: a thin shell over the library (argument parsing, progress,
 //! exit codes: 0 success, 2 bad input, 1 internal failure).
 
+use bubblemesh::app::{self, write_meshes};
+use bubblemesh::estimate::Recovery;
 use bubblemesh::io::problem::Problem;
 use bubblemesh::io::{self, AnyMesh, MeshData, MshVersion, WriteOptions};
-use bubblemesh::mesh::quality::QualityReport;
-use bubblemesh::size::Expr;
-use bubblemesh::{estimate, fem, Error, Mesh, Result};
+use bubblemesh::{demos, Error, Result};
 use clap::{Args, Parser, Subcommand};
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
-use std::time::Instant;
 
 #[derive(Parser)]
 #[command(
@@ -174,10 +173,10 @@ impl Progress {
     }
 }
 
-fn recovery(s: &str) -> Result<estimate::Recovery> {
+fn recovery(s: &str) -> Result<Recovery> {
     match s {
-        "spr" => Ok(estimate::Recovery::Spr),
-        "l2" => Ok(estimate::Recovery::L2Projection),
+        "spr" => Ok(Recovery::Spr),
+        "l2" => Ok(Recovery::L2Projection),
         o => Err(Error::input(format!("--recovery {o}: must be spr or l2"))),
     }
 }
@@ -190,21 +189,9 @@ fn read_problem(path: &Path, common: &Common) -> Result<Problem> {
     Ok(p)
 }
 
-fn write_all<const D: usize>(
-    outs: &[PathBuf],
-    mesh: &Mesh<D>,
-    data: &MeshData,
-    opts: WriteOptions,
-) -> Result<()> {
-    for o in outs {
-        io::write_mesh_with(o, mesh, data, opts)?;
-    }
-    Ok(())
-}
-
-fn run(cli: Cli) -> Result<()> {
-    let common = cli.common.clone();
-    if let Some(n) = common.threads {
+/// The thread pool, once, before any work: the output does not depend on the count.
+fn set_threads(threads: Option<usize>) -> Result<()> {
+    if let Some(n) = threads {
         if n == 0 {
             return Err(Error::input("--threads 0: need at least 1"));
         }
@@ -213,6 +200,12 @@ fn run(cli: Cli) -> Result<()> {
             .build_global()
             .map_err(|e| Error::internal(e.to_string()))?;
     }
+    Ok(())
+}
+
+fn run(cli: Cli) -> Result<()> {
+    let common = cli.common.clone();
+    set_threads(common.threads)?;
     let progress = Progress::new(common.quiet);
     // a mistyped output name is found before the work, not after it
     if let Cmd::Mesh { output, .. } | Cmd::Delaunay { output, .. } | Cmd::Solve { output, .. } =
@@ -229,225 +222,213 @@ fn run(cli: Cli) -> Result<()> {
             no_relax,
             msh22,
             json,
-        } => {
-            let mut p = read_problem(&problem, &common)?;
-            p.packing.relax = !no_relax;
-            let out = bubblemesh::mesh_2d(p.domain2(), &p.size, &p.packing, |m| progress.say(m))
-                .map_err(|e| e.context(problem.display()))?;
-            progress.done();
-            let opts = WriteOptions {
-                msh_version: if msh22 {
-                    MshVersion::V22
-                } else {
-                    MshVersion::V41
-                },
-            };
-            write_all(&output, &out.mesh, &MeshData::none(), opts)?;
-            let (n, e, s) = (out.mesh.nodes.len(), out.mesh.n_elements(), out.seconds());
-            if json {
-                outln!(
-                    "{}",
-                    serde_json::json!({"nodes": n, "elements": e, "seconds": s,
-                        "seconds_seed": out.packing.seconds_seed, "seconds_relax": out.packing.seconds_relax,
-                        "seconds_triangulate": out.seconds_triangulate, "bubbles_inserted": out.packing.inserted,
-                        "bubbles_deleted": out.packing.deleted, "steps": out.packing.steps})
-                );
-            } else if !common.quiet {
-                outln!("{n} nodes, {e} triangles in {s:.3} s (seed {:.3}, relax {:.3}, triangulate {:.3})",
-                    out.packing.seconds_seed, out.packing.seconds_relax, out.seconds_triangulate);
-            }
-        }
+        } => mesh(&problem, &output, no_relax, msh22, json, &common, &progress),
         Cmd::Quality { mesh, size, json } => {
-            let expr = match &size {
-                Some(s) => Some(Expr::parse(s).map_err(|e| Error::input(format!("--size: {e}")))?),
-                None => None,
-            };
-            let (m, _) = io::read_mesh_any(&mesh)?;
-            let rep = match &m {
-                AnyMesh::Two(m) => {
-                    let f = expr
-                        .as_ref()
-                        .map(|e| move |p: &[f64; 2]| e.eval([p[0], p[1], 0.0]));
-                    QualityReport::new(
-                        m,
-                        f.as_ref().map(|f| f as &(dyn Fn(&[f64; 2]) -> f64 + Sync)),
-                    )
-                }
-                AnyMesh::Three(m) => {
-                    let f = expr.as_ref().map(|e| move |p: &[f64; 3]| e.eval(*p));
-                    QualityReport::new(
-                        m,
-                        f.as_ref().map(|f| f as &(dyn Fn(&[f64; 3]) -> f64 + Sync)),
-                    )
-                }
-            };
+            let rep = app::quality_of_file(&mesh, size.as_deref())?;
             if json {
                 outln!("{}", rep.to_json());
             } else {
                 out!("{rep}");
             }
+            Ok(())
         }
         Cmd::Delaunay {
             points,
             output,
             json,
-        } => {
-            let pts = io::read_node(&points)?;
-            let t = Instant::now();
-            let (nn, ne, s) = if pts.dim == 2 {
-                let p = pts.points::<2>().unwrap_or_default();
-                let tris = bubblemesh::delaunay::d2::delaunay(&p)
-                    .map_err(|e| e.context(points.display()))?;
-                let mesh = bubblemesh::Mesh2 {
-                    element_tags: vec![1; tris.len()],
-                    elements: tris.iter().flatten().copied().collect(),
-                    nodes: p,
-                    ..Default::default()
-                };
-                let s = t.elapsed().as_secs_f64();
-                write_all(&output, &mesh, &MeshData::none(), WriteOptions::default())?;
-                (mesh.nodes.len(), mesh.n_elements(), s)
-            } else {
-                let p = pts.points::<3>().unwrap_or_default();
-                let tet = bubblemesh::delaunay::d3::tetrahedralize(&p)
-                    .map_err(|e| Error::input(format!("{}: {e}", points.display())))?;
-                let mesh = bubblemesh::Mesh3 {
-                    element_tags: vec![1; tet.tets.len()],
-                    elements: tet.tets.iter().flatten().copied().collect(),
-                    nodes: tet.points,
-                    ..Default::default()
-                };
-                let s = t.elapsed().as_secs_f64();
-                write_all(&output, &mesh, &MeshData::none(), WriteOptions::default())?;
-                (mesh.nodes.len(), mesh.n_elements(), s)
-            };
-            if json {
-                outln!(
-                    "{}",
-                    serde_json::json!({"nodes": nn, "elements": ne, "seconds": s})
-                );
-            } else if !common.quiet {
-                outln!("{nn} nodes, {ne} elements in {s:.3} s");
-            }
-        }
+        } => delaunay(&points, &output, json, &common),
         Cmd::Solve {
             problem,
             mesh,
             output,
             recovery: rec,
             json,
-        } => {
-            let rec = recovery(&rec)?;
-            let p = read_problem(&problem, &common)?;
-            let (m, _) = io::read_mesh::<2>(&mesh)?;
-            let t = Instant::now();
-            let sol = fem::solve(&m, &p.elasticity).map_err(|e| e.context(problem.display()))?;
-            let est = estimate::estimate(&m, &p.elasticity.material, &sol, rec)?;
-            let s = t.elapsed().as_secs_f64();
-            let data = bubblemesh::solution_data(&p.elasticity, &sol, &est, None);
-            write_all(&output, &m, &data, WriteOptions::default())?;
-            if json {
-                outln!(
-                    "{}",
-                    serde_json::json!({"nodes": m.nodes.len(), "elements": m.n_elements(), "seconds": s,
-                        "eta": est.eta, "dofs": sol.dofs, "energy_norm": est.energy_norm, "error_norm": est.error_norm})
-                );
-            } else if !common.quiet {
-                outln!(
-                    "eta = {:.3} % ({} nodes, {} elements, {} dofs, {s:.3} s)",
-                    100.0 * est.eta,
-                    m.nodes.len(),
-                    m.n_elements(),
-                    sol.dofs
-                );
-            }
-        }
+        } => solve(&problem, &mesh, &output, &rec, json, &common),
         Cmd::Adapt {
             problem,
             out_dir,
             recovery: rec,
         } => {
             let p = read_problem(&problem, &common)?;
-            adapt(&p, &out_dir, recovery(&rec)?, &progress, common.quiet)?;
+            adapt(&p, &out_dir, recovery(&rec)?, &progress, common.quiet)
         }
         Cmd::Demo {
             name,
             out_dir,
             list,
             print,
-        } => {
-            if list || name.is_none() {
-                for (n, what, _) in bubblemesh::demos::DEMOS {
-                    outln!("{n:10} {what}");
-                }
-                return Ok(());
-            }
-            let name = name.unwrap_or_default();
-            let text = bubblemesh::demos::demo(&name).ok_or_else(|| {
-                Error::input(format!(
-                    "demo {name}: unknown; try `bubblemesh demo --list`"
-                ))
-            })?;
-            if print {
-                out!("{text}");
-                return Ok(());
-            }
-            let mut p = Problem::parse(text, Path::new(&format!("demo {name}")))?;
-            if let Some(s) = common.seed {
-                p.packing.seed = s;
-            }
-            let dir = out_dir.unwrap_or_else(|| PathBuf::from(format!("demo-{name}")));
-            adapt(&p, &dir, estimate::Recovery::Spr, &progress, common.quiet)?;
-        }
+        } => demo(name, out_dir, list, print, &common, &progress),
+    }
+}
+
+fn mesh(
+    problem: &Path,
+    output: &[PathBuf],
+    no_relax: bool,
+    msh22: bool,
+    json: bool,
+    common: &Common,
+    progress: &Progress,
+) -> Result<()> {
+    let mut p = read_problem(problem, common)?;
+    p.packing.relax = !no_relax;
+    let out = app::mesh_problem(&p, |m| progress.say(m))?;
+    progress.done();
+    let opts = WriteOptions {
+        msh_version: if msh22 {
+            MshVersion::V22
+        } else {
+            MshVersion::V41
+        },
+    };
+    write_meshes(output, &out.mesh, &MeshData::none(), opts)?;
+    let (n, e, s) = (out.mesh.nodes.len(), out.mesh.n_elements(), out.seconds());
+    if json {
+        outln!(
+            "{}",
+            serde_json::json!({"nodes": n, "elements": e, "seconds": s,
+                "seconds_seed": out.packing.seconds_seed, "seconds_relax": out.packing.seconds_relax,
+                "seconds_triangulate": out.seconds_triangulate, "bubbles_inserted": out.packing.inserted,
+                "bubbles_deleted": out.packing.deleted, "steps": out.packing.steps})
+        );
+    } else if !common.quiet {
+        outln!(
+            "{n} nodes, {e} triangles in {s:.3} s (seed {:.3}, relax {:.3}, triangulate {:.3})",
+            out.packing.seconds_seed,
+            out.packing.seconds_relax,
+            out.seconds_triangulate
+        );
     }
     Ok(())
 }
 
-fn adapt(
-    p: &Problem,
-    dir: &Path,
-    rec: estimate::Recovery,
-    progress: &Progress,
-    quiet: bool,
-) -> Result<()> {
-    let report = bubblemesh::adapt_to_dir(p, dir, rec, |m| progress.say(m))
-        .map_err(|e| e.context(p.path.display()))?;
-    progress.done();
-    if !quiet {
-        outln!(
-            "{:>4} {:>9} {:>9} {:>9} {:>9} {:>7} {:>8}",
-            "step",
-            "nodes",
-            "elements",
-            "dofs",
-            "eta %",
-            "q_mean",
-            "seconds"
-        );
-        for s in &report.steps {
-            let t = s.seconds.pack + s.seconds.triangulate + s.seconds.solve + s.seconds.estimate;
-            outln!(
-                "{:>4} {:>9} {:>9} {:>9} {:>9.3} {:>7.4} {:>8.3}",
-                s.step,
-                s.nodes,
-                s.elements,
-                s.dofs,
-                100.0 * s.eta,
-                s.quality.q_mean,
-                t
-            );
+fn delaunay(points: &Path, output: &[PathBuf], json: bool, common: &Common) -> Result<()> {
+    let (mesh, s) = app::delaunay_of_file(points)?;
+    let (nn, ne) = match &mesh {
+        AnyMesh::Two(m) => {
+            write_meshes(output, m, &MeshData::none(), WriteOptions::default())?;
+            (m.nodes.len(), m.n_elements())
         }
+        AnyMesh::Three(m) => {
+            write_meshes(output, m, &MeshData::none(), WriteOptions::default())?;
+            (m.nodes.len(), m.n_elements())
+        }
+    };
+    if json {
         outln!(
-            "{} (target {:.2} %); wrote {}/report.json, step_K.msh/.vtu, pictures",
-            if report.converged {
-                "converged"
-            } else {
-                "not converged within max_steps"
-            },
-            100.0 * report.target_error,
-            dir.display()
+            "{}",
+            serde_json::json!({"nodes": nn, "elements": ne, "seconds": s})
+        );
+    } else if !common.quiet {
+        outln!("{nn} nodes, {ne} elements in {s:.3} s");
+    }
+    Ok(())
+}
+
+fn solve(
+    problem: &Path,
+    mesh: &Path,
+    output: &[PathBuf],
+    rec: &str,
+    json: bool,
+    common: &Common,
+) -> Result<()> {
+    let rec = recovery(rec)?;
+    let p = read_problem(problem, common)?;
+    let (m, _) = io::read_mesh::<2>(mesh)?;
+    let solved = app::solve_problem(&p, &m, rec)?;
+    let (sol, est, s) = (&solved.solution, &solved.estimate, solved.seconds);
+    let data = app::solution_data(&p.elasticity, sol, est, None);
+    write_meshes(output, &m, &data, WriteOptions::default())?;
+    if json {
+        outln!(
+            "{}",
+            serde_json::json!({"nodes": m.nodes.len(), "elements": m.n_elements(), "seconds": s,
+                "eta": est.eta, "dofs": sol.dofs, "energy_norm": est.energy_norm, "error_norm": est.error_norm})
+        );
+    } else if !common.quiet {
+        outln!(
+            "eta = {:.3} % ({} nodes, {} elements, {} dofs, {s:.3} s)",
+            100.0 * est.eta,
+            m.nodes.len(),
+            m.n_elements(),
+            sol.dofs
         );
     }
+    Ok(())
+}
+
+fn demo(
+    name: Option<String>,
+    out_dir: Option<PathBuf>,
+    list: bool,
+    print: bool,
+    common: &Common,
+    progress: &Progress,
+) -> Result<()> {
+    let Some(name) = name.filter(|_| !list) else {
+        for (n, what, _) in demos::DEMOS {
+            outln!("{n:10} {what}");
+        }
+        return Ok(());
+    };
+    let text = demos::demo(&name).ok_or_else(|| {
+        Error::input(format!(
+            "demo {name}: unknown; try `bubblemesh demo --list`"
+        ))
+    })?;
+    if print {
+        out!("{text}");
+        return Ok(());
+    }
+    let mut p = Problem::parse(text, Path::new(&format!("demo {name}")))?;
+    if let Some(s) = common.seed {
+        p.packing.seed = s;
+    }
+    let dir = out_dir.unwrap_or_else(|| PathBuf::from(format!("demo-{name}")));
+    adapt(&p, &dir, Recovery::Spr, progress, common.quiet)
+}
+
+/// Runs the adaptive loop into `dir` and prints the table of its steps.
+fn adapt(p: &Problem, dir: &Path, rec: Recovery, progress: &Progress, quiet: bool) -> Result<()> {
+    let report = app::adapt_to_dir(p, dir, rec, |m| progress.say(m))?;
+    progress.done();
+    if quiet {
+        return Ok(());
+    }
+    outln!(
+        "{:>4} {:>9} {:>9} {:>9} {:>9} {:>7} {:>8}",
+        "step",
+        "nodes",
+        "elements",
+        "dofs",
+        "eta %",
+        "q_mean",
+        "seconds"
+    );
+    for s in &report.steps {
+        let t = s.seconds.pack + s.seconds.triangulate + s.seconds.solve + s.seconds.estimate;
+        outln!(
+            "{:>4} {:>9} {:>9} {:>9} {:>9.3} {:>7.4} {:>8.3}",
+            s.step,
+            s.nodes,
+            s.elements,
+            s.dofs,
+            100.0 * s.eta,
+            s.quality.q_mean,
+            t
+        );
+    }
+    outln!(
+        "{} (target {:.2} %); wrote {}/report.json, step_K.msh/.vtu, pictures",
+        if report.converged {
+            "converged"
+        } else {
+            "not converged within max_steps"
+        },
+        100.0 * report.target_error,
+        dir.display()
+    );
     Ok(())
 }
 

@@ -120,7 +120,7 @@ pub fn adapt_2d(
     let mut size = size;
     for step in 0..settings.max_steps.max(1) {
         progress(&format!("step {step}: packing bubbles"));
-        let out = crate::mesh_2d(domain, &size, packing, |_| {})?;
+        let out = crate::mesher::mesh_2d(domain, &size, packing, |_| {})?;
         let mesh = out.mesh;
         let target_size: Vec<f64> = mesh.nodes.iter().map(|p| size.h(p)).collect();
         progress(&format!(

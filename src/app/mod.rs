@@ -1,0 +1,194 @@
+//! The application layer: what a run of bubblemesh does with a problem file, as library calls
+//! that return values (`mesh_problem`, `solve_problem`, `adapt_problem`) and as the commands'
+//! work that writes files and pictures (`adapt_to_dir`, `write_meshes`). It alone uses `io`
+//! and `report`; the stages below it never read or write a file.
+
+mod adapt_dir;
+
+pub use adapt_dir::adapt_to_dir;
+
+use crate::adapt::adaptive::{adapt_2d, AdaptReport, AdaptSettings, Step};
+use crate::estimate::{self, ErrorEstimate, Recovery};
+use crate::fem::{self, Solution};
+use crate::io::problem::Problem;
+use crate::io::{self, MeshData, WriteOptions};
+use crate::mesh::quality::QualityReport;
+use crate::mesher::{self, MeshOutput};
+use crate::size::Expr;
+use crate::{adapt, Error, Mesh, Mesh2, Mesh3, Result};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Meshes the problem's domain with its size field and packing settings (the `mesh` command
+/// without the files). `progress` hears each phase by name. Errors name the problem file.
+pub fn mesh_problem(problem: &Problem, progress: impl FnMut(&str)) -> Result<MeshOutput<2>> {
+    mesher::mesh_2d(problem.domain2(), &problem.size, &problem.packing, progress)
+        .map_err(|e| e.context(problem.path.display()))
+}
+
+/// A solved mesh: the finite-element solution and its error estimate.
+#[derive(Clone, Debug)]
+pub struct Solved {
+    /// Displacements, stresses and the energy norm.
+    pub solution: Solution,
+    /// The Zienkiewicz-Zhu estimate: element errors and eta.
+    pub estimate: ErrorEstimate,
+    /// Seconds of computation (solve and estimate).
+    pub seconds: f64,
+}
+
+/// Solves the problem's elasticity on `mesh` and estimates the error with `recovery` (the
+/// `solve` command without the files). Errors of the solve name the problem file.
+pub fn solve_problem(problem: &Problem, mesh: &Mesh2, recovery: Recovery) -> Result<Solved> {
+    let t = Instant::now();
+    let solution =
+        fem::solve(mesh, &problem.elasticity).map_err(|e| e.context(problem.path.display()))?;
+    let estimate = estimate::estimate(mesh, &problem.elasticity.material, &solution, recovery)?;
+    Ok(Solved {
+        solution,
+        estimate,
+        seconds: t.elapsed().as_secs_f64(),
+    })
+}
+
+/// The settings of the adaptive loop that a problem file gives.
+pub fn adapt_settings(problem: &Problem, recovery: Recovery) -> AdaptSettings {
+    AdaptSettings {
+        target_error: problem.adapt.target_error,
+        max_steps: problem.adapt.max_steps,
+        sizes: adapt::SizeParams {
+            order: problem.adapt.order as f64,
+            ..Default::default()
+        },
+        grading: problem.grading,
+        recovery,
+    }
+}
+
+/// The adaptive loop on a problem (the `adapt` command without the files): mesh, solve,
+/// estimate, remesh until eta meets the target or `max_steps` is reached. `on_step` sees each
+/// step as it ends, before the next one starts.
+pub fn adapt_problem(
+    problem: &Problem,
+    recovery: Recovery,
+    progress: impl FnMut(&str),
+    on_step: impl FnMut(Step<'_>) -> Result<()>,
+) -> Result<AdaptReport> {
+    adapt_2d(
+        problem.domain2(),
+        problem.size.clone(),
+        &problem.packing,
+        &problem.elasticity,
+        &adapt_settings(problem, recovery),
+        progress,
+        on_step,
+    )
+}
+
+/// Writes `mesh` with `data` to each path, in the format its extension names.
+pub fn write_meshes<const D: usize>(
+    outs: &[PathBuf],
+    mesh: &Mesh<D>,
+    data: &MeshData,
+    options: WriteOptions,
+) -> Result<()> {
+    for o in outs {
+        io::write_mesh_with(o, mesh, data, options)?;
+    }
+    Ok(())
+}
+
+/// The quality report of a mesh file; with `size` (an expression in x, y, z), also the edge
+/// lengths over h.
+pub fn quality_of_file(path: &Path, size: Option<&str>) -> Result<QualityReport> {
+    let expr = match size {
+        Some(s) => Some(Expr::parse(s).map_err(|e| Error::input(format!("--size: {e}")))?),
+        None => None,
+    };
+    let (m, _) = io::read_mesh_any(path)?;
+    Ok(match &m {
+        io::AnyMesh::Two(m) => {
+            let f = expr
+                .as_ref()
+                .map(|e| move |p: &[f64; 2]| e.eval([p[0], p[1], 0.0]));
+            QualityReport::new(
+                m,
+                f.as_ref().map(|f| f as &(dyn Fn(&[f64; 2]) -> f64 + Sync)),
+            )
+        }
+        io::AnyMesh::Three(m) => {
+            let f = expr.as_ref().map(|e| move |p: &[f64; 3]| e.eval(*p));
+            QualityReport::new(
+                m,
+                f.as_ref().map(|f| f as &(dyn Fn(&[f64; 3]) -> f64 + Sync)),
+            )
+        }
+    })
+}
+
+/// The Delaunay triangulation (2D) or tetrahedralization (3D) of the points of a `.node`
+/// file, over their convex hull, with the seconds it took (reading the file not counted).
+pub fn delaunay_of_file(path: &Path) -> Result<(io::AnyMesh, f64)> {
+    let pts = io::read_node(path)?;
+    let t = Instant::now();
+    if pts.dim == 2 {
+        let p = pts.points::<2>().unwrap_or_default();
+        let tris = crate::delaunay::d2::delaunay(&p).map_err(|e| e.context(path.display()))?;
+        let mesh = Mesh2 {
+            element_tags: vec![1; tris.len()],
+            elements: tris.iter().flatten().copied().collect(),
+            nodes: p,
+            ..Default::default()
+        };
+        Ok((io::AnyMesh::Two(mesh), t.elapsed().as_secs_f64()))
+    } else {
+        let p = pts.points::<3>().unwrap_or_default();
+        let tet = crate::delaunay::d3::tetrahedralize(&p)
+            .map_err(|e| Error::input(format!("{}: {e}", path.display())))?;
+        let mesh = Mesh3 {
+            element_tags: vec![1; tet.tets.len()],
+            elements: tet.tets.iter().flatten().copied().collect(),
+            nodes: tet.points,
+            ..Default::default()
+        };
+        Ok((io::AnyMesh::Three(mesh), t.elapsed().as_secs_f64()))
+    }
+}
+
+/// The fields of a solved mesh for `.vtu` and `.msh` output: displacement, stress, von Mises
+/// stress, the element error and (when given) the target size at the nodes.
+pub fn solution_data(
+    problem: &fem::Problem2,
+    sol: &fem::Solution,
+    est: &estimate::ErrorEstimate,
+    size: Option<&[f64]>,
+) -> io::MeshData {
+    use io::DataArray;
+    let nu = problem.material.poisson;
+    let strain = problem.material.model == fem::PlaneModel::PlaneStrain;
+    let vm: Vec<f64> = sol
+        .stress
+        .iter()
+        .map(|s| {
+            let szz = if strain { nu * (s[0] + s[1]) } else { 0.0 };
+            let (a, b, c) = (s[0] - s[1], s[1] - szz, szz - s[0]);
+            (0.5 * (a * a + b * b + c * c) + 3.0 * s[2] * s[2]).sqrt()
+        })
+        .collect();
+    let mut point_data = vec![DataArray::new(
+        "displacement",
+        2,
+        sol.displacement.iter().flat_map(|u| [u[0], u[1]]).collect(),
+    )];
+    if let Some(h) = size {
+        point_data.push(DataArray::scalar("size", h.to_vec()));
+    }
+    io::MeshData {
+        point_data,
+        cell_data: vec![
+            DataArray::new("stress", 3, sol.stress.iter().flatten().copied().collect()),
+            DataArray::scalar("von_mises", vm),
+            DataArray::scalar("error", est.element_errors.clone()),
+        ],
+    }
+}

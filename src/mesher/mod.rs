@@ -1,0 +1,54 @@
+//! The mesher stage: from a domain and a size field to a conforming mesh. It runs the packer
+//! (seed, relax, population control: the paper's Fig. 2), joins the bubble centres by the
+//! constrained Delaunay step of the dimension, smooths, and cleans up. `d2` is the 2D pipeline;
+//! the 3D one (surface bubbles per facet, octree seeding, conforming tetrahedralization) joins it.
+
+mod d2;
+
+pub use d2::{mesh_2d, triangulate_bubbles};
+
+use crate::mesh::Mesh;
+use crate::packing::PackingReport;
+
+/// A mesh and what making it took.
+#[derive(Clone, Debug)]
+pub struct MeshOutput<const D: usize> {
+    /// The mesh.
+    pub mesh: Mesh<D>,
+    /// The packing's report.
+    pub packing: PackingReport,
+    /// Seconds spent in the Delaunay step (and the domain filter).
+    pub seconds_triangulate: f64,
+}
+
+impl<const D: usize> MeshOutput<D> {
+    /// Seconds of computation in all: seeding, relaxation, triangulation.
+    pub fn seconds(&self) -> f64 {
+        self.packing.seconds_seed + self.packing.seconds_relax + self.seconds_triangulate
+    }
+}
+
+/// Removes the nodes no element uses, renumbering the rest in order.
+pub(crate) fn drop_unused_nodes<const D: usize>(mesh: &mut Mesh<D>) {
+    let mut used = vec![false; mesh.nodes.len()];
+    for &v in &mesh.elements {
+        used[v as usize] = true;
+    }
+    if used.iter().all(|u| *u) {
+        return;
+    }
+    let mut map = vec![u32::MAX; used.len()];
+    let mut k = 0u32;
+    let mut nodes = Vec::with_capacity(used.len());
+    for (i, u) in used.iter().enumerate() {
+        if *u {
+            map[i] = k;
+            nodes.push(mesh.nodes[i]);
+            k += 1;
+        }
+    }
+    mesh.nodes = nodes;
+    for v in mesh.elements.iter_mut().chain(mesh.boundary.iter_mut()) {
+        *v = map[*v as usize];
+    }
+}
