@@ -1,6 +1,9 @@
 //! The one error type users see. Every variant names what is wrong and where (file, key, line,
-//! vertex, marker); the binary maps `Error::is_input` to exit code 2 and the rest to 1.
+//! vertex, marker), and the precise errors of the stages below travel inside it as sources
+//! (`std::error::Error::source`), so a caller can tell them apart while the user reads one line.
+//! The binary maps `Error::is_input` to exit code 2 and the rest to 1.
 
+use crate::size::ExprError;
 use std::path::PathBuf;
 
 /// Everything that can stop bubblemesh, as the user should read it.
@@ -9,6 +12,16 @@ pub enum Error {
     /// Bad input: the message names the file, key or line and what is wrong.
     #[error("{0}")]
     Input(String),
+    /// A size, load or support expression that does not parse; `at` names where it came from
+    /// (`size.expr`, `--size`, `bc[0].value[1]: "x +"`).
+    #[error("{at}: {source}")]
+    Expression {
+        /// The key or flag and, where it helps, the expression itself.
+        at: String,
+        /// What the parser said, with the offset.
+        #[source]
+        source: ExprError,
+    },
     /// A file could not be read or written.
     #[error("{path}: {source}")]
     Io {
@@ -24,6 +37,16 @@ pub enum Error {
     /// Something that should not happen on valid input (a bug, or a numerical breakdown).
     #[error("internal error: {0}")]
     Internal(String),
+    /// An error with the file, key or step it happened in put in front (`lshape.toml: ...`;
+    /// an internal error still starts with "internal error: ").
+    #[error("{}", self.contexts_then_message())]
+    Context {
+        /// Where: a file name, a key, a step.
+        context: String,
+        /// The error itself, kept whole.
+        #[source]
+        source: Box<Error>,
+    },
 }
 
 impl Error {
@@ -45,23 +68,86 @@ impl Error {
         }
     }
 
-    /// True when the user's input is at fault (exit code 2); false for internal failures (1).
-    pub fn is_input(&self) -> bool {
-        matches!(self, Error::Input(_) | Error::Io { .. })
+    /// An expression that did not parse, found at `at`.
+    pub fn expression(at: impl Into<String>, source: ExprError) -> Self {
+        Error::Expression {
+            at: at.into(),
+            source,
+        }
     }
 
-    /// The same error with `context: ` put in front of its message (a file name, a key).
-    pub fn context(self, context: impl std::fmt::Display) -> Self {
+    /// True when the user's input is at fault (exit code 2); false for internal failures (1).
+    pub fn is_input(&self) -> bool {
         match self {
-            Error::Input(m) => Error::Input(format!("{context}: {m}")),
-            Error::Internal(m) => Error::Internal(format!("{context}: {m}")),
-            Error::Unsupported(m) => Error::Unsupported(format!("{context}: {m}")),
-            Error::Io { path, source } => {
-                Error::Input(format!("{context}: {}: {source}", path.display()))
-            }
+            Error::Input(_) | Error::Expression { .. } | Error::Io { .. } => true,
+            Error::Unsupported(_) | Error::Internal(_) => false,
+            Error::Context { source, .. } => source.is_input(),
+        }
+    }
+
+    /// The same error with `context: ` put in front of its message (a file name, a key); the
+    /// error itself is kept as the source.
+    pub fn context(self, context: impl std::fmt::Display) -> Self {
+        Error::Context {
+            context: context.to_string(),
+            source: Box::new(self),
+        }
+    }
+
+    /// `internal error: ` (for an internal root), then the contexts, outermost first, then the
+    /// root's own message.
+    fn contexts_then_message(&self) -> String {
+        let mut line = String::new();
+        let mut e = self;
+        while let Error::Context { context, source } = e {
+            line.push_str(context);
+            line.push_str(": ");
+            e = source;
+        }
+        match e {
+            Error::Internal(m) => format!("internal error: {line}{m}"),
+            e => format!("{line}{e}"),
+        }
+    }
+
+    /// The innermost error of this crate under the contexts: the one that says what happened.
+    pub fn root(&self) -> &Error {
+        match self {
+            Error::Context { source, .. } => source.root(),
+            e => e,
         }
     }
 }
 
 /// The crate's result type.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::error::Error as _;
+
+    #[test]
+    fn context_keeps_the_source_and_the_line() {
+        let io = std::io::Error::new(std::io::ErrorKind::NotFound, "No such file");
+        let e = Error::io("a.msh", io).context("p.toml");
+        assert_eq!(e.to_string(), "p.toml: a.msh: No such file");
+        assert!(e.is_input());
+        let inner = e.source().expect("the context keeps its source");
+        assert!(inner.source().is_some(), "and the I/O error under it");
+        assert!(matches!(e.root(), Error::Io { .. }));
+        let e = Error::internal("pivot").context("step 2").context("l.toml");
+        assert_eq!(e.to_string(), "internal error: l.toml: step 2: pivot");
+        assert!(!e.is_input());
+    }
+
+    #[test]
+    fn an_expression_error_says_where_and_at_which_character() {
+        let source = crate::size::Expr::parse("x +").unwrap_err();
+        let e = Error::expression("size.expr", source);
+        assert!(e.to_string().starts_with("size.expr: "));
+        assert!(e.to_string().contains("at character"));
+        assert!(e.is_input());
+        assert!(e.source().is_some());
+    }
+}

@@ -116,6 +116,7 @@ fn adapt_exact(target: f64, max_steps: usize, sizes: SizeParams) -> (AdaptReport
         &s,
         |_| {},
         |step| {
+            step.mesh.sanity_check().unwrap();
             let e = exact::energy_error(step.mesh, &p.material, step.solution, ex.as_ref());
             let m = Measured {
                 dofs: step.report.dofs as f64,
@@ -158,6 +159,7 @@ fn mesh_and_measure(
     let mesh = bubblemesh::mesh_2d(d, size, &lshape_packing(), |_| {})
         .unwrap()
         .mesh;
+    mesh.sanity_check().unwrap();
     let sol = solve(&mesh, p).unwrap();
     let est = estimate(&mesh, &p.material, &sol, Recovery::Spr).unwrap();
     let e = exact::energy_error(&mesh, &p.material, &sol, ex.as_ref());
@@ -285,7 +287,10 @@ fn adapt_demo(name: &str, sizes: SizeParams) -> AdaptReport {
         &pr.elasticity,
         &s,
         |_| {},
-        |_| Ok(()),
+        |step| {
+            step.mesh.sanity_check().unwrap();
+            Ok(())
+        },
     )
     .unwrap()
 }

@@ -15,11 +15,16 @@ fn problem(text: &str) -> Problem {
     Problem::parse(text, Path::new("test.toml")).unwrap()
 }
 
+/// Meshes a problem file and checks the mesh's invariants (`Mesh::sanity_check`).
 fn mesh(text: &str) -> Mesh2 {
     let p = problem(text);
-    bubblemesh::mesh_2d(p.domain2(), &p.size, &p.packing, |_| {})
+    let m = bubblemesh::mesh_2d(p.domain2(), &p.size, &p.packing, |_| {})
         .unwrap()
-        .mesh
+        .mesh;
+    if let Err(e) = m.sanity_check() {
+        panic!("{e}\n{text}");
+    }
+    m
 }
 
 const CASES: &[&str] = &[
@@ -166,6 +171,8 @@ fn relaxation_beats_the_baseline() {
     let raw = bubblemesh::mesh_2d(p.domain2(), &p.size, &base, |_| {})
         .unwrap()
         .mesh;
+    relaxed.sanity_check().unwrap();
+    raw.sanity_check().unwrap();
     let mean = |m: &Mesh2| element_qs(m).iter().sum::<f64>() / m.n_elements() as f64;
     assert!(
         mean(&relaxed) > mean(&raw) + 0.02,

@@ -102,7 +102,7 @@ pub fn write_meshes<const D: usize>(
 /// lengths over h.
 pub fn quality_of_file(path: &Path, size: Option<&str>) -> Result<QualityReport> {
     let expr = match size {
-        Some(s) => Some(Expr::parse(s).map_err(|e| Error::input(format!("--size: {e}")))?),
+        Some(s) => Some(Expr::parse(s).map_err(|e| Error::expression("--size", e))?),
         None => None,
     };
     let (m, _) = io::read_mesh_any(path)?;

@@ -2,6 +2,7 @@
 //! positively oriented) and the boundary elements (edges or triangles) tagged with their marker.
 //! `quality` measures it with the definitions of INTERFACE.md.
 
+mod check;
 pub mod quality;
 
 /// A linear simplex mesh in `D` dimensions.

@@ -30,6 +30,8 @@ impl fmt::Display for ExprError {
     }
 }
 
+impl std::error::Error for ExprError {}
+
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Func {
     Sqrt,

@@ -8,7 +8,7 @@ pub mod features;
 
 use crate::{Error, Result};
 pub use background::Background;
-pub use expr::Expr;
+pub use expr::{Expr, ExprError};
 pub use features::Features;
 
 /// The default limit on |grad h| (the contract's `grading = 0.3`).
