@@ -74,7 +74,6 @@
 pub mod adapt;
 pub mod app;
 pub mod delaunay;
-pub mod demos;
 pub mod error;
 pub mod estimate;
 pub mod fem;
@@ -86,6 +85,7 @@ pub mod packing;
 pub mod report;
 pub mod size;
 
+pub use app::demos;
 pub use app::{adapt_problem, mesh_problem, solution_data, solve_problem, Solved};
 pub use error::{Error, Result};
 pub use mesh::{Mesh, Mesh2, Mesh3};

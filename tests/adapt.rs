@@ -259,11 +259,7 @@ fn singular_lshape_reaches_five_percent_with_a_third_of_the_uniform_dofs() {
 }
 
 fn demo(name: &str) -> Problem {
-    let text = match name {
-        "lshape2d" => include_str!("../src/demos/lshape2d.toml"),
-        "square2d" => include_str!("../src/demos/square2d.toml"),
-        _ => unreachable!(),
-    };
+    let text = bubblemesh::demos::demo(name).expect("an embedded demo");
     Problem::parse(text, Path::new(name)).unwrap()
 }
 

@@ -4,6 +4,7 @@
 //! and `report`; the stages below it never read or write a file.
 
 mod adapt_dir;
+pub mod demos;
 
 pub use adapt_dir::adapt_to_dir;
 
@@ -164,16 +165,10 @@ pub fn solution_data(
     size: Option<&[f64]>,
 ) -> io::MeshData {
     use io::DataArray;
-    let nu = problem.material.poisson;
-    let strain = problem.material.model == fem::PlaneModel::PlaneStrain;
     let vm: Vec<f64> = sol
         .stress
         .iter()
-        .map(|s| {
-            let szz = if strain { nu * (s[0] + s[1]) } else { 0.0 };
-            let (a, b, c) = (s[0] - s[1], s[1] - szz, szz - s[0]);
-            (0.5 * (a * a + b * b + c * c) + 3.0 * s[2] * s[2]).sqrt()
-        })
+        .map(|&s| fem::von_mises(s, &problem.material))
         .collect();
     let mut point_data = vec![DataArray::new(
         "displacement",

@@ -1,4 +1,4 @@
-//! Element quality with the definitions of INTERFACE.md (tau, q, angles, size ratio), shared by
+//! Element quality with the definitions of docs/quality.md (tau, q, angles, size ratio), shared by
 //! the `quality` command, the adaptive report, the SVG shading and the packer's diagnostics.
 //! Statistics follow numpy (`np.percentile`, `np.median`, `np.std`) so they match the referee.
 
@@ -393,7 +393,7 @@ impl SizeRatio {
     }
 }
 
-/// The `quality --json` object of INTERFACE.md; `Display` gives the text table.
+/// The `quality --json` object of docs/quality.md; `Display` gives the text table.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct QualityReport {
     /// Number of nodes.
