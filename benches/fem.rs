@@ -3,13 +3,20 @@
 //! numeric factorization, triangular solves, stresses) printed beside criterion's total.
 //! `cargo bench --bench fem -- --quick` runs each size only a few times.
 
-use bubblemesh::fem::testmesh::rectangle;
+#[allow(dead_code)]
+#[path = "../tests/support/exact.rs"]
+mod exact;
+#[allow(dead_code)]
+#[path = "../tests/support/testmesh.rs"]
+mod testmesh;
+
 use bubblemesh::fem::{
     constant, solve, BcKind, BoundaryCondition, Material, PlaneModel, Problem2, Timings,
 };
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use std::hint::black_box;
 use std::time::{Duration, Instant};
+use testmesh::rectangle;
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);

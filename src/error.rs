@@ -24,6 +24,19 @@ pub enum Error {
     /// Something that should not happen on valid input (a bug, or a numerical breakdown).
     #[error("internal error: {0}")]
     Internal(String),
+    /// A sparse Cholesky solve failed: `message` says what it means for the problem, the
+    /// source what the solver met. A singular stiffness is the user's (`input`); the rest are
+    /// internal, and read as [`Error::Internal`] does.
+    #[error("{}{message}", if *.input { "" } else { "internal error: " })]
+    LinearSolve {
+        /// What the failure means for the problem.
+        message: String,
+        /// True when the user's input is at fault.
+        input: bool,
+        /// What the solver met.
+        #[source]
+        source: crate::fem::linsolve::SpdError,
+    },
 }
 
 impl Error {
@@ -47,7 +60,10 @@ impl Error {
 
     /// True when the user's input is at fault (exit code 2); false for internal failures (1).
     pub fn is_input(&self) -> bool {
-        matches!(self, Error::Input(_) | Error::Io { .. })
+        matches!(
+            self,
+            Error::Input(_) | Error::Io { .. } | Error::LinearSolve { input: true, .. }
+        )
     }
 
     /// The same error with `context: ` put in front of its message (a file name, a key).
@@ -56,6 +72,15 @@ impl Error {
             Error::Input(m) => Error::Input(format!("{context}: {m}")),
             Error::Internal(m) => Error::Internal(format!("{context}: {m}")),
             Error::Unsupported(m) => Error::Unsupported(format!("{context}: {m}")),
+            Error::LinearSolve {
+                message,
+                input,
+                source,
+            } => Error::LinearSolve {
+                message: format!("{context}: {message}"),
+                input,
+                source,
+            },
             Error::Io { path, source } => {
                 Error::Input(format!("{context}: {}: {source}", path.display()))
             }

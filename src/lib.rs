@@ -25,6 +25,9 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+// The test helpers of tests/support/ name the crate `bubblemesh::`, inside it too.
+extern crate self as bubblemesh;
+
 pub mod adapt;
 pub mod delaunay;
 pub mod demos;

@@ -10,12 +10,15 @@
 use bubblemesh::adapt::adaptive::{adapt_2d, AdaptReport, AdaptSettings};
 use bubblemesh::adapt::{SizeParams, SizeRule};
 use bubblemesh::estimate::{estimate, Recovery};
-use bubblemesh::fem::exact::{self, ExactSolution, LShapeMode1};
+#[allow(dead_code)]
+#[path = "support/exact.rs"]
+mod exact;
 use bubblemesh::fem::{solve, Material, PlaneModel, Problem2};
 use bubblemesh::geometry::Domain2;
 use bubblemesh::io::problem::Problem;
 use bubblemesh::packing::PackingParams;
 use bubblemesh::size::SizeField;
+use exact::{ExactSolution, LShapeMode1};
 use std::f64::consts::PI;
 use std::path::Path;
 use std::sync::Arc;

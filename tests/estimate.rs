@@ -4,11 +4,18 @@
 
 use bubblemesh::adapt::{new_element_sizes, refinement_indices, SizeParams};
 use bubblemesh::estimate::{estimate, Recovery};
-use bubblemesh::fem::exact::{self, ExactSolution, Manufactured};
-use bubblemesh::fem::testmesh::{lshape, lshape_problem, rectangle};
+#[allow(dead_code)]
+#[path = "support/exact.rs"]
+mod exact;
+#[allow(dead_code)]
+#[path = "support/testmesh.rs"]
+mod testmesh;
+
 use bubblemesh::fem::{solve, Material, PlaneModel};
 use bubblemesh::Mesh;
+use exact::{ExactSolution, Manufactured};
 use std::sync::Arc;
+use testmesh::{lshape, lshape_problem, rectangle};
 
 fn effectivities(
     meshes: &[Mesh<2>],

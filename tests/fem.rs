@@ -2,13 +2,20 @@
 //! meshes, displacement, traction and skew-roller supports), convergence rates on a smooth
 //! manufactured field and on the Szabo–Babuska L-shape, determinism, and bad-input messages.
 
-use bubblemesh::fem::exact::{self, ExactSolution, LShapeMode1, Manufactured};
-use bubblemesh::fem::testmesh::{lshape, lshape_problem, rectangle};
+#[allow(dead_code)]
+#[path = "support/exact.rs"]
+mod exact;
+#[allow(dead_code)]
+#[path = "support/testmesh.rs"]
+mod testmesh;
+
 use bubblemesh::fem::{
     constant, solve, BcKind, BoundaryCondition, Field, Material, PlaneModel, Problem2,
 };
 use bubblemesh::Mesh;
+use exact::{ExactSolution, LShapeMode1, Manufactured};
 use std::sync::Arc;
+use testmesh::{lshape, lshape_problem, rectangle};
 
 fn material(model: PlaneModel) -> Material {
     Material {
@@ -432,4 +439,147 @@ fn von_mises_of_uniaxial_and_shear() {
     let m = material(PlaneModel::PlaneStress);
     assert!((bubblemesh::fem::von_mises([2.0, 0.0, 0.0], &m) - 2.0).abs() < 1e-15);
     assert!((bubblemesh::fem::von_mises([0.0, 0.0, 1.0], &m) - 3f64.sqrt()).abs() < 1e-15);
+}
+
+/// The closed-form solutions of tests/support/exact.rs are what they claim to be.
+mod exact_solutions {
+    use crate::exact::{integrate, ExactSolution, LShapeMode1, Manufactured};
+    use bubblemesh::fem::{element, Material, PlaneModel};
+    use std::f64::consts::PI;
+
+    fn check_consistency(exact: &dyn ExactSolution, m: &Material, points: &[[f64; 2]], tol: f64) {
+        let d = element::elasticity_matrix(m);
+        let h = 1e-5;
+        for &p in points {
+            let du = |k: usize, j: usize| {
+                let (mut a, mut b) = (p, p);
+                a[j] += h;
+                b[j] -= h;
+                (exact.displacement(a)[k] - exact.displacement(b)[k]) / (2.0 * h)
+            };
+            let s = element::apply(&d, &[du(0, 0), du(1, 1), du(0, 1) + du(1, 0)]);
+            let se = exact.stress(p);
+            let scale = se.iter().map(|v| v.abs()).fold(1e-12, f64::max);
+            for k in 0..3 {
+                assert!(
+                    (s[k] - se[k]).abs() < tol * scale,
+                    "σ = Dε fails at {p:?}: {s:?} vs {se:?}"
+                );
+            }
+            // div σ + b = 0 by central differences of the exact stress.
+            let ds = |k: usize, j: usize| {
+                let (mut a, mut b) = (p, p);
+                a[j] += h;
+                b[j] -= h;
+                (exact.stress(a)[k] - exact.stress(b)[k]) / (2.0 * h)
+            };
+            let b = exact.body_force(p);
+            let r = [ds(0, 0) + ds(2, 1) + b[0], ds(2, 0) + ds(1, 1) + b[1]];
+            let rs = scale / p[0].hypot(p[1]).max(0.1);
+            assert!(
+                r[0].abs() < tol * rs && r[1].abs() < tol * rs,
+                "equilibrium fails at {p:?}: {r:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn manufactured_is_consistent() {
+        for model in [PlaneModel::PlaneStress, PlaneModel::PlaneStrain] {
+            let m = Material {
+                young: 3.0,
+                poisson: 0.3,
+                model,
+                thickness: 1.0,
+            };
+            let ex = Manufactured::new(&m);
+            check_consistency(&ex, &m, &[[0.1, 0.2], [0.7, 0.4], [0.5, 0.9]], 1e-6);
+        }
+    }
+
+    #[test]
+    fn lshape_mode1_satisfies_equilibrium_and_free_faces() {
+        let l = LShapeMode1::LAMBDA;
+        let a = 0.75 * PI;
+        assert!(((2.0 * l * a).sin() + l * (2.0 * a).sin()).abs() < 1e-12);
+        assert!((LShapeMode1::q() - 0.543_075_579).abs() < 1e-8);
+        for model in [PlaneModel::PlaneStress, PlaneModel::PlaneStrain] {
+            let m = Material {
+                young: 1.0,
+                poisson: 0.3,
+                model,
+                thickness: 1.0,
+            };
+            let ex = LShapeMode1::new(&m);
+            let pts = [
+                [-0.5, 0.3],
+                [0.4, 0.6],
+                [-0.2, -0.7],
+                [0.9, 0.05],
+                [0.05, -0.9],
+                [-0.8, -0.8],
+            ];
+            check_consistency(&ex, &m, &pts, 1e-6);
+            // Free faces: y = 0, x > 0 (normal (0, −1)) and x = 0, y < 0 (normal (1, 0)).
+            for r in [0.01, 0.3, 1.0] {
+                let s = ex.stress([r, 0.0]);
+                assert!(
+                    s[2].abs() < 1e-12 * s[0].abs().max(1.0)
+                        && s[1].abs() < 1e-12 * s[0].abs().max(1.0),
+                    "{s:?}"
+                );
+                let s = ex.stress([0.0, -r]);
+                assert!(
+                    s[0].abs() < 1e-12 * s[1].abs().max(1.0)
+                        && s[2].abs() < 1e-12 * s[1].abs().max(1.0),
+                    "{s:?}"
+                );
+            }
+            // Mode I is symmetric about the bisector: mirrored points have mirrored displacements.
+            let b = [-(0.5f64.sqrt()), 0.5f64.sqrt()];
+            let p = [-0.3, -0.1];
+            let dot = p[0] * b[0] + p[1] * b[1];
+            let pm = [2.0 * dot * b[0] - p[0], 2.0 * dot * b[1] - p[1]];
+            let (u, um) = (ex.displacement(p), ex.displacement(pm));
+            let ud = u[0] * b[0] + u[1] * b[1];
+            let ur = [2.0 * ud * b[0] - u[0], 2.0 * ud * b[1] - u[1]];
+            assert!((ur[0] - um[0]).abs() < 1e-12 && (ur[1] - um[1]).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn lshape_mode1_at_the_interface_example_corner() {
+        // The L of the lshape2d demo: (0,0)-(80,0)-(80,40)-(40,40)-(40,80)-(0,80), corner (40, 40).
+        let m = Material {
+            young: 1.0e5,
+            poisson: 0.3,
+            model: PlaneModel::PlaneStrain,
+            thickness: 1.0,
+        };
+        let ex = LShapeMode1::at(&m, [40.0, 40.0], 1.25 * PI);
+        for d in [0.5, 10.0, 40.0] {
+            let s = ex.stress([40.0 + d, 40.0]); // face y = 40, normal (0, 1)
+            assert!(
+                s[1].abs() < 1e-12 * s[0].abs() && s[2].abs() < 1e-12 * s[0].abs(),
+                "{s:?}"
+            );
+            let s = ex.stress([40.0, 40.0 + d]); // face x = 40, normal (1, 0)
+            assert!(
+                s[0].abs() < 1e-12 * s[1].abs() && s[2].abs() < 1e-12 * s[1].abs(),
+                "{s:?}"
+            );
+        }
+        check_consistency(&ex, &m, &[[10.0, 20.0], [70.0, 10.0], [20.0, 70.0]], 1e-6);
+    }
+
+    #[test]
+    fn singular_quadrature_converges() {
+        // ∫ r^(2λ−2) over the triangle (0,0), (1,0), (0,1) is finite; refinement must find it.
+        let l = LShapeMode1::LAMBDA;
+        let f = |p: [f64; 2]| p[0].hypot(p[1]).powf(2.0 * l - 2.0);
+        let x = [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]];
+        let a = integrate(x, &f, Some([0.0, 0.0]), 20);
+        let b = integrate(x, &f, Some([0.0, 0.0]), 28);
+        assert!((a - b).abs() < 1e-5 * b, "{a} {b}");
+    }
 }

@@ -1,13 +1,15 @@
 //! New mesh sizes from the Zienkiewicz–Zhu estimate: the refinement index ξ_i = ‖e_i‖ / ē
 //! (eq. 15, ē the permissible error of eq. 14), h_new = h_i / ξ_i^(1/p) (eq. 16) with the change
 //! per step bounded, the equidistributing rule with a predicted element count that the adaptive
-//! loop uses by default, and nodal values of the new size for a background size field.
+//! loop uses by default, and nodal values of the new size for a background size field. Written
+//! over the dimension: the element measure and the exponent d come from `mesh::dim`.
 
 // Small fixed-size matrix kernels read best with explicit indices.
 #![allow(clippy::needless_range_loop)]
 
 use crate::estimate::ErrorEstimate;
-use crate::fem::topology::NodeElements;
+use crate::mesh::dim::{Dim, Space};
+use crate::mesh::topology::NodeElements;
 use crate::mesh::Mesh;
 
 /// How the new element sizes follow from the element errors.
@@ -69,14 +71,20 @@ impl Default for SizeParams {
     }
 }
 
-/// The size h of triangle `e`: the edge of the equilateral triangle of the same area,
-/// (4 A / √3)^½, which is what the mesher produces for a target edge length h.
-pub fn element_size(mesh: &Mesh<2>, e: usize) -> f64 {
-    (4.0 * mesh.signed_area(e).abs() / 3f64.sqrt()).sqrt()
+/// The size h of element `e`: the edge of the regular element of the same measure ((4 A / √3)^½
+/// for a triangle), which is what the mesher produces for a target edge length h.
+pub fn element_size<const D: usize>(mesh: &Mesh<D>, e: usize) -> f64
+where
+    Space<D>: Dim<D>,
+{
+    Space::<D>::size_of_measure(Space::<D>::measure(mesh, e))
 }
 
 /// [`element_size`] of every element.
-pub fn element_sizes(mesh: &Mesh<2>) -> Vec<f64> {
+pub fn element_sizes<const D: usize>(mesh: &Mesh<D>) -> Vec<f64>
+where
+    Space<D>: Dim<D>,
+{
     (0..mesh.n_elements())
         .map(|e| element_size(mesh, e))
         .collect()
@@ -84,7 +92,10 @@ pub fn element_sizes(mesh: &Mesh<2>) -> Vec<f64> {
 
 /// The refinement index ξ_i = ‖e_i‖ / ē of every element (eq. 15), for the target relative
 /// error `target` (ē from eq. 14). ξ_i > 1 asks for refinement, ξ_i < 1 allows coarsening.
-pub fn refinement_indices(estimate: &ErrorEstimate, target: f64) -> Vec<f64> {
+pub fn refinement_indices<const D: usize>(estimate: &ErrorEstimate<D>, target: f64) -> Vec<f64>
+where
+    Space<D>: Dim<D>,
+{
     let allowed = estimate.permissible_error(target);
     estimate
         .element_errors
@@ -101,12 +112,15 @@ pub fn refinement_indices(estimate: &ErrorEstimate, target: f64) -> Vec<f64> {
 
 /// The new size of every element, h_new = h_i / ξ_i^(1/p) (eq. 16), coarsening included, with
 /// h_new / h_i kept in [min_ratio, max_ratio] and h_new in [h_min, h_max].
-pub fn new_element_sizes(
-    mesh: &Mesh<2>,
-    estimate: &ErrorEstimate,
+pub fn new_element_sizes<const D: usize>(
+    mesh: &Mesh<D>,
+    estimate: &ErrorEstimate<D>,
     target: f64,
     params: &SizeParams,
-) -> Vec<f64> {
+) -> Vec<f64>
+where
+    Space<D>: Dim<D>,
+{
     let xi = refinement_indices(estimate, target);
     (0..mesh.n_elements())
         .map(|e| {
@@ -122,25 +136,30 @@ pub fn new_element_sizes(
 }
 
 /// The new size of every element by equidistribution ([`SizeRule::Equidistribute`]): with
-/// q = p + 1 (the exponent of h in a 2D element's error), ‖U‖² = ‖u_h‖² + ‖e‖², ε = aim × η̄ ‖U‖,
-/// the predicted count M' = (Σ (‖e_i‖ / ε)^(2/q))^(q/(q−1)), ē' = ε / √M' and
-/// h_new = h_i (ē' / ‖e_i‖)^(1/q), with h_new / h_i kept in [min_ratio, max_ratio] and h_new in
-/// [h_min, h_max]. For p = 1 on a mesh of equal element errors it gives eq. 16's sizes.
-pub fn equidistributed_sizes(
-    mesh: &Mesh<2>,
-    estimate: &ErrorEstimate,
+/// q = p + d/2 (the exponent of h in an element's error; p + 1 in 2D), ‖U‖² = ‖u_h‖² + ‖e‖²,
+/// ε = aim × η̄ ‖U‖, the predicted count M' = Σ (h_i / h_new,i)^d = (Σ (‖e_i‖ / ε)^(d/q))^(q/(q−d/2)),
+/// ē' = ε / √M' and h_new = h_i (ē' / ‖e_i‖)^(1/q), with h_new / h_i kept in
+/// [min_ratio, max_ratio] and h_new in [h_min, h_max]. For p = 1 on a mesh of equal element
+/// errors it gives eq. 16's sizes.
+pub fn equidistributed_sizes<const D: usize>(
+    mesh: &Mesh<D>,
+    estimate: &ErrorEstimate<D>,
     target: f64,
     params: &SizeParams,
-) -> Vec<f64> {
-    let q = params.order + 1.0;
+) -> Vec<f64>
+where
+    Space<D>: Dim<D>,
+{
+    let d = Space::<D>::SIZE_EXPONENT;
+    let q = params.order + d / 2.0;
     let u = (estimate.energy_norm.powi(2) + estimate.error_norm.powi(2)).sqrt();
     let eps = params.aim * target * u;
     let sum: f64 = estimate
         .element_errors
         .iter()
-        .map(|&e| (e / eps).powf(2.0 / q))
+        .map(|&e| (e / eps).powf(d / q))
         .sum();
-    let m_new = sum.powf(q / (q - 1.0));
+    let m_new = sum.powf(q / (q - d / 2.0));
     let ebar = if m_new > 0.0 && m_new.is_finite() {
         eps / m_new.sqrt()
     } else {
@@ -162,12 +181,15 @@ pub fn equidistributed_sizes(
 
 /// The new element sizes by `params.rule`: [`new_element_sizes`] (eq. 16) or
 /// [`equidistributed_sizes`].
-pub fn sizes_by_rule(
-    mesh: &Mesh<2>,
-    estimate: &ErrorEstimate,
+pub fn sizes_by_rule<const D: usize>(
+    mesh: &Mesh<D>,
+    estimate: &ErrorEstimate<D>,
     target: f64,
     params: &SizeParams,
-) -> Vec<f64> {
+) -> Vec<f64>
+where
+    Space<D>: Dim<D>,
+{
     match params.rule {
         SizeRule::Paper => new_element_sizes(mesh, estimate, target, params),
         SizeRule::Equidistribute => equidistributed_sizes(mesh, estimate, target, params),
@@ -181,7 +203,7 @@ pub enum NodalRule {
     /// asked, at the price of some over-refinement where the size changes fast. The loop's rule.
     #[default]
     Min,
-    /// The area-weighted mean of the sizes around the node: smoother, but it dilutes the small
+    /// The measure-weighted mean of the sizes around the node: smoother, but it dilutes the small
     /// sizes at a singular corner, and the loop then creeps towards its target from above and
     /// oscillates: 7 steps instead of 3 (5 %) and 5 (2 %) on the exact L-shape of tests/adapt.rs
     /// (`alternatives_for_the_record`); aiming at η̄ itself it stalled above it on both L-shapes
@@ -190,13 +212,23 @@ pub enum NodalRule {
 }
 
 /// Nodal sizes for a background size field, by [`NodalRule::Min`].
-pub fn nodal_sizes(mesh: &Mesh<2>, element_sizes: &[f64]) -> Vec<f64> {
+pub fn nodal_sizes<const D: usize>(mesh: &Mesh<D>, element_sizes: &[f64]) -> Vec<f64>
+where
+    Space<D>: Dim<D>,
+{
     nodal_sizes_with(mesh, element_sizes, NodalRule::Min)
 }
 
 /// Nodal sizes from the elements around each node, by `rule`. Nodes no element uses get the
 /// largest element size.
-pub fn nodal_sizes_with(mesh: &Mesh<2>, element_sizes: &[f64], rule: NodalRule) -> Vec<f64> {
+pub fn nodal_sizes_with<const D: usize>(
+    mesh: &Mesh<D>,
+    element_sizes: &[f64],
+    rule: NodalRule,
+) -> Vec<f64>
+where
+    Space<D>: Dim<D>,
+{
     let adj = NodeElements::new(mesh);
     let fallback = element_sizes.iter().copied().fold(0.0, f64::max);
     (0..mesh.nodes.len())
@@ -213,7 +245,7 @@ pub fn nodal_sizes_with(mesh: &Mesh<2>, element_sizes: &[f64], rule: NodalRule) 
                 NodalRule::AreaWeighted => {
                     let (mut s, mut w) = (0.0, 0.0);
                     for &e in around {
-                        let a = mesh.signed_area(e as usize).abs();
+                        let a = Space::<D>::measure(mesh, e as usize).abs();
                         s += a * element_sizes[e as usize];
                         w += a;
                     }

@@ -1,6 +1,7 @@
 //! The Zienkiewicz–Zhu error estimator: a continuous stress σ* = N σ̄* recovered from the element
 //! stresses (eq. 10-11, or by superconvergent patch recovery), the element errors ‖e_i‖ in
-//! energy norm (eq. 9), and the relative error η (eq. 12) of the whole mesh.
+//! energy norm (eq. 9), and the relative error η (eq. 12) of the whole mesh. Written once over
+//! the dimension: `mesh::dim` and the element (`fem::element`) say what differs.
 
 // Small fixed-size matrix kernels read best with explicit indices.
 #![allow(clippy::needless_range_loop)]
@@ -9,7 +10,9 @@ mod projection;
 mod spr;
 
 use crate::error::Error;
-use crate::fem::{element, topology, Material, Solution};
+use crate::fem::element::{Element, HasElement, Voigt};
+use crate::fem::{topology, Material, Solution};
+use crate::mesh::dim::{Dim, Space};
 use crate::mesh::Mesh;
 use rayon::prelude::*;
 
@@ -29,9 +32,12 @@ pub enum Recovery {
 
 /// The estimated error of a finite-element solution.
 #[derive(Clone, Debug)]
-pub struct ErrorEstimate {
-    /// The recovered nodal stresses σ̄* (σxx, σyy, σxy).
-    pub recovered: Vec<[f64; 3]>,
+pub struct ErrorEstimate<const D: usize = 2>
+where
+    Space<D>: Dim<D>,
+{
+    /// The recovered nodal stresses σ̄* in Voigt order ((σxx, σyy, σxy) in 2D).
+    pub recovered: Vec<Voigt<D>>,
     /// ‖e_i‖ ≈ (t ∫_e (σ* − σ_h)ᵀ D⁻¹ (σ* − σ_h))^½ per element (eq. 9).
     pub element_errors: Vec<f64>,
     /// ‖e‖ = (Σ ‖e_i‖²)^½.
@@ -42,7 +48,10 @@ pub struct ErrorEstimate {
     pub eta: f64,
 }
 
-impl ErrorEstimate {
+impl<const D: usize> ErrorEstimate<D>
+where
+    Space<D>: Dim<D>,
+{
     /// The permissible error of one element ē = η̄ ((‖u‖² + ‖e‖²) / M)^½ (eq. 12 and 14), for the
     /// target relative error `target` (0.05 for 5 %).
     pub fn permissible_error(&self, target: f64) -> f64 {
@@ -52,11 +61,14 @@ impl ErrorEstimate {
 }
 
 /// The recovered nodal stresses σ̄* of `solution`.
-pub fn recover(
-    mesh: &Mesh<2>,
-    solution: &Solution,
+pub fn recover<const D: usize>(
+    mesh: &Mesh<D>,
+    solution: &Solution<D>,
     recovery: Recovery,
-) -> Result<Vec<[f64; 3]>, Error> {
+) -> Result<Vec<Voigt<D>>, Error>
+where
+    Space<D>: Dim<D>,
+{
     match recovery {
         Recovery::Spr => Ok(spr::recover(mesh, &solution.stress)),
         Recovery::L2Projection => projection::recover(mesh, &solution.stress),
@@ -64,12 +76,15 @@ pub fn recover(
 }
 
 /// The Zienkiewicz–Zhu estimate of the error of `solution`.
-pub fn estimate(
-    mesh: &Mesh<2>,
+pub fn estimate<const D: usize>(
+    mesh: &Mesh<D>,
     material: &Material,
-    solution: &Solution,
+    solution: &Solution<D>,
     recovery: Recovery,
-) -> Result<ErrorEstimate, Error> {
+) -> Result<ErrorEstimate<D>, Error>
+where
+    Space<D>: HasElement<D>,
+{
     let recovered = recover(mesh, solution, recovery)?;
     let element_errors = element_errors(mesh, material, &solution.stress, &recovered);
     let error_norm = element_errors.iter().map(|e| e * e).sum::<f64>().sqrt();
@@ -86,60 +101,73 @@ pub fn estimate(
 }
 
 /// ‖σ* − σ_h‖ per element in the energy norm, exact for σ* linear and σ_h constant: with
-/// δ_a = σ̄*_a − σ_h, ∫ (Σ N_a δ_a)ᵀ C (Σ N_b δ_b) = Σ_ab (A/12)(1 + [a = b]) δ_aᵀ C δ_b.
-pub fn element_errors(
-    mesh: &Mesh<2>,
+/// δ_a = σ̄*_a − σ_h, ∫ (Σ N_a δ_a)ᵀ C (Σ N_b δ_b) = Σ_ab |e| (1 + [a = b]) / ((d + 1)(d + 2))
+/// δ_aᵀ C δ_b (A/12 in 2D).
+pub fn element_errors<const D: usize>(
+    mesh: &Mesh<D>,
     material: &Material,
-    stress: &[[f64; 3]],
-    recovered: &[[f64; 3]],
-) -> Vec<f64> {
-    let c = element::compliance_matrix(material);
-    let t = material.thickness;
+    stress: &[Voigt<D>],
+    recovered: &[Voigt<D>],
+) -> Vec<f64>
+where
+    Space<D>: HasElement<D>,
+{
+    type E<const D: usize> = <Space<D> as HasElement<D>>::Element;
+    let c = E::<D>::compliance_matrix(material);
+    let c = c.as_ref();
+    let t = E::<D>::thickness(material);
+    let nodes = Space::<D>::NODES_PER_ELEMENT;
+    let voigt = Space::<D>::VOIGT;
     (0..mesh.n_elements())
         .into_par_iter()
         .map(|e| {
-            let tri = mesh.element(e);
+            let el = mesh.element(e);
             let s = stress[e];
-            let delta = [0, 1, 2].map(|a| {
-                let r = recovered[tri[a] as usize];
-                [r[0] - s[0], r[1] - s[1], r[2] - s[2]]
-            });
+            let delta = |a: usize, i: usize| recovered[el[a] as usize][i] - s[i];
             let mut q = 0.0;
-            for a in 0..3 {
-                for b in 0..3 {
+            for a in 0..nodes {
+                for b in 0..nodes {
                     let w = if a == b { 2.0 } else { 1.0 };
                     let mut p = 0.0;
-                    for i in 0..3 {
-                        for j in 0..3 {
-                            p += delta[a][i] * c[i][j] * delta[b][j];
+                    for i in 0..voigt {
+                        for j in 0..voigt {
+                            p += delta(a, i) * c[i][j] * delta(b, j);
                         }
                     }
                     q += w * p;
                 }
             }
-            (t * mesh.signed_area(e) / 12.0 * q).max(0.0).sqrt()
+            let measure = Space::<D>::measure(mesh, e);
+            (t * measure / Space::<D>::MASS_OFF_DIAGONAL * q)
+                .max(0.0)
+                .sqrt()
         })
         .collect()
 }
 
-/// Area-weighted mean of the element values around each node (the fallback of both recoveries).
-pub(crate) fn nodal_average(
-    mesh: &Mesh<2>,
+/// Measure-weighted mean of the element values around each node (the fallback of both
+/// recoveries).
+pub(crate) fn nodal_average<const D: usize>(
+    mesh: &Mesh<D>,
     adj: &topology::NodeElements,
-    stress: &[[f64; 3]],
+    stress: &[Voigt<D>],
     v: usize,
-) -> [f64; 3] {
-    let (mut s, mut w) = ([0.0; 3], 0.0);
+) -> Voigt<D>
+where
+    Space<D>: Dim<D>,
+{
+    let (mut s, mut w) = (Voigt::<D>::default(), 0.0);
     for &e in adj.of(v) {
-        let a = mesh.signed_area(e as usize);
-        for k in 0..3 {
+        let a = Space::<D>::measure(mesh, e as usize);
+        for k in 0..Space::<D>::VOIGT {
             s[k] += a * stress[e as usize][k];
         }
         w += a;
     }
     if w > 0.0 {
-        s.map(|x| x / w)
-    } else {
-        s
+        for k in 0..Space::<D>::VOIGT {
+            s[k] /= w;
+        }
     }
+    s
 }

@@ -1,16 +1,27 @@
 //! The global L2 projection of eq. 10-11 with P = N: M σ̄* = ∫ Nᵀ σ_h, M the consistent scalar
-//! mass matrix (A/12)(1 + δ_ab) per element, solved once for the three stress components.
+//! mass matrix |e| (1 + δ_ab) / ((d + 1)(d + 2)) per element ((A/12)(1 + δ_ab) in 2D), solved
+//! once for all the stress components.
 
 // Small fixed-size matrix kernels read best with explicit indices.
 #![allow(clippy::needless_range_loop)]
 
 use crate::error::Error;
+use crate::fem::element::Voigt;
 use crate::fem::linsolve::{solve_spd, SpdError};
+use crate::mesh::dim::{Dim, Space};
 use crate::mesh::Mesh;
 use faer::sparse::Triplet;
 
-pub(super) fn recover(mesh: &Mesh<2>, stress: &[[f64; 3]]) -> Result<Vec<[f64; 3]>, Error> {
+pub(super) fn recover<const D: usize>(
+    mesh: &Mesh<D>,
+    stress: &[Voigt<D>],
+) -> Result<Vec<Voigt<D>>, Error>
+where
+    Space<D>: Dim<D>,
+{
     let n = mesh.nodes.len();
+    let nodes = Space::<D>::NODES_PER_ELEMENT;
+    let voigt = Space::<D>::VOIGT;
     // Nodes no element uses would make M singular: number only the used ones.
     let mut index = vec![u32::MAX; n];
     let mut m = 0u32;
@@ -21,37 +32,50 @@ pub(super) fn recover(mesh: &Mesh<2>, stress: &[[f64; 3]]) -> Result<Vec<[f64; 3
         }
     }
     let m = m as usize;
-    let mut triplets = Vec::with_capacity(6 * mesh.n_elements());
-    let mut rhs = vec![0.0f64; 3 * m];
+    let mut triplets = Vec::with_capacity(nodes * (nodes + 1) / 2 * mesh.n_elements());
+    let mut rhs = vec![0.0f64; voigt * m];
     for (e, t) in mesh.elements().enumerate() {
-        let a = mesh.signed_area(e);
-        for i in 0..3 {
+        let a = Space::<D>::measure(mesh, e);
+        for i in 0..nodes {
             let r = index[t[i] as usize];
-            for k in 0..3 {
-                rhs[k * m + r as usize] += a / 3.0 * stress[e][k];
+            for k in 0..voigt {
+                rhs[k * m + r as usize] += a / nodes as f64 * stress[e][k];
             }
-            for j in 0..3 {
+            for j in 0..nodes {
                 let c = index[t[j] as usize];
                 if r >= c {
-                    triplets.push(Triplet::new(r, c, if i == j { a / 6.0 } else { a / 12.0 }));
+                    let mass = if i == j {
+                        a / Space::<D>::MASS_DIAGONAL
+                    } else {
+                        a / Space::<D>::MASS_OFF_DIAGONAL
+                    };
+                    triplets.push(Triplet::new(r, c, mass));
                 }
             }
         }
     }
-    solve_spd(m, &triplets, &mut rhs, 3).map_err(|e| match e {
-        SpdError::NonPositivePivot(i) => Error::internal(format!(
-            "L2 projection: mass matrix not positive at pivot {i}"
-        )),
-        SpdError::Other(s) => Error::internal(format!("L2 projection: {s}")),
+    solve_spd(m, &triplets, &mut rhs, voigt).map_err(|source| {
+        let message = match source {
+            SpdError::NonPositivePivot { index } => {
+                format!("L2 projection: mass matrix not positive at pivot {index}")
+            }
+            _ => format!("L2 projection: {source}"),
+        };
+        Error::LinearSolve {
+            message,
+            input: false,
+            source,
+        }
     })?;
     Ok((0..n)
-        .map(|v| match index[v] {
-            u32::MAX => [0.0; 3],
-            r => [
-                rhs[r as usize],
-                rhs[m + r as usize],
-                rhs[2 * m + r as usize],
-            ],
+        .map(|v| {
+            let mut s = Voigt::<D>::default();
+            if index[v] != u32::MAX {
+                for k in 0..voigt {
+                    s[k] = rhs[k * m + index[v] as usize];
+                }
+            }
+            s
         })
         .collect())
 }

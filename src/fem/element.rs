@@ -1,11 +1,160 @@
-//! The linear triangle (T3) kernels: constitutive matrix D, strain-displacement matrix B, element
-//! stiffness t·A·BᵀDB and the constant element stress σ = D B u (eq. 4-5 of the paper).
-//! Stress and strain are in Voigt order (xx, yy, xy) with engineering shear strain γxy.
+//! The element formulas behind the solver: the [`Element`] trait (what the solver and the
+//! estimator ask of an element) and its linear triangle [`T3`]: constitutive matrix D,
+//! strain-displacement matrix B, element stiffness t·A·BᵀDB and the constant element stress
+//! σ = D B u (eq. 4-5 of the paper). Stress and strain are in Voigt order (xx, yy, xy) with
+//! engineering shear strain γxy.
 
 // Small fixed-size matrix kernels read best with explicit indices.
 #![allow(clippy::needless_range_loop)]
 
-use super::{Material, PlaneModel};
+use super::{Field, Material, PlaneModel};
+use crate::mesh::dim::{Array, Dim, Space};
+
+/// The linear element of dimension `D`: T3 for `D = 2` (T4 for `D = 3` is an impl of
+/// [`Element<3>`] and one line of [`HasElement`]).
+pub trait HasElement<const D: usize>: Dim<D>
+where
+    Space<D>: Dim<D>,
+{
+    /// The element.
+    type Element: Element<D>;
+}
+
+impl HasElement<2> for Space<2> {
+    type Element = T3;
+}
+
+/// The Voigt stress of dimension `D`.
+pub type Voigt<const D: usize> = <Space<D> as Dim<D>>::Voigt;
+
+/// What the solver and the estimator need of an element: its unknowns' arrays, the material's
+/// matrices in its Voigt order, the stiffness, the stress of given nodal displacements, and the
+/// consistent loads of a body force and of a boundary facet's traction. Node coordinates come
+/// as slices of the element's `D + 1` (facet: `D`) points, in the mesh's order.
+pub trait Element<const D: usize>: Send + Sync + 'static
+where
+    Space<D>: Dim<D>,
+{
+    /// A vector over the element's unknowns (node-major: u1x, u1y, u2x, ...): `[f64; D (D + 1)]`.
+    type Vector: Array;
+    /// The element stiffness, `[[f64; D (D + 1)]; D (D + 1)]`.
+    type Matrix: Copy + Default + Send + Sync + AsRef<[Self::Vector]> + AsMut<[Self::Vector]>;
+    /// Indices over the element's unknowns, `[u32; D (D + 1)]`.
+    type Indices: Copy + Default + Send + Sync + AsRef<[u32]> + AsMut<[u32]>;
+    /// A matrix over Voigt components (D and its inverse).
+    type VoigtMatrix: Copy + Send + Sync + AsRef<[Voigt<D>]>;
+
+    /// The elasticity matrix D (σ = D ε).
+    fn elasticity_matrix(m: &Material) -> Self::VoigtMatrix;
+    /// The compliance D⁻¹ (ε = D⁻¹ σ), for energy norms written in stresses (eq. 8-9).
+    fn compliance_matrix(m: &Material) -> Self::VoigtMatrix;
+    /// The thickness that stiffness, loads and energies scale with (1 in 3D).
+    fn thickness(m: &Material) -> f64 {
+        m.thickness
+    }
+    /// The element stiffness of the element with nodes `x`, thickness included.
+    fn stiffness(x: &[[f64; D]], d: &Self::VoigtMatrix, thickness: f64) -> Self::Matrix;
+    /// The (constant) stress D B u of nodal displacements `u`.
+    fn stress(x: &[[f64; D]], u: &[[f64; D]], d: &Self::VoigtMatrix) -> Voigt<D>;
+    /// The consistent load of the body force `body` on the element of measure `measure`.
+    fn body_load(
+        x: &[[f64; D]],
+        measure: f64,
+        thickness: f64,
+        body: &[Field<D>; D],
+    ) -> Self::Vector;
+    /// The consistent load of the boundary facet `x` (measure `measure`, outward unit normal
+    /// `normal`) under `load(point, normal)`, handed out as `add(facet node, component, value)`
+    /// one quadrature point at a time (the order the nodal forces are summed in).
+    fn facet_load(
+        x: &[[f64; D]; D],
+        measure: f64,
+        normal: &[f64; D],
+        thickness: f64,
+        load: &dyn Fn([f64; D], [f64; D]) -> [f64; D],
+        add: &mut dyn FnMut(usize, usize, f64),
+    );
+}
+
+/// sᵀ C s for a symmetric C over Voigt components (an energy density, up to the factor 1/2).
+pub fn voigt_quadratic_form<const D: usize, M: AsRef<[Voigt<D>]>>(c: &M, s: &Voigt<D>) -> f64
+where
+    Space<D>: Dim<D>,
+{
+    let c = c.as_ref();
+    let n = <Space<D> as Dim<D>>::VOIGT;
+    let mut q = 0.0;
+    for i in 0..n {
+        for j in 0..n {
+            q += s[i] * c[i][j] * s[j];
+        }
+    }
+    q
+}
+
+/// The linear triangle: three nodes, six unknowns, constant strain.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct T3;
+
+impl Element<2> for T3 {
+    type Vector = [f64; 6];
+    type Matrix = [[f64; 6]; 6];
+    type Indices = [u32; 6];
+    type VoigtMatrix = [[f64; 3]; 3];
+
+    fn elasticity_matrix(m: &Material) -> [[f64; 3]; 3] {
+        elasticity_matrix(m)
+    }
+
+    fn compliance_matrix(m: &Material) -> [[f64; 3]; 3] {
+        compliance_matrix(m)
+    }
+
+    fn stiffness(x: &[[f64; 2]], d: &[[f64; 3]; 3], thickness: f64) -> [[f64; 6]; 6] {
+        stiffness(&[x[0], x[1], x[2]], d, thickness)
+    }
+
+    fn stress(x: &[[f64; 2]], u: &[[f64; 2]], d: &[[f64; 3]; 3]) -> [f64; 3] {
+        apply(d, &strain(&[x[0], x[1], x[2]], &[u[0], u[1], u[2]]))
+    }
+
+    /// The edge-midpoint rule (exact for quadratic integrands).
+    fn body_load(x: &[[f64; 2]], area: f64, t: f64, b: &[Field<2>; 2]) -> [f64; 6] {
+        let mut fe = [0.0f64; 6];
+        for (i, j) in [(0, 1), (1, 2), (2, 0)] {
+            let xm = [0.5 * (x[i][0] + x[j][0]), 0.5 * (x[i][1] + x[j][1])];
+            let bv = [b[0](xm), b[1](xm)];
+            for k in 0..2 {
+                let w = t * area / 3.0 * 0.5 * bv[k];
+                fe[2 * i + k] += w;
+                fe[2 * j + k] += w;
+            }
+        }
+        fe
+    }
+
+    /// The two-point Gauss rule: exact for loads linear along the edge.
+    fn facet_load(
+        x: &[[f64; 2]; 2],
+        len: f64,
+        nrm: &[f64; 2],
+        t: f64,
+        load: &dyn Fn([f64; 2], [f64; 2]) -> [f64; 2],
+        add: &mut dyn FnMut(usize, usize, f64),
+    ) {
+        let (p, q) = (x[0], x[1]);
+        let g = 0.5 / 3f64.sqrt();
+        for s in [0.5 - g, 0.5 + g] {
+            let x = [p[0] + s * (q[0] - p[0]), p[1] + s * (q[1] - p[1])];
+            let f = load(x, *nrm);
+            let w = 0.5 * len * t;
+            for k in 0..2 {
+                add(0, k, w * (1.0 - s) * f[k]);
+                add(1, k, w * s * f[k]);
+            }
+        }
+    }
+}
 
 /// The 3×3 elasticity matrix D of the material (σ = D ε, ε = (εxx, εyy, γxy)).
 pub fn elasticity_matrix(m: &Material) -> [[f64; 3]; 3] {

@@ -24,13 +24,34 @@ pub struct SolveTimings {
     pub factor_nnz: usize,
 }
 
-/// Why a sparse SPD solve failed.
-#[derive(Debug)]
+/// Why a sparse SPD solve failed. The callers say what it means for their system (a singular
+/// stiffness is the user's supports; the rest are internal failures).
+#[derive(Debug, thiserror::Error)]
 pub enum SpdError {
     /// The matrix is singular or indefinite: pivot `index` (in the permuted order) was not positive.
-    NonPositivePivot(usize),
-    /// Out of memory or an inconsistent matrix: the message says which.
-    Other(String),
+    #[error("pivot {index}")]
+    NonPositivePivot {
+        /// The pivot, in the fill-reducing order.
+        index: usize,
+    },
+    /// The triplets do not make a matrix (an index out of range, too many entries).
+    #[error("{detail}")]
+    Matrix {
+        /// What faer said.
+        detail: String,
+    },
+    /// The ordering and symbolic factorization failed (index overflow, out of memory).
+    #[error("{detail}")]
+    Symbolic {
+        /// What faer said.
+        detail: String,
+    },
+    /// The workspace of the numeric factorization could not be allocated.
+    #[error("{detail}")]
+    Workspace {
+        /// What the allocator said.
+        detail: String,
+    },
 }
 
 /// Solves A X = B in place for the SPD matrix given by its lower-triangle triplets (duplicates are
@@ -41,14 +62,15 @@ pub fn solve_spd(
     rhs: &mut [f64],
     k: usize,
 ) -> Result<SolveTimings, SpdError> {
-    let other = |e: &dyn std::fmt::Debug| SpdError::Other(format!("{e:?}"));
+    let detail = |e: &dyn std::fmt::Debug| format!("{e:?}");
     let mut t = SolveTimings::default();
     assert_eq!(rhs.len(), n * k);
     if n == 0 {
         return Ok(t);
     }
     let clock = Instant::now();
-    let a = SparseColMat::<u32, f64>::try_new_from_triplets(n, n, lower).map_err(|e| other(&e))?;
+    let a = SparseColMat::<u32, f64>::try_new_from_triplets(n, n, lower)
+        .map_err(|e| SpdError::Matrix { detail: detail(&e) })?;
     t.matrix = clock.elapsed().as_secs_f64();
 
     let clock = Instant::now();
@@ -58,7 +80,7 @@ pub fn solve_spd(
         SymmetricOrdering::Amd,
         Default::default(),
     )
-    .map_err(|e| other(&e))?;
+    .map_err(|e| SpdError::Symbolic { detail: detail(&e) })?;
     t.symbolic = clock.elapsed().as_secs_f64();
     t.factor_nnz = symbolic.len_val();
 
@@ -72,7 +94,7 @@ pub fn solve_spd(
             .factorize_numeric_llt_scratch::<f64>(par, Default::default())
             .or(symbolic.solve_in_place_scratch::<f64>(k, par)),
     )
-    .map_err(|e| other(&e))?;
+    .map_err(|e| SpdError::Workspace { detail: detail(&e) })?;
     let llt = symbolic
         .factorize_numeric_llt(
             &mut values,
@@ -85,7 +107,7 @@ pub fn solve_spd(
         )
         .map_err(|e| match e {
             faer::linalg::cholesky::llt::factor::LltError::NonPositivePivot { index } => {
-                SpdError::NonPositivePivot(index)
+                SpdError::NonPositivePivot { index }
             }
         })?;
     t.numeric = clock.elapsed().as_secs_f64();

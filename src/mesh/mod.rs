@@ -2,7 +2,9 @@
 //! positively oriented) and the boundary elements (edges or triangles) tagged with their marker.
 //! `quality` measures it with the definitions of INTERFACE.md.
 
+pub mod dim;
 pub mod quality;
+pub mod topology;
 
 /// A linear simplex mesh in `D` dimensions.
 ///

@@ -1,10 +1,11 @@
 //! Structured triangle meshes for tests, benchmarks and convergence studies while the bubble
 //! mesher is elsewhere: a (perturbed) rectangle grid and the Szabo–Babuska L-shape, both with the
-//! markers of INTERFACE.md (edge i of the outer loop carries marker i + 1).
+//! markers of the problem-file format (docs/problem-files.md): edge i of the outer loop carries
+//! marker i + 1. A test helper shared like `exact` (its sibling module).
 
 use super::exact::{self, ExactSolution, LShapeMode1};
-use super::{Material, PlaneModel, Problem2};
-use crate::mesh::Mesh;
+use bubblemesh::fem::{Material, PlaneModel, Problem2};
+use bubblemesh::mesh::Mesh;
 use std::collections::HashMap;
 use std::sync::Arc;
 
