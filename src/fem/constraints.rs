@@ -338,4 +338,36 @@ mod tests {
         // Two held points stop everything.
         check_rigid_body(&mesh, &[held, held, free], &[1]).unwrap();
     }
+
+    #[test]
+    fn three_d_pieces_need_three_held_points() {
+        // Two tetrahedra sharing the face 1-2-3.
+        let mesh = Mesh::<3> {
+            nodes: vec![
+                [0.0, 0.0, 0.0],
+                [1.0, 0.0, 0.0],
+                [0.0, 1.0, 0.0],
+                [0.0, 0.0, 1.0],
+                [1.0, 1.0, 1.0],
+            ],
+            elements: vec![0, 1, 2, 3, 1, 2, 4, 3],
+            ..Default::default()
+        };
+        let free = NodeConstraints::<3>::default().reduce();
+        assert_eq!(free.n_free, 3);
+        let mut c = NodeConstraints::<3>::default();
+        for d in [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]] {
+            c.push(d, 0.0);
+        }
+        let held = c.reduce();
+        assert_eq!(held.n_free, 0);
+        let one = [held, free, free, free, free];
+        let err = check_rigid_body(&mesh, &one, &[1]).unwrap_err().to_string();
+        assert!(
+            err.starts_with("rigid-body motion is free: the supports on markers 1 leave a rotation about the axis"),
+            "{err}"
+        );
+        assert!(check_rigid_body(&mesh, &[free; 5], &[]).is_err());
+        check_rigid_body(&mesh, &[held, held, held, free, free], &[1]).unwrap();
+    }
 }
