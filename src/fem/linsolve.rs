@@ -118,3 +118,42 @@ pub fn solve_spd(
     t.solve = clock.elapsed().as_secs_f64();
     Ok(t)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_singular_matrix_names_its_pivot_and_is_the_source_of_the_error() {
+        // [[1, 1], [1, 1]] is singular: the second pivot vanishes.
+        let lower = [
+            Triplet::new(0, 0, 1.0),
+            Triplet::new(1, 0, 1.0),
+            Triplet::new(1, 1, 1.0),
+        ];
+        let mut rhs = vec![1.0, 1.0];
+        let err = solve_spd(2, &lower, &mut rhs, 1).unwrap_err();
+        assert!(matches!(err, SpdError::NonPositivePivot { .. }), "{err:?}");
+        assert!(err.to_string().starts_with("pivot "));
+        let e = crate::Error::LinearSolve {
+            message: format!("the stiffness matrix is singular ({err})"),
+            input: true,
+            source: err,
+        };
+        assert!(e.is_input());
+        let source = std::error::Error::source(&e).expect("a source");
+        assert!(source.downcast_ref::<SpdError>().is_some());
+        let internal = crate::Error::LinearSolve {
+            message: "sparse Cholesky: out of memory".into(),
+            input: false,
+            source: SpdError::Workspace {
+                detail: "out of memory".into(),
+            },
+        };
+        assert!(!internal.is_input());
+        assert_eq!(
+            internal.context("p.toml").to_string(),
+            "internal error: p.toml: sparse Cholesky: out of memory"
+        );
+    }
+}
