@@ -37,6 +37,19 @@ pub enum Error {
     /// Something that should not happen on valid input (a bug, or a numerical breakdown).
     #[error("internal error: {0}")]
     Internal(String),
+    /// A sparse Cholesky solve failed: `message` says what it means for the problem, the
+    /// source what the solver met. A singular stiffness is the user's (`input`); the rest are
+    /// internal, and read as [`Error::Internal`] does.
+    #[error("{}{message}", if *.input { "" } else { "internal error: " })]
+    LinearSolve {
+        /// What the failure means for the problem.
+        message: String,
+        /// True when the user's input is at fault.
+        input: bool,
+        /// What the solver met.
+        #[source]
+        source: crate::fem::linsolve::SpdError,
+    },
     /// An error with the file, key or step it happened in put in front (`lshape.toml: ...`;
     /// an internal error still starts with "internal error: ").
     #[error("{}", self.contexts_then_message())]
@@ -80,6 +93,7 @@ impl Error {
     pub fn is_input(&self) -> bool {
         match self {
             Error::Input(_) | Error::Expression { .. } | Error::Io { .. } => true,
+            Error::LinearSolve { input, .. } => *input,
             Error::Unsupported(_) | Error::Internal(_) => false,
             Error::Context { source, .. } => source.is_input(),
         }
@@ -105,7 +119,12 @@ impl Error {
             e = source;
         }
         match e {
-            Error::Internal(m) => format!("internal error: {line}{m}"),
+            Error::Internal(m)
+            | Error::LinearSolve {
+                message: m,
+                input: false,
+                ..
+            } => format!("internal error: {line}{m}"),
             e => format!("{line}{e}"),
         }
     }

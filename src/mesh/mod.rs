@@ -1,9 +1,11 @@
 //! The simplex mesh that 2D and 3D share: nodes, linear elements (triangles or tetrahedra,
 //! positively oriented) and the boundary elements (edges or triangles) tagged with their marker.
-//! `quality` measures it with the definitions of INTERFACE.md.
+//! `quality` measures it with the definitions of docs/quality.md.
 
 mod check;
+pub mod dim;
 pub mod quality;
+pub mod topology;
 
 /// A linear simplex mesh in `D` dimensions.
 ///
