@@ -4,6 +4,7 @@
 
 use super::{drop_unused_nodes, MeshOutput};
 use crate::geometry::{self, Domain2};
+use crate::mesh::topology::NodeElements;
 use crate::packing::{self, Bubbles, PackingParams, PackingReport};
 use crate::size::SizeField;
 use crate::{delaunay, Error, Mesh2, Result};
@@ -126,21 +127,7 @@ fn smooth_odt(domain: &Domain2, size: &SizeField, bubbles: &mut Bubbles<2>, mesh
         return false;
     }
     let n = bubbles.len();
-    let mut star_start = vec![0u32; n + 1];
-    for &v in &mesh.elements {
-        star_start[v as usize + 1] += 1;
-    }
-    for i in 0..n {
-        star_start[i + 1] += star_start[i];
-    }
-    let mut fill = star_start.clone();
-    let mut star = vec![0u32; mesh.elements.len()];
-    for (e, t) in mesh.elements().enumerate() {
-        for &v in t {
-            star[fill[v as usize] as usize] = e as u32;
-            fill[v as usize] += 1;
-        }
-    }
+    let stars = NodeElements::new(mesh);
     let pos = &bubbles.pos;
     let moved: Vec<Option<[f64; 2]>> = (0..n)
         .into_par_iter()
@@ -148,7 +135,7 @@ fn smooth_odt(domain: &Domain2, size: &SizeField, bubbles: &mut Bubbles<2>, mesh
             if bubbles.constraint[i] != packing::Constraint::Interior {
                 return None;
             }
-            let tris = &star[star_start[i] as usize..star_start[i + 1] as usize];
+            let tris = stars.of(i);
             let (mut sx, mut sy, mut sw) = (0.0, 0.0, 0.0);
             for &e in tris {
                 let t = mesh.element(e as usize);
