@@ -8,9 +8,11 @@
 //! reported in [`Tetrahedralization::duplicates`].
 //!
 //! Layout: [`tet_store`] (topology only), [`predicates`] (the only caller of `robust`),
-//! [`sort`] (BRIO/Hilbert order), [`insert`] (the kernel), `parallel` (the rounds inserted by
-//! regions in parallel), [`recover`] (conforming boundary and
-//! the sliver flips), [`sliver`] (dihedral angles and counts).
+//! [`sort`] (BRIO/Hilbert order), [`insert`] (the kernel, [`Delaunay3`]) with its parts
+//! `access` (what an inserter may read and write), `walk` (point location), `cavity` (one
+//! Bowyer-Watson insertion) and `check` (the self-checks), `parallel` (the rounds inserted by
+//! regions in parallel), [`recover`] (conforming boundary and the sliver flips), [`sliver`]
+//! (dihedral angles and counts).
 //!
 //! References: Bowyer (1981) and Watson (1981) for the insertion; Marot, Pellerin and Remacle,
 //! "One machine, one minute, three billion tetrahedra" (2019, HXT) and Lévy's geogram for the
@@ -18,10 +20,13 @@
 //! predicates; Devillers and Teillaud (2011) for the symbolic perturbation; Edelsbrunner (1989)
 //! for the termination of the visibility walk in a Delaunay tetrahedralization.
 //!
-//! Limits: at most 2^31 - 3 points (vertex slots keep a flag bit) and 2^30 tet slots (the `4 * tet + face` encoding in a
-//! `u32`), about 150 million points. The large BRIO rounds are inserted in parallel by regions
+//! Limits: at most 2^31 - 3 points (vertex slots keep a flag bit) and 2^30 tet slots (the
+//! `4 * tet + face` encoding in a `u32`), about 150 million points. The large BRIO rounds are inserted in parallel by regions
 //! along the Hilbert curve, with the same result on any number of threads.
 
+mod access;
+mod cavity;
+mod check;
 pub mod insert;
 mod parallel;
 pub mod predicates;
@@ -29,6 +34,7 @@ pub mod recover;
 pub mod sliver;
 pub mod sort;
 pub mod tet_store;
+mod walk;
 
 pub use insert::{Delaunay3, Inserted};
 pub use recover::{conforming_tetrahedralization, Conforming, ConformingOptions};

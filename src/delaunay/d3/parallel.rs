@@ -23,7 +23,9 @@ use std::sync::atomic::Ordering::Relaxed;
 
 use rayon::prelude::*;
 
-use super::insert::{Access, Delaunay3, Inserted, PadPoint, Postponed, Scratch, Walk};
+use super::access::{Access, PadPoint, Postponed, Walk};
+use super::cavity::Scratch;
+use super::insert::{Delaunay3, Inserted};
 use super::predicates::StaticFilter;
 use super::sort;
 use super::tet_store::{TetStore, INF};

@@ -11,10 +11,9 @@
 
 use std::collections::{HashMap, HashSet};
 
-use super::insert::face_key;
 use super::predicates::orient;
 use super::sliver::{min_dihedral, sliver_counts, SliverCounts};
-use super::tet_store::{FACE, INF};
+use super::tet_store::{face_key, FACE, INF};
 use super::{build, D3Error, Delaunay3, Inserted};
 
 /// Options of [`conforming_tetrahedralization`], builder style.

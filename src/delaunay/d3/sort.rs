@@ -108,6 +108,19 @@ fn hilbert_keys4(mut x: [[u32; 4]; 3]) -> [u64; 4] {
     key
 }
 
+/// The smallest and largest coordinate of `points` on each axis.
+pub(crate) fn bounding_box(points: &[[f64; 3]]) -> ([f64; 3], [f64; 3]) {
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for p in points {
+        for k in 0..3 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    (lo, hi)
+}
+
 /// Hilbert keys of all points, quantized in their common bounding box.
 fn keys(points: &[[f64; 3]]) -> Vec<u64> {
     keys_in(points, 0.0)
@@ -121,14 +134,7 @@ pub(crate) fn shifted_keys(points: &[[f64; 3]], shift: f64) -> Vec<u64> {
 }
 
 fn keys_in(points: &[[f64; 3]], shift: f64) -> Vec<u64> {
-    let mut lo = [f64::INFINITY; 3];
-    let mut hi = [f64::NEG_INFINITY; 3];
-    for p in points {
-        for k in 0..3 {
-            lo[k] = lo[k].min(p[k]);
-            hi[k] = hi[k].max(p[k]);
-        }
-    }
+    let (mut lo, hi) = bounding_box(points);
     // One scale for all axes keeps the curve's cells cubic.
     let mut ext = (0..3).map(|k| hi[k] - lo[k]).fold(0.0f64, f64::max);
     if shift != 0.0 {

@@ -276,3 +276,17 @@ impl TetStore {
         self.store(t, 0, DEAD);
     }
 }
+
+/// Is `w` a ghost tet (one vertex at infinity)? INF is the largest vertex word a live tet holds.
+#[inline(always)]
+pub(crate) fn is_ghost(w: &[u32; 4]) -> bool {
+    w[0].max(w[1]).max(w[2]).max(w[3]) == INF
+}
+
+/// The sorted vertex triple of face `f` of `w`.
+#[inline]
+pub(crate) fn face_key(w: &[u32; 4], f: usize) -> [u32; 3] {
+    let mut k = [w[FACE[f][0]], w[FACE[f][1]], w[FACE[f][2]]];
+    k.sort_unstable();
+    k
+}
