@@ -14,7 +14,7 @@ use std::collections::{HashMap, HashSet};
 use super::predicates::orient;
 use super::sliver::{min_dihedral, sliver_counts, SliverCounts};
 use super::tet_store::{face_key, FACE, INF};
-use super::{build, D3Error, Delaunay3, Inserted};
+use super::{build, Built, D3Error, Delaunay3, Inserted};
 
 /// Options of [`conforming_tetrahedralization`], builder style.
 #[derive(Clone, Debug, PartialEq)]
@@ -209,6 +209,52 @@ pub fn conforming_tetrahedralization(
     markers: &[i32],
     opts: &ConformingOptions,
 ) -> Result<Conforming, D3Error> {
+    check_surface(points.len(), surface, markers)?;
+    let b = build(points)?;
+    let mut surf = kernel_surface(&b, surface, markers)?;
+    let mut dt = b.kernel;
+    let (steiner, complete) = recover_surface(&mut dt, &mut surf, opts.max_steiner);
+    let surf_faces: HashSet<[u32; 3]> = surf.tris.iter().map(sorted3).collect();
+    let mut inside = classify_inside(&dt, &surf_faces);
+    let slivers_before = sliver_counts(dt.points(), &inside_tets(&dt, &inside));
+    let mut flips = 0;
+    if opts.remove_slivers {
+        flips = remove_slivers(&mut dt, &mut inside, &surf_faces, opts);
+    }
+    let kept = inside_tets(&dt, &inside);
+    let slivers_after = sliver_counts(dt.points(), &kept);
+
+    // Output numbering: input points keep their index, Steiner points follow in order.
+    let n = points.len();
+    let out_index = |v: u32| -> u32 {
+        if (v as usize) < n {
+            b.input[v as usize]
+        } else {
+            v
+        }
+    };
+    let mut out_points = points.to_vec();
+    out_points.extend_from_slice(&dt.points()[n..]);
+    let (boundary, missing_faces) = outward_boundary(&surf.tris, &kept, &surf_faces, out_index);
+    let tets = kept.iter().map(|w| w.map(out_index)).collect();
+    Ok(Conforming {
+        points: out_points,
+        tets,
+        boundary,
+        boundary_markers: surf.markers,
+        steiner_points: steiner,
+        complete: complete && missing_faces == 0,
+        missing_faces,
+        duplicates: b.duplicates,
+        slivers_before,
+        slivers_after,
+        flips,
+    })
+}
+
+/// The surface's own errors, on input indices so that they name the user's vertices: a marker
+/// count that differs, a vertex that does not exist, an edge not shared by an even number.
+fn check_surface(points: usize, surface: &[[u32; 3]], markers: &[i32]) -> Result<(), D3Error> {
     if !markers.is_empty() && markers.len() != surface.len() {
         return Err(D3Error::MarkerCount {
             markers: markers.len(),
@@ -217,16 +263,15 @@ pub fn conforming_tetrahedralization(
     }
     for (triangle, t) in surface.iter().enumerate() {
         for &vertex in t {
-            if vertex as usize >= points.len() {
+            if vertex as usize >= points {
                 return Err(D3Error::BadSurfaceIndex {
                     triangle,
                     vertex,
-                    points: points.len(),
+                    points,
                 });
             }
         }
     }
-    // Closedness on input indices, so the error names the user's vertices.
     let mut edges: Vec<(u32, u32)> = surface
         .iter()
         .flat_map(|t| (0..3).map(move |i| (t[i].min(t[(i + 1) % 3]), t[i].max(t[(i + 1) % 3]))))
@@ -246,10 +291,12 @@ pub fn conforming_tetrahedralization(
         }
         i = j;
     }
+    Ok(())
+}
 
-    let b = build(points)?;
-    let n = points.len();
-    let mut dt = b.kernel;
+/// The surface over the kernel's vertices (merged duplicates included), with its markers (all 0
+/// when none are given); an error if merging makes a triangle degenerate.
+fn kernel_surface(b: &Built, surface: &[[u32; 3]], markers: &[i32]) -> Result<Surface, D3Error> {
     let mut tris = Vec::with_capacity(surface.len());
     for (k, t) in surface.iter().enumerate() {
         let w = t.map(|v| b.vertex_of_input[v as usize]);
@@ -263,74 +310,91 @@ pub fn conforming_tetrahedralization(
     } else {
         markers.to_vec()
     };
-    let mut surf = Surface::new(tris, marks);
+    Ok(Surface::new(tris, marks))
+}
 
-    // Recovery rounds: edges first (a face cannot appear before its edges), then faces.
+/// Recovery rounds until every surface triangle is a union of tet faces or `max_steiner` points
+/// are spent; returns the Steiner points added and whether the surface was recovered.
+fn recover_surface(dt: &mut Delaunay3, surf: &mut Surface, max_steiner: usize) -> (usize, bool) {
     let mut steiner = 0usize;
-    let mut complete = false;
     loop {
-        let (dedges, dfaces) = edge_face_sets(&dt);
-        let mut missing_edges = Vec::new();
-        let mut seen = HashSet::new();
-        for t in &surf.tris {
-            for i in 0..3 {
-                let k = ekey(t[i], t[(i + 1) % 3]);
-                if !dedges.contains(&k) && seen.insert(k) {
-                    missing_edges.push((t[i], t[(i + 1) % 3]));
-                }
-            }
-        }
-        let mut to_split = missing_edges;
+        let to_split = edges_to_split(dt, surf);
         if to_split.is_empty() {
-            let mut busy = HashSet::new();
-            for t in &surf.tris {
-                if dfaces.contains(&sorted3(t)) {
-                    continue;
-                }
-                let (a, c) = longest_edge(dt.points(), t);
-                if busy.insert(ekey(a, c)) {
-                    to_split.push((a, c));
-                }
-            }
+            return (steiner, true);
         }
-        if to_split.is_empty() {
-            complete = true;
-            break;
-        }
-        if steiner >= opts.max_steiner {
-            break;
+        if steiner >= max_steiner {
+            return (steiner, false);
         }
         for (a, c) in to_split {
-            if steiner >= opts.max_steiner {
+            if steiner >= max_steiner {
                 break;
             }
-            if surf.by_edge.get(&ekey(a, c)).is_none_or(|v| v.is_empty()) {
-                continue;
-            }
-            let (pa, pc) = (dt.points()[a as usize], dt.points()[c as usize]);
-            let m = [
-                0.5 * (pa[0] + pc[0]),
-                0.5 * (pa[1] + pc[1]),
-                0.5 * (pa[2] + pc[2]),
-            ];
-            if m == pa || m == pc {
-                // The edge is as short as floating point allows: give up on it.
-                continue;
-            }
-            let id = dt.push_point(m);
-            let v = match dt.insert(id) {
-                Inserted::New => {
-                    steiner += 1;
-                    id
-                }
-                Inserted::Duplicate(v) => v,
-            };
-            surf.split(a, c, v);
+            steiner += split_edge(dt, surf, a, c);
         }
     }
+}
 
-    // Inside or outside: parity of surface crossings from the ghost tets.
-    let surf_faces: HashSet<[u32; 3]> = surf.tris.iter().map(sorted3).collect();
+/// The surface edges to split in this round: the edges missing from the tetrahedralization, or
+/// when there are none (a face cannot appear before its edges), the longest edge of each missing
+/// triangle.
+fn edges_to_split(dt: &Delaunay3, surf: &Surface) -> Vec<(u32, u32)> {
+    let (dedges, dfaces) = edge_face_sets(dt);
+    let mut missing_edges = Vec::new();
+    let mut seen = HashSet::new();
+    for t in &surf.tris {
+        for i in 0..3 {
+            let k = ekey(t[i], t[(i + 1) % 3]);
+            if !dedges.contains(&k) && seen.insert(k) {
+                missing_edges.push((t[i], t[(i + 1) % 3]));
+            }
+        }
+    }
+    if !missing_edges.is_empty() {
+        return missing_edges;
+    }
+    let mut to_split = Vec::new();
+    let mut busy = HashSet::new();
+    for t in &surf.tris {
+        if dfaces.contains(&sorted3(t)) {
+            continue;
+        }
+        let (a, c) = longest_edge(dt.points(), t);
+        if busy.insert(ekey(a, c)) {
+            to_split.push((a, c));
+        }
+    }
+    to_split
+}
+
+/// Split surface edge (a, c) at its midpoint, inserted into the kernel: 1 for a new Steiner
+/// point, 0 when the midpoint was a vertex already or the edge is left alone (no longer on the
+/// surface, or too short to halve).
+fn split_edge(dt: &mut Delaunay3, surf: &mut Surface, a: u32, c: u32) -> usize {
+    if surf.by_edge.get(&ekey(a, c)).is_none_or(|v| v.is_empty()) {
+        return 0;
+    }
+    let (pa, pc) = (dt.points()[a as usize], dt.points()[c as usize]);
+    let m = [
+        0.5 * (pa[0] + pc[0]),
+        0.5 * (pa[1] + pc[1]),
+        0.5 * (pa[2] + pc[2]),
+    ];
+    if m == pa || m == pc {
+        // The edge is as short as floating point allows: give up on it.
+        return 0;
+    }
+    let id = dt.push_point(m);
+    let (v, added) = match dt.insert(id) {
+        Inserted::New => (id, 1),
+        Inserted::Duplicate(v) => (v, 0),
+    };
+    surf.split(a, c, v);
+    added
+}
+
+/// Inside or outside, per tet slot: the parity of surface crossings on a flood fill from the
+/// ghost tets.
+fn classify_inside(dt: &Delaunay3, surf_faces: &HashSet<[u32; 3]>) -> Vec<bool> {
     let slots = dt.st.slots();
     let mut side = vec![u8::MAX; slots];
     let mut stack = Vec::new();
@@ -353,35 +417,28 @@ pub fn conforming_tetrahedralization(
             stack.push(u);
         }
     }
-    let mut inside: Vec<bool> = side.iter().map(|&s| s == 1).collect();
+    side.iter().map(|&s| s == 1).collect()
+}
 
-    let inside_tets = |dt: &Delaunay3, inside: &[bool]| -> Vec<[u32; 4]> {
-        dt.st
-            .live()
-            .filter(|&t| inside[t as usize])
-            .map(|t| dt.st.tet(t))
-            .collect()
-    };
-    let slivers_before = sliver_counts(dt.points(), &inside_tets(&dt, &inside));
-    let mut flips = 0;
-    if opts.remove_slivers {
-        flips = remove_slivers(&mut dt, &mut inside, &surf_faces, opts);
-    }
-    let kept = inside_tets(&dt, &inside);
-    let slivers_after = sliver_counts(dt.points(), &kept);
+/// The live tets marked inside, in slot order.
+fn inside_tets(dt: &Delaunay3, inside: &[bool]) -> Vec<[u32; 4]> {
+    dt.st
+        .live()
+        .filter(|&t| inside[t as usize])
+        .map(|t| dt.st.tet(t))
+        .collect()
+}
 
-    // Output numbering: input points keep their index, Steiner points follow in order.
-    let out_index = |v: u32| -> u32 {
-        if (v as usize) < n {
-            b.input[v as usize]
-        } else {
-            v
-        }
-    };
-    let mut out_points = points.to_vec();
-    out_points.extend_from_slice(&dt.points()[n..]);
+/// The surface pieces as faces of the `kept` tets, oriented outwards and renumbered by
+/// `out_index`, and the number of pieces that are no tet face (kept as given).
+fn outward_boundary(
+    tris: &[[u32; 3]],
+    kept: &[[u32; 4]],
+    surf_faces: &HashSet<[u32; 3]>,
+    out_index: impl Fn(u32) -> u32,
+) -> (Vec<[u32; 3]>, usize) {
     let mut outward: HashMap<[u32; 3], [u32; 3]> = HashMap::new();
-    for w in &kept {
+    for w in kept {
         for (f, fv) in FACE.iter().enumerate() {
             let k = face_key(w, f);
             if surf_faces.contains(&k) {
@@ -390,8 +447,7 @@ pub fn conforming_tetrahedralization(
         }
     }
     let mut missing_faces = 0;
-    let boundary = surf
-        .tris
+    let boundary = tris
         .iter()
         .map(|t| {
             let o = match outward.get(&sorted3(t)) {
@@ -401,23 +457,10 @@ pub fn conforming_tetrahedralization(
                     *t
                 }
             };
-            o.map(out_index)
+            o.map(&out_index)
         })
         .collect();
-    let tets = kept.iter().map(|w| w.map(out_index)).collect();
-    Ok(Conforming {
-        points: out_points,
-        tets,
-        boundary,
-        boundary_markers: surf.markers,
-        steiner_points: steiner,
-        complete: complete && missing_faces == 0,
-        missing_faces,
-        duplicates: b.duplicates,
-        slivers_before,
-        slivers_after,
-        flips,
-    })
+    (boundary, missing_faces)
 }
 
 fn longest_edge(p: &[[f64; 3]], t: &[u32; 3]) -> (u32, u32) {
