@@ -223,82 +223,12 @@ fn insert_pass(
     keys: &[u64],
     duplicates: &mut Vec<(u32, u32)>,
 ) -> Vec<u32> {
-    let key = |i: u32| keys[i as usize];
-    let cuts: Vec<u64> = (1..REGIONS)
-        .map(|r| key(points[r * points.len() / REGIONS]))
-        .collect();
-    d.pad[..keys.len()]
-        .par_iter_mut()
-        .zip(keys.par_iter())
-        .with_min_len(1 << 14)
-        .for_each(|(p, &k)| *p.region.get_mut() = region_of(&cuts, k));
-    let mut bounds = vec![0];
-    bounds.extend(
-        cuts.iter()
-            .map(|&c| points.partition_point(|&i| key(i) < c)),
-    );
-    bounds.push(points.len());
-
-    // Each region starts from an own tet near its first point, found serially; pools of fresh
-    // slots are reserved before the array is shared.
-    struct Job<'p> {
-        region: u32,
-        points: &'p [u32],
-        start: Option<u32>,
-        pool: Range<u32>,
-    }
-    let mut jobs = Vec::with_capacity(REGIONS);
-    for r in 0..REGIONS {
-        let points = &points[bounds[r]..bounds[r + 1]];
-        if points.is_empty() {
-            continue;
-        }
-        let start = start_tet(d, points[0], r as u32);
-        let n = (points.len() as f64 * SLOTS_PER_POINT) as usize + 512;
-        let base = d.st.append_dead(n);
-        jobs.push(Job {
-            region: r as u32,
-            points,
-            start,
-            pool: base..base + n as u32,
-        });
-    }
-
+    let jobs = plan_regions(d, points, keys);
     let sf: StaticFilter = d.sf;
     let (st, pad) = (&d.st, &d.pad[..]);
     let outcomes: Vec<Outcome> = jobs
         .into_par_iter()
-        .map(|job| {
-            let Some(start) = job.start else {
-                return Outcome {
-                    postponed: job.points.to_vec(),
-                    pool: job.pool,
-                    ..Outcome::default()
-                };
-            };
-            let mut s = Region {
-                st,
-                pad,
-                region: job.region,
-                free: Vec::new(),
-                pool: job.pool,
-            };
-            let mut sc = Scratch::new(start, 0x5EED ^ u64::from(job.region));
-            let mut out = Outcome::default();
-            for &qi in job.points {
-                match sc.insert(&mut s, &sf, qi) {
-                    Ok(Inserted::New) => out.inserted += 1,
-                    Ok(Inserted::Duplicate(v)) => out.duplicates.push((qi, v)),
-                    Err(Postponed) => out.postponed.push(qi),
-                }
-            }
-            sc.stats[3] += out.postponed.len() as u64;
-            out.free = s.free;
-            out.pool = s.pool;
-            out.last = Some(sc.last);
-            out.stats = sc.stats;
-            out
-        })
+        .map(|job| run_region(job, st, pad, &sf))
         .collect();
 
     // Back to one thread, in region order: slots left over and counters.
@@ -317,6 +247,88 @@ fn insert_pass(
         postponed.extend(o.postponed);
     }
     postponed
+}
+
+/// One region's work in a pass: its points, the own tet its walks start from, and its pool of
+/// fresh tet slots.
+struct Job<'p> {
+    region: u32,
+    points: &'p [u32],
+    start: Option<u32>,
+    pool: Range<u32>,
+}
+
+/// Cut `points` into [`REGIONS`] runs of equal count, give every vertex so far the region of
+/// its key, and make the regions' jobs. Each region starts from an own tet near its first point,
+/// found serially; pools of fresh slots are reserved before the array is shared.
+fn plan_regions<'p>(d: &mut Delaunay3, points: &'p [u32], keys: &[u64]) -> Vec<Job<'p>> {
+    let key = |i: u32| keys[i as usize];
+    let cuts: Vec<u64> = (1..REGIONS)
+        .map(|r| key(points[r * points.len() / REGIONS]))
+        .collect();
+    d.pad[..keys.len()]
+        .par_iter_mut()
+        .zip(keys.par_iter())
+        .with_min_len(1 << 14)
+        .for_each(|(p, &k)| *p.region.get_mut() = region_of(&cuts, k));
+    let mut bounds = vec![0];
+    bounds.extend(
+        cuts.iter()
+            .map(|&c| points.partition_point(|&i| key(i) < c)),
+    );
+    bounds.push(points.len());
+
+    let mut jobs = Vec::with_capacity(REGIONS);
+    for r in 0..REGIONS {
+        let points = &points[bounds[r]..bounds[r + 1]];
+        if points.is_empty() {
+            continue;
+        }
+        let start = start_tet(d, points[0], r as u32);
+        let n = (points.len() as f64 * SLOTS_PER_POINT) as usize + 512;
+        let base = d.st.append_dead(n);
+        jobs.push(Job {
+            region: r as u32,
+            points,
+            start,
+            pool: base..base + n as u32,
+        });
+    }
+    jobs
+}
+
+/// Insert one region's points through its own tets (on a thread of rayon's); a region that
+/// found no own tet to start from postpones them all.
+fn run_region(job: Job<'_>, st: &TetStore, pad: &[PadPoint], sf: &StaticFilter) -> Outcome {
+    let Some(start) = job.start else {
+        return Outcome {
+            postponed: job.points.to_vec(),
+            pool: job.pool,
+            ..Outcome::default()
+        };
+    };
+    let mut s = Region {
+        st,
+        pad,
+        region: job.region,
+        free: Vec::new(),
+        pool: job.pool,
+    };
+    let mut sc = Scratch::new(start, 0x5EED ^ u64::from(job.region));
+    let mut out = Outcome::default();
+    for &qi in job.points {
+        match sc.insert(&mut s, sf, qi) {
+            Ok(Inserted::New) => out.inserted += 1,
+            Ok(Inserted::Duplicate(v)) => out.duplicates.push((qi, v)),
+            Err(Postponed) => out.postponed.push(qi),
+        }
+    }
+    sc.stats[3] += out.postponed.len() as u64;
+    out.free = s.free;
+    out.pool = s.pool;
+    out.last = Some(sc.last);
+    out.stats = sc.stats;
+    out
 }
 
 /// An own tet of `region` near point `qi`: a serial walk to the tet holding the point, then a
