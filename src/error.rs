@@ -18,6 +18,16 @@ pub enum Error {
         #[source]
         source: std::io::Error,
     },
+    /// The 3D Delaunay kernel refused its points or surface (too few points, all coplanar, an
+    /// open surface, ...).
+    #[error("{context}{source}")]
+    Delaunay3 {
+        /// What the input was (a file name), followed by ": "; empty when none.
+        context: String,
+        /// What the kernel found.
+        #[source]
+        source: crate::delaunay::d3::D3Error,
+    },
     /// Valid input asking for what is not built yet (exit code 1, as it is not the user's fault).
     #[error("{0}")]
     Unsupported(String),
@@ -47,7 +57,10 @@ impl Error {
 
     /// True when the user's input is at fault (exit code 2); false for internal failures (1).
     pub fn is_input(&self) -> bool {
-        matches!(self, Error::Input(_) | Error::Io { .. })
+        matches!(
+            self,
+            Error::Input(_) | Error::Io { .. } | Error::Delaunay3 { .. }
+        )
     }
 
     /// The same error with `context: ` put in front of its message (a file name, a key).
@@ -56,6 +69,10 @@ impl Error {
             Error::Input(m) => Error::Input(format!("{context}: {m}")),
             Error::Internal(m) => Error::Internal(format!("{context}: {m}")),
             Error::Unsupported(m) => Error::Unsupported(format!("{context}: {m}")),
+            Error::Delaunay3 { context: c, source } => Error::Delaunay3 {
+                context: format!("{context}: {c}"),
+                source,
+            },
             Error::Io { path, source } => {
                 Error::Input(format!("{context}: {}: {source}", path.display()))
             }

@@ -230,6 +230,22 @@ fn errors() {
     assert_eq!(tetrahedralize(&p), Err(D3Error::NonFinite { index: 7 }));
 }
 
+/// The user-facing error prints the kernel's message behind its context, is bad input (exit
+/// code 2), and keeps the typed kernel error as its source.
+#[test]
+fn errors_reach_the_user_typed() {
+    let e = bubblemesh::Error::from(D3Error::TooFewPoints(3)).context("few.node");
+    assert_eq!(e.to_string(), "few.node: need at least 4 points, got 3");
+    assert!(e.is_input());
+    let source = std::error::Error::source(&e).and_then(|s| s.downcast_ref::<D3Error>());
+    assert_eq!(source, Some(&D3Error::TooFewPoints(3)));
+    let plain = bubblemesh::Error::from(D3Error::AllCoplanar);
+    assert_eq!(
+        plain.to_string(),
+        "all points are coplanar: no tetrahedron can be formed"
+    );
+}
+
 #[test]
 fn deterministic_output() {
     let p = random(20000, 8);

@@ -93,9 +93,14 @@ pub enum D3Error {
     },
 }
 
+/// The kernel's error as the user sees it: bad input (exit code 2), printed as before, with the
+/// typed error kept as its source.
 impl From<D3Error> for crate::Error {
-    fn from(e: D3Error) -> Self {
-        crate::Error::input(e.to_string())
+    fn from(source: D3Error) -> Self {
+        crate::Error::Delaunay3 {
+            context: String::new(),
+            source,
+        }
     }
 }
 
