@@ -31,6 +31,10 @@ pub enum Error {
         #[source]
         source: std::io::Error,
     },
+    /// The 3D Delaunay kernel refused its points or surface (too few points, all coplanar, an
+    /// open surface, ...): bad input.
+    #[error("{0}")]
+    Delaunay3(#[source] crate::delaunay::d3::D3Error),
     /// Valid input asking for what is not built yet (exit code 1, as it is not the user's fault).
     #[error("{0}")]
     Unsupported(String),
@@ -93,6 +97,7 @@ impl Error {
     pub fn is_input(&self) -> bool {
         match self {
             Error::Input(_) | Error::Expression { .. } | Error::Io { .. } => true,
+            Error::Delaunay3(_) => true,
             Error::LinearSolve { input, .. } => *input,
             Error::Unsupported(_) | Error::Internal(_) => false,
             Error::Context { source, .. } => source.is_input(),

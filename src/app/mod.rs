@@ -145,7 +145,7 @@ pub fn delaunay_of_file(path: &Path) -> Result<(io::AnyMesh, f64)> {
     } else {
         let p = pts.points::<3>().unwrap_or_default();
         let tet = crate::delaunay::d3::tetrahedralize(&p)
-            .map_err(|e| Error::input(format!("{}: {e}", path.display())))?;
+            .map_err(|e| Error::from(e).context(path.display()))?;
         let mesh = Mesh3 {
             element_tags: vec![1; tet.tets.len()],
             elements: tet.tets.iter().flatten().copied().collect(),
