@@ -3,9 +3,13 @@
 //! field, then the interior from hexagonal lattices laid on the leaves of a quadtree that
 //! follows h, thinned greedily from the smallest h so that the start is near the target density.
 
+use super::tunables::{
+    ACUTE, BOUNDARY_CLEARANCE, EDGE_CLEARANCE, EDGE_STEP, ESTIMATE_SLACK, LATTICE_CELL, LEAF_REACH,
+    LEAF_VARIATION, MAX_DEPTH, MAX_LEAVES, MIN_EDGE_STEP, PIN_EDGE, PIN_PAIR, THINNING,
+};
 use super::{Bubbles, Constraint, PackingDomain, PackingParams};
+use crate::geometry::kdtree::KdTree;
 use crate::geometry::{Domain2, Segment};
-use crate::packing::kdtree::KdTree;
 use crate::size::SizeField;
 use crate::{Error, Result};
 use rayon::prelude::*;
@@ -100,13 +104,13 @@ fn edge_points(
     };
     let len = crate::geometry::dist2(a, b).sqrt();
     let at = |t: f64| [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])];
-    // a table of (t, integral of 1/h) with steps of a quarter of the local h
+    // a table of (t, integral of 1/h) with steps of a fraction of the local h
     let mut table = vec![(0.0, 0.0)];
     let mut t = 0.0;
     let mut inv = 1.0 / size.h_checked(&a)?;
     let mut steps = 0usize;
     while t < 1.0 {
-        let dt = (0.25 / (inv * len)).min(1.0 - t).max(1e-9);
+        let dt = (EDGE_STEP / (inv * len)).min(1.0 - t).max(MIN_EDGE_STEP);
         let t2 = (t + dt).min(1.0);
         let inv2 = 1.0 / size.h_checked(&at(t2))?;
         let acc = table.last().unwrap().1 + 0.5 * (inv + inv2) * (t2 - t) * len;
@@ -144,8 +148,8 @@ struct Leaf {
     spacing: f64,
 }
 
-/// The leaves of a quadtree over the box, split until h varies by less than 10 % over a leaf
-/// (or the leaf is smaller than h), so that a lattice of one spacing fits each leaf.
+/// The leaves of a quadtree over the box, split until h varies by less than [`LEAF_VARIATION`]
+/// over a leaf (or the leaf is smaller than h), so that a lattice of one spacing fits each leaf.
 fn quadtree_leaves(domain: &Domain2, size: &SizeField) -> Result<Vec<Leaf>> {
     let (lo, hi) = domain.bounding_box();
     let side = (hi[0] - lo[0]).max(hi[1] - lo[1]);
@@ -183,13 +187,13 @@ fn quadtree_leaves(domain: &Domain2, size: &SizeField) -> Result<Vec<Leaf>> {
             // no sample inside: the leaf misses the domain unless the boundary passes near
             let c = [o[0] + 0.5 * s, o[1] + 0.5 * s];
             let (q, _) = domain.closest_boundary_point(c);
-            if crate::geometry::dist2(q, c).sqrt() > 0.75 * s {
+            if crate::geometry::dist2(q, c).sqrt() > LEAF_REACH * s {
                 continue;
             }
             hmin = size.h_checked(&q)?;
             hmax = hmin;
         }
-        if s > hmin && hmax > 1.1 * hmin && depth < 40 {
+        if s > hmin && hmax > LEAF_VARIATION * hmin && depth < MAX_DEPTH {
             let t = 0.5 * s;
             for k in (0..4).rev() {
                 stack.push((
@@ -212,7 +216,7 @@ fn quadtree_leaves(domain: &Domain2, size: &SizeField) -> Result<Vec<Leaf>> {
                 spacing,
             });
         }
-        if leaves.len() > 20_000_000 {
+        if leaves.len() > MAX_LEAVES {
             return Err(Error::input(
                 "size: h varies too fast to seed (over 2*10^7 quadtree cells)",
             ));
@@ -220,12 +224,6 @@ fn quadtree_leaves(domain: &Domain2, size: &SizeField) -> Result<Vec<Leaf>> {
     }
     Ok(leaves)
 }
-
-/// Corners sharper than this (interior angle, radians) get pinned neighbours: 30 degrees.
-/// Measured on 40 random star polygons: below about 31 degrees pinning raised the worst q
-/// (0.18 to 0.46 at 16 degrees, 0.43 to 0.60 at 26), above about 32 it lowered it (0.70 to
-/// 0.59 at 38), where sliding edge bubbles find better places.
-const ACUTE: f64 = std::f64::consts::FRAC_PI_6;
 
 /// The initial bubbles: corners (fixed), edge bubbles, and interior bubbles.
 pub fn seed(domain: &Domain2, size: &SizeField, params: &PackingParams) -> Result<Bubbles<2>> {
@@ -237,9 +235,9 @@ pub fn seed(domain: &Domain2, size: &SizeField, params: &PackingParams) -> Resul
     let leaves = quadtree_leaves(domain, size)?;
     let estimate: f64 = leaves
         .iter()
-        .map(|l| l.side * l.side / (0.866 * l.spacing * l.spacing))
+        .map(|l| l.side * l.side / (LATTICE_CELL * l.spacing * l.spacing))
         .sum();
-    if estimate > params.max_bubbles as f64 * 2.0 {
+    if estimate > params.max_bubbles as f64 * ESTIMATE_SLACK {
         return Err(Error::input(format!(
             "size: h asks for about {estimate:.3e} bubbles, more than packing.max_bubbles = {}",
             params.max_bubbles
@@ -253,10 +251,10 @@ pub fn seed(domain: &Domain2, size: &SizeField, params: &PackingParams) -> Resul
         .collect();
     for (k, s) in domain.segments.iter().enumerate() {
         let len = crate::geometry::dist2(s.a, s.b).sqrt();
-        let pin = |v: usize| acute[v].filter(|&h| len > 2.5 * h).map(|h| h / len);
+        let pin = |v: usize| acute[v].filter(|&h| len > PIN_EDGE * h).map(|h| h / len);
         let (mut p0, mut p1) = (pin(s.ends[0]), pin(s.ends[1]));
         if let (Some(a), Some(b)) = (p0, p1) {
-            if a + b > 0.6 {
+            if a + b > PIN_PAIR {
                 // both ends acute on a short edge: leave it to the sliding bubbles
                 (p0, p1) = (None, None);
             }
@@ -304,11 +302,10 @@ pub fn seed(domain: &Domain2, size: &SizeField, params: &PackingParams) -> Resul
     let tree = KdTree::new(&pts);
     let mut alive = vec![true; cand.len()];
     // keep interior bubbles clear of the boundary ones and of the segments
-    const GAMMA: f64 = 0.75;
     for i in 0..b.len() {
         let (p, hb) = (b.pos[i], 2.0 * b.radius[i]);
         tree.within(&p, 2.0 * hb, |j, d2| {
-            let r = 0.8 * 0.5 * (hb + cand[j as usize].1);
+            let r = EDGE_CLEARANCE * 0.5 * (hb + cand[j as usize].1);
             if d2 < r * r {
                 alive[j as usize] = false;
             }
@@ -316,7 +313,7 @@ pub fn seed(domain: &Domain2, size: &SizeField, params: &PackingParams) -> Resul
     }
     let near_boundary: Vec<bool> = cand
         .par_iter()
-        .map(|(p, h)| domain.boundary_distance(*p, 0.5 * h) < 0.5 * h)
+        .map(|(p, h)| domain.boundary_distance(*p, BOUNDARY_CLEARANCE * h) < BOUNDARY_CLEARANCE * h)
         .collect();
     for (a, nb) in alive.iter_mut().zip(near_boundary) {
         *a &= !nb;
@@ -334,8 +331,8 @@ pub fn seed(domain: &Domain2, size: &SizeField, params: &PackingParams) -> Resul
         }
         let (p, h) = cand[i as usize];
         b.push(p, 0.5 * h, Constraint::Interior);
-        tree.within(&p, 2.0 * GAMMA * h, |j, d2| {
-            let r = GAMMA * 0.5 * (h + cand[j as usize].1);
+        tree.within(&p, 2.0 * THINNING * h, |j, d2| {
+            let r = THINNING * 0.5 * (h + cand[j as usize].1);
             if j != i && d2 < r * r {
                 alive[j as usize] = false;
             }

@@ -1,0 +1,170 @@
+//! The integrator of the bubbles' motion: eq. 1 with m = k0 = 1 as the first-order system
+//! x' = v, v' = f(x) - c v, c = 2 zeta (the damping), advanced by the classical RK4 step that
+//! the paper names (section 2.2), with f the resultant proximity force of eq. 2.
+
+use super::force::{proximity_force, RANGE};
+use super::neighbours::Neighbours;
+use super::tunables::PAR_MIN;
+use super::{Bubbles, PackingDomain};
+use rayon::prelude::*;
+
+/// A bubble's state in the first-order system: position and velocity.
+pub(super) type State<const D: usize> = ([f64; D], [f64; D]);
+
+/// |a|.
+#[inline]
+pub(super) fn norm<const D: usize>(a: [f64; D]) -> f64 {
+    a.iter().map(|x| x * x).sum::<f64>().sqrt()
+}
+
+/// The resultant proximity force on bubble `i` at positions `x` (eq. 1's f_i), projected on
+/// what its constraint allows.
+#[inline]
+pub(super) fn force_on<const D: usize, G: PackingDomain<D>>(
+    i: usize,
+    x: &[[f64; D]],
+    b: &Bubbles<D>,
+    nb: &Neighbours<D>,
+    dom: &G,
+) -> [f64; D] {
+    let mut acc = [0.0; D];
+    if b.constraint[i].is_held() {
+        return acc;
+    }
+    let xi = x[i];
+    for &j in nb.of(i) {
+        let xj = x[j as usize];
+        let mut d = [0.0; D];
+        let mut r2 = 0.0;
+        for k in 0..D {
+            d[k] = xi[k] - xj[k];
+            r2 += d[k] * d[k];
+        }
+        let r0 = b.radius[i] + b.radius[j as usize];
+        if r2 >= (RANGE * r0) * (RANGE * r0) || r2 == 0.0 {
+            continue;
+        }
+        let r = r2.sqrt();
+        let m = proximity_force(r, r0) / r;
+        for k in 0..D {
+            acc[k] += m * d[k];
+        }
+    }
+    dom.tangent(b.constraint[i], acc)
+}
+
+/// y + a k.
+#[inline]
+fn axpy<const D: usize>(mut y: [f64; D], a: f64, k: [f64; D]) -> [f64; D] {
+    for d in 0..D {
+        y[d] += a * k[d];
+    }
+    y
+}
+
+/// RK4's update y + w (k1 + 2 k2 + 2 k3 + k4), w = dt / 6.
+#[inline]
+fn rk4_update<const D: usize>(mut y: [f64; D], w: f64, k: [[f64; D]; 4]) -> [f64; D] {
+    for d in 0..D {
+        y[d] += w * (k[0][d] + 2.0 * k[1][d] + 2.0 * k[2][d] + k[3][d]);
+    }
+    y
+}
+
+/// The RK4 step of the damped system of eq. 1.
+pub(super) struct Rk4 {
+    /// c = 2 zeta sqrt(m k0), with m = k0 = 1.
+    damping: f64,
+    /// In units of 1 / omega0.
+    dt: f64,
+}
+
+impl Rk4 {
+    /// The step for damping ratio zeta and time step dt.
+    pub(super) fn new(damping_ratio: f64, time_step: f64) -> Self {
+        Rk4 {
+            damping: 2.0 * damping_ratio,
+            dt: time_step,
+        }
+    }
+
+    /// The slope of a state of velocity `v` under force `f`: (x', v') = (v, f - c v).
+    #[inline]
+    fn slope<const D: usize>(&self, v: [f64; D], f: [f64; D]) -> State<D> {
+        let mut dv = [0.0; D];
+        for k in 0..D {
+            dv[k] = f[k] - self.damping * v[k];
+        }
+        (v, dv)
+    }
+
+    /// One step of the bubbles `idx` from positions `x` and velocities `v`, the others held
+    /// where they are; `force(i, positions)` is the force on bubble i. `xs` holds every bubble's
+    /// position on entry (equal to `x`) and the last stage's positions of `idx` on return.
+    /// Returns the new states of `idx`, before their constraints admit them, and |f| at the
+    /// start of the step.
+    pub(super) fn step<const D: usize, F>(
+        &self,
+        x: &[[f64; D]],
+        v: &[[f64; D]],
+        idx: &[u32],
+        xs: &mut [[f64; D]],
+        force: F,
+    ) -> (Vec<State<D>>, Vec<f64>)
+    where
+        F: Fn(usize, &[[f64; D]]) -> [f64; D] + Sync,
+    {
+        let m = idx.len();
+        let dt = self.dt;
+        // stage s starts from the state plus nodes[s] times stage s-1's slope
+        let nodes = [0.0, 0.5 * dt, 0.5 * dt, dt];
+        let mut k: [Vec<State<D>>; 4] = std::array::from_fn(|_| vec![([0.0; D], [0.0; D]); m]);
+        let mut f0 = vec![0.0f64; m];
+        for s in 0..4 {
+            let (done, rest) = k.split_at_mut(s);
+            let prev = done.last();
+            let a = nodes[s];
+            let stage: Vec<State<D>> = (0..m)
+                .into_par_iter()
+                .with_min_len(PAR_MIN)
+                .map(|t| {
+                    let i = idx[t] as usize;
+                    match prev {
+                        None => (x[i], v[i]),
+                        Some(p) => (axpy(x[i], a, p[t].0), axpy(v[i], a, p[t].1)),
+                    }
+                })
+                .collect();
+            for t in 0..m {
+                xs[idx[t] as usize] = stage[t].0;
+            }
+            let xs_ref = &*xs;
+            rest[0]
+                .par_iter_mut()
+                .zip(f0.par_iter_mut())
+                .enumerate()
+                .with_min_len(PAR_MIN)
+                .for_each(|(t, (slope, fmag))| {
+                    let f = force(idx[t] as usize, xs_ref);
+                    *slope = self.slope(stage[t].1, f);
+                    if s == 0 {
+                        *fmag = norm(f);
+                    }
+                });
+        }
+        let w = dt / 6.0;
+        let moved = (0..m)
+            .into_par_iter()
+            .with_min_len(PAR_MIN)
+            .map(|t| {
+                let i = idx[t] as usize;
+                let ks = [k[0][t], k[1][t], k[2][t], k[3][t]];
+                (
+                    rk4_update(x[i], w, ks.map(|s| s.0)),
+                    rk4_update(v[i], w, ks.map(|s| s.1)),
+                )
+            })
+            .collect();
+        (moved, f0)
+    }
+}

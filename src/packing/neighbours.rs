@@ -1,0 +1,103 @@
+//! Verlet neighbour lists for the proximity force of eq. 2: every pair within the force's range
+//! plus a skin, rebuilt only when a bubble has moved far enough to change them.
+
+use super::force::RANGE;
+use super::tunables::{PAR_MIN, REBUILD_AFTER, SKIN};
+use super::Bubbles;
+use crate::geometry::kdtree::KdTree;
+use rayon::prelude::*;
+
+/// Neighbour lists in CSR form over pairs closer than `RANGE * (r_i + r_j) * (1 + skin)`,
+/// rebuilt only when some bubble has moved far enough to change them (a Verlet list).
+pub(super) struct Neighbours<const D: usize> {
+    start: Vec<u32>,
+    list: Vec<u32>,
+    anchor: Vec<[f64; D]>,
+}
+
+impl<const D: usize> Neighbours<D> {
+    /// The lists of the bubbles where they are now.
+    pub(super) fn build(b: &Bubbles<D>) -> Self {
+        let tree = KdTree::new(&b.pos);
+        // each bubble finds the partners no larger than itself; the larger one of a pair always
+        // reaches the smaller, since RANGE (r_i + r_j) <= 2 RANGE r_i when r_j <= r_i
+        let half: Vec<Vec<u32>> = (0..b.len())
+            .into_par_iter()
+            .with_min_len(PAR_MIN)
+            .map(|i| {
+                let ri = b.radius[i];
+                let mut out = Vec::new();
+                tree.within(&b.pos[i], 2.0 * RANGE * ri * (1.0 + SKIN), |j, d2| {
+                    let j = j as usize;
+                    if j == i {
+                        return;
+                    }
+                    let rj = b.radius[j];
+                    let smaller = rj < ri || (rj == ri && j > i);
+                    let reach = RANGE * (ri + rj) * (1.0 + SKIN);
+                    if smaller && d2 < reach * reach {
+                        out.push(j as u32);
+                    }
+                });
+                out
+            })
+            .collect();
+        let n = b.len();
+        let mut count = vec![0u32; n + 1];
+        for (i, l) in half.iter().enumerate() {
+            count[i + 1] += l.len() as u32;
+            for &j in l {
+                count[j as usize + 1] += 1;
+            }
+        }
+        for i in 0..n {
+            count[i + 1] += count[i];
+        }
+        let mut fill = count.clone();
+        let mut list = vec![0u32; count[n] as usize];
+        for (i, l) in half.iter().enumerate() {
+            for &j in l {
+                list[fill[i] as usize] = j;
+                fill[i] += 1;
+                list[fill[j as usize] as usize] = i as u32;
+                fill[j as usize] += 1;
+            }
+        }
+        let mut rows: Vec<&mut [u32]> = Vec::with_capacity(n);
+        let mut rest = list.as_mut_slice();
+        for i in 0..n {
+            let (a, r) = rest.split_at_mut((count[i + 1] - count[i]) as usize);
+            rows.push(a);
+            rest = r;
+        }
+        rows.par_iter_mut()
+            .with_min_len(PAR_MIN)
+            .for_each(|r| r.sort_unstable());
+        Neighbours {
+            start: count,
+            list,
+            anchor: b.pos.clone(),
+        }
+    }
+
+    /// The neighbours of bubble `i`, in increasing order.
+    pub(super) fn of(&self, i: usize) -> &[u32] {
+        &self.list[self.start[i] as usize..self.start[i + 1] as usize]
+    }
+
+    /// Rebuilds the lists when some bubble has moved so far since the last build that a pair
+    /// within the force's range might be missing.
+    pub(super) fn refresh(&mut self, b: &Bubbles<D>) {
+        if self.stale(b) {
+            *self = Neighbours::build(b);
+        }
+    }
+
+    fn stale(&self, b: &Bubbles<D>) -> bool {
+        (0..b.len()).into_par_iter().with_min_len(PAR_MIN).any(|i| {
+            let d2 = crate::geometry::dist2(b.pos[i], self.anchor[i]);
+            let lim = REBUILD_AFTER * SKIN * RANGE * b.radius[i];
+            d2 > lim * lim
+        })
+    }
+}

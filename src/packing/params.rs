@@ -1,0 +1,99 @@
+//! What the packer is asked (`PackingParams`, the problem file's `[packing]` keys) and what it
+//! reports (`PackingReport`).
+
+use super::tunables;
+
+/// The packer's parameters; the defaults, and the measurements behind them, are in
+/// [`tunables`](super::tunables) (the paper's damping ratio 0.7 and its schedule of 2
+/// population controls of 30 iterations, as in its Fig. 8).
+#[derive(Clone, Debug, PartialEq)]
+pub struct PackingParams {
+    /// c / (2 sqrt(m k0)).
+    pub damping_ratio: f64,
+    /// Add/delete passes.
+    pub population_controls: usize,
+    /// RK4 steps per relaxation pass (a pass stops earlier once the bubbles are at rest).
+    pub iterations: usize,
+    /// Allowed neighbour counts [lower, upper] of a bubble in 2D (`packing.neighbors_2d`).
+    pub neighbors: [usize; 2],
+    /// Allowed neighbour counts [lower, upper] of a bubble in 3D (`packing.neighbors_3d`).
+    pub neighbors_3d: [usize; 2],
+    /// Seed of the one random generator (jitter of inserted bubbles).
+    pub seed: u64,
+    /// Time step in units of 1 / omega0, omega0 = sqrt(k0 / m).
+    pub time_step: f64,
+    /// A bubble is at rest when |v| and |f| are under tolerance * radius (per unit time), a pass
+    /// when every bubble is.
+    pub tolerance: f64,
+    /// False: the baseline without dynamics (the initial bubbles are joined as they are).
+    pub relax: bool,
+    /// Refuse work beyond this many bubbles (absurd sizes).
+    pub max_bubbles: usize,
+    /// Cap h by the geometry's small features, graded (`size::features`; `packing.features`,
+    /// on by default): a short edge, a narrow gap or a small hole gets elements of its size.
+    pub features: bool,
+    /// The limit on |grad h| of the sizes that the geometry's small features impose
+    /// (`size.grading`).
+    pub grading: f64,
+    /// Sweeps of density-weighted ODT smoothing after packing (0 = none); 2 by default, measured:
+    /// on the graded L-shape they raise the worst q from 0.59 to 0.78 for two re-triangulations.
+    pub smoothing: usize,
+    /// Print a line per relaxation step and per population control on stderr (not a problem
+    /// file's key: the binary sets it, once, from its environment).
+    pub trace: bool,
+}
+
+impl PackingParams {
+    /// The allowed neighbour counts [lower, upper] of a bubble in dimension `d`.
+    pub fn neighbour_bounds(&self, d: usize) -> [usize; 2] {
+        if d == 3 {
+            self.neighbors_3d
+        } else {
+            self.neighbors
+        }
+    }
+}
+
+impl Default for PackingParams {
+    fn default() -> Self {
+        PackingParams {
+            damping_ratio: tunables::DAMPING_RATIO,
+            population_controls: tunables::POPULATION_CONTROLS,
+            iterations: tunables::ITERATIONS,
+            neighbors: tunables::NEIGHBOURS_2D,
+            neighbors_3d: tunables::NEIGHBOURS_3D,
+            seed: tunables::SEED,
+            time_step: tunables::TIME_STEP,
+            tolerance: tunables::TOLERANCE,
+            relax: true,
+            max_bubbles: tunables::MAX_BUBBLES,
+            features: true,
+            grading: crate::size::DEFAULT_GRADING,
+            smoothing: tunables::SMOOTHING,
+            trace: false,
+        }
+    }
+}
+
+/// What a packing did, for reports and progress.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct PackingReport {
+    /// Bubbles after seeding.
+    pub seeded: usize,
+    /// Bubbles at the end.
+    pub bubbles: usize,
+    /// Bubbles inserted by population control.
+    pub inserted: usize,
+    /// Bubbles deleted by population control.
+    pub deleted: usize,
+    /// RK4 steps taken in all passes.
+    pub steps: usize,
+    /// Largest |v| / r at the end of the last pass.
+    pub final_velocity: f64,
+    /// True when the last pass came to rest (under the tolerance) within its iterations.
+    pub converged: bool,
+    /// Seconds spent seeding.
+    pub seconds_seed: f64,
+    /// Seconds spent relaxing (dynamics and population control).
+    pub seconds_relax: f64,
+}

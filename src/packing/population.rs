@@ -1,0 +1,244 @@
+//! Population control (the paper's section 2.3): when the system is relatively stable, delete
+//! the interior bubbles that are crowded, overlap or stray off the boundary, and insert bubbles
+//! where one has too few neighbours or, in 2D, an angular gap wider than a lattice leaves.
+
+use super::force::RANGE;
+use super::tunables::{
+    ANGULAR_GAP_DEGREES, COUNT_MARGIN, COUNT_REACH, INSERT_CLEARANCE, INSERT_SPACING, OFF_BOUNDARY,
+    OVERLAP, PAR_MIN,
+};
+use super::{Bubbles, Constraint, PackingDomain, PackingParams, SplitMix64};
+use crate::geometry::kdtree::KdTree;
+use crate::size::SizeField;
+use crate::{Error, Result};
+use rayon::prelude::*;
+
+/// A bubble's neighbours within the proximity range: (index, distance / r0), by index.
+type Near = Vec<Vec<(u32, f64)>>;
+
+/// Population control (the paper's section 2.3): deletes a bubble that has more neighbours than
+/// the upper bound or overlaps another heavily, and inserts bubbles where one has fewer than the
+/// lower bound or (2D) an angular gap between neighbours wider than a lattice can leave, which
+/// catches the single vacancies the count cannot see. Only interior bubbles are deleted or added.
+/// Returns (inserted, deleted).
+pub fn population_control<const D: usize, G: PackingDomain<D>>(
+    b: &mut Bubbles<D>,
+    dom: &G,
+    size: &SizeField,
+    params: &PackingParams,
+    rng: &mut SplitMix64,
+) -> Result<(usize, usize)> {
+    let [lower, upper] = params.neighbour_bounds(D);
+    let near = near_lists(b);
+    let keep = deletions(b, dom, &near, upper);
+    let deleted = keep.iter().filter(|k| !**k).count();
+    let cand = candidates(b, &near, &keep, lower, rng);
+    b.retain(&keep);
+    let added = accepted(b, dom, size, cand)?;
+    let inserted = added.len();
+    for (p, r) in added {
+        b.push(p, r, Constraint::Interior);
+    }
+    if b.len() > params.max_bubbles {
+        return Err(Error::input(format!(
+            "the size field asks for more than {} bubbles (packing.max_bubbles)",
+            params.max_bubbles
+        )));
+    }
+    Ok((inserted, deleted))
+}
+
+/// Every bubble's neighbours within the proximity range: RANGE r0 counts the six of a
+/// hexagonal lattice (at r0) but not the next ring (at sqrt(3) r0).
+fn near_lists<const D: usize>(b: &Bubbles<D>) -> Near {
+    let tree = KdTree::new(&b.pos);
+    (0..b.len())
+        .into_par_iter()
+        .with_min_len(PAR_MIN)
+        .map(|i| {
+            let mut out = Vec::new();
+            let ri = b.radius[i];
+            tree.within(&b.pos[i], COUNT_REACH * RANGE * ri, |j, d2| {
+                let j = j as usize;
+                let r0 = ri + b.radius[j];
+                if j != i && d2 < (RANGE * r0) * (RANGE * r0) * COUNT_MARGIN {
+                    out.push((j as u32, d2.sqrt() / r0));
+                }
+            });
+            out.sort_by_key(|a| a.0);
+            out
+        })
+        .collect()
+}
+
+/// Which bubbles stay: an interior bubble goes when it has more than `upper` neighbours,
+/// overlaps a neighbour that stays, or sits off the boundary; crowded bubbles first, and never
+/// two neighbours in one pass.
+fn deletions<const D: usize, G: PackingDomain<D>>(
+    b: &Bubbles<D>,
+    dom: &G,
+    near: &Near,
+    upper: usize,
+) -> Vec<bool> {
+    let n = b.len();
+    let mut keep = vec![true; n];
+    let mut touched = vec![false; n];
+    let mut order: Vec<usize> = (0..n)
+        .filter(|&i| b.constraint[i] == Constraint::Interior)
+        .collect();
+    order.sort_by_key(|&i| (std::cmp::Reverse(near[i].len()), i));
+    for &i in &order {
+        if touched[i] {
+            continue;
+        }
+        let crowded = near[i].len() > upper;
+        let overlap = near[i]
+            .iter()
+            .any(|&(j, w)| w < OVERLAP && keep[j as usize]);
+        let off = dom.boundary_distance(b.pos[i], b.radius[i]) < OFF_BOUNDARY * b.radius[i];
+        if crowded || overlap || off {
+            keep[i] = false;
+            for &(j, _) in &near[i] {
+                touched[j as usize] = true;
+            }
+        }
+    }
+    keep
+}
+
+/// Where to insert, from the bubbles that stay: beside an interior bubble with fewer than
+/// `lower` neighbours, in its widest gap (anywhere if alone), and in 2D in any bubble's
+/// angular gap wider than [`ANGULAR_GAP_DEGREES`].
+fn candidates<const D: usize>(
+    b: &Bubbles<D>,
+    near: &Near,
+    keep: &[bool],
+    lower: usize,
+    rng: &mut SplitMix64,
+) -> Vec<[f64; D]> {
+    let mut cand = Vec::new();
+    for i in 0..b.len() {
+        if !keep[i] {
+            continue;
+        }
+        let nbrs: Vec<u32> = near[i]
+            .iter()
+            .filter(|a| keep[a.0 as usize])
+            .map(|a| a.0)
+            .collect();
+        let h = 2.0 * b.radius[i];
+        if b.constraint[i] == Constraint::Interior && nbrs.len() < lower {
+            if let Some(p) = widest_gap(&b.pos, i, &nbrs, h, 0.0, rng) {
+                cand.push(p);
+            }
+        } else if D == 2 {
+            let min_gap = ANGULAR_GAP_DEGREES.to_radians();
+            if let Some(p) = widest_gap(&b.pos, i, &nbrs, h, min_gap, rng) {
+                cand.push(p);
+            }
+        }
+    }
+    cand
+}
+
+/// The candidates that are inside, at least [`INSERT_CLEARANCE`] radii from the boundary and
+/// [`INSERT_SPACING`] r0 from every bubble and from each other, in order, with their radii.
+fn accepted<const D: usize, G: PackingDomain<D>>(
+    b: &Bubbles<D>,
+    dom: &G,
+    size: &SizeField,
+    cand: Vec<[f64; D]>,
+) -> Result<Vec<([f64; D], f64)>> {
+    let tree = KdTree::new(&b.pos);
+    let apart = |p: [f64; D], q: [f64; D], r0: f64| {
+        crate::geometry::dist2(p, q) >= (INSERT_SPACING * r0) * (INSERT_SPACING * r0)
+    };
+    let mut added: Vec<([f64; D], f64)> = Vec::new();
+    for p in cand {
+        if !dom.contains(p) {
+            continue;
+        }
+        let r = 0.5 * size.h_checked(&p)?;
+        if dom.boundary_distance(p, 2.0 * r) < INSERT_CLEARANCE * r {
+            continue;
+        }
+        let mut ok = true;
+        tree.within(&p, 2.0 * RANGE * r, |j, d2| {
+            let r0 = r + b.radius[j as usize];
+            if d2 < (INSERT_SPACING * r0) * (INSERT_SPACING * r0) {
+                ok = false;
+            }
+        });
+        if ok && added.iter().all(|(q, rq)| apart(*q, p, r + rq)) {
+            added.push((p, r));
+        }
+    }
+    Ok(added)
+}
+
+/// In 2D: the point at distance h from bubble i along the bisector of the widest angular gap
+/// between its neighbours, when that gap is wider than `min_gap`. In 3D: a point at distance h
+/// in a random direction (only used for bubbles short of neighbours).
+fn widest_gap<const D: usize>(
+    pos: &[[f64; D]],
+    i: usize,
+    nbrs: &[u32],
+    h: f64,
+    min_gap: f64,
+    rng: &mut SplitMix64,
+) -> Option<[f64; D]> {
+    let xi = pos[i];
+    let mut out = xi;
+    if D != 2 {
+        if min_gap > 0.0 {
+            return None;
+        }
+        // a normalised point of the cube: not uniform on the sphere, enough beside a lonely one
+        let mut d = [0.0; D];
+        let mut l = 0.0;
+        for v in d.iter_mut() {
+            *v = rng.next_f64() - 0.5;
+            l += *v * *v;
+        }
+        let l = l.sqrt().max(1e-12);
+        for k in 0..D {
+            out[k] += h * d[k] / l;
+        }
+        return Some(out);
+    }
+    let bis = if nbrs.is_empty() {
+        rng.next_f64() * std::f64::consts::TAU
+    } else {
+        let ang: Vec<f64> = nbrs
+            .iter()
+            .map(|&j| (pos[j as usize][1] - xi[1]).atan2(pos[j as usize][0] - xi[0]))
+            .collect();
+        let (gap, bisector) = widest_angle(ang);
+        if gap <= min_gap {
+            return None;
+        }
+        bisector
+    };
+    out[0] += h * bis.cos();
+    out[1] += h * bis.sin();
+    Some(out)
+}
+
+/// The widest gap between consecutive angles (radians, not empty) around the circle, and its
+/// bisector.
+fn widest_angle(mut ang: Vec<f64>) -> (f64, f64) {
+    ang.sort_by(f64::total_cmp);
+    let mut best = (f64::NEG_INFINITY, 0.0);
+    for k in 0..ang.len() {
+        let a = ang[k];
+        let b = if k + 1 < ang.len() {
+            ang[k + 1]
+        } else {
+            ang[0] + std::f64::consts::TAU
+        };
+        if b - a > best.0 {
+            best = (b - a, 0.5 * (a + b));
+        }
+    }
+    best
+}

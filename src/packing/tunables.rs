@@ -1,0 +1,159 @@
+//! Every number that steers packing and seeding, in one place: what it does and the measurement
+//! that chose it ("not measured yet" where none is recorded). The force law's range, 1.5 r0, is
+//! the paper's eq. 2 and lives with the force ([`super::force::RANGE`]); it is not tuned.
+//!
+//! Distances are in units of a bubble's radius r, of a pair's stable distance r0 = r_i + r_j,
+//! or of the local size h = 2 r, as each line says. The first block are the defaults of
+//! [`super::PackingParams`], which a problem file may override; the rest are fixed.
+
+// ---- the defaults of `PackingParams` (the problem file's `[packing]` keys) -----------------
+
+/// c / (2 sqrt(m k0)) of eq. 1: the paper's value for all its examples (its section 4); not
+/// measured here.
+pub const DAMPING_RATIO: f64 = 0.7;
+
+/// Population controls (add/delete passes) between relaxations: the paper's schedule of its
+/// Fig. 8, 2 controls of 30 steps; on a prototype of this packer that schedule from a lattice
+/// start gave mean q 0.994 on the square and 0.979 on the graded L-shape.
+pub const POPULATION_CONTROLS: usize = 2;
+
+/// RK4 steps per relaxation pass (a pass stops earlier once the bubbles are at rest): the
+/// paper's 30 (its Fig. 8); on the prototype, from a good start, 30 were enough.
+pub const ITERATIONS: usize = 30;
+
+/// Allowed neighbour counts [lower, upper] of a bubble in 2D: the paper's 5-8 (its section
+/// 2.3, around the hexagonal lattice's 6).
+pub const NEIGHBOURS_2D: [usize; 2] = [5, 8];
+
+/// Allowed neighbour counts [lower, upper] of a bubble in 3D: the paper's 10-18 (its section
+/// 2.3, around the 12 of a close packing).
+pub const NEIGHBOURS_3D: [usize; 2] = [10, 18];
+
+/// Time step in units of 1 / omega0, omega0 = sqrt(k0 / m): on the prototype, steps from 0.2
+/// to 0.8 gave the same quality; 0.5 is in the middle.
+pub const TIME_STEP: f64 = 0.5;
+
+/// The restless tolerance: a bubble is at rest when |v| / r and |f| / r are both under it, and
+/// a pass is converged when every bubble is; not measured yet.
+pub const TOLERANCE: f64 = 1e-3;
+
+/// Seed of the one random generator: any value; the same one gives the same bytes.
+pub const SEED: u64 = 1;
+
+/// Refuse work beyond this many bubbles (an absurd size field): a guard, not measured.
+pub const MAX_BUBBLES: usize = 50_000_000;
+
+/// Sweeps of density-weighted ODT smoothing after packing: 2 raised the worst q on the graded
+/// L-shape from 0.59 to 0.78, for two more triangulations.
+pub const SMOOTHING: usize = 2;
+
+// ---- relaxation ----------------------------------------------------------------------------
+
+/// Verlet skin: the neighbour lists hold the pairs closer than RANGE r0 (1 + SKIN). Raised
+/// from 0.1, where rebuilding the lists dominated: 369k triangles 6.0 s -> 3.9 s.
+pub const SKIN: f64 = 0.5;
+
+/// The lists are rebuilt once a bubble has moved this fraction of its skin (SKIN RANGE r): at
+/// one half, a pair closing in from both sides uses at most the skin between them, so the
+/// lists stay complete; not measured yet.
+pub const REBUILD_AFTER: f64 = 0.5;
+
+/// Fewest bubbles per parallel task: below this, waking threads costs more than it saves.
+/// Chosen with the criterion bench (benches/mesh2d.rs); no figure recorded: not measured yet.
+pub const PAR_MIN: usize = 2048;
+
+// ---- population control (the paper's section 2.3) ------------------------------------------
+
+/// A neighbour is counted when closer than RANGE r0 by this factor on the squared distance
+/// (0.995 on the distance), so that a pair at the very end of the force's range, which no
+/// longer pushes, is not counted; RANGE r0 counts the six of a hexagonal lattice (at r0) but
+/// not the next ring (at sqrt(3) r0). Not measured yet.
+pub const COUNT_MARGIN: f64 = 0.99;
+
+/// The neighbour search around a bubble reaches this many RANGE r: it finds every partner up
+/// to three times larger, which the grading of the size field guarantees; not measured yet.
+pub const COUNT_REACH: f64 = 4.0;
+
+/// An interior bubble closer than this to a kept neighbour, in r0, is deleted. On the
+/// prototype, this deletion with the angular-gap rule ([`ANGULAR_GAP_DEGREES`]) raised the
+/// worst q on the L-shape from 0.52 to 0.67 (a pair closer than about 0.6 r0).
+pub const OVERLAP: f64 = 0.6;
+
+/// An interior bubble closer than this to the boundary, in its radius, is deleted; not
+/// measured yet.
+pub const OFF_BOUNDARY: f64 = 0.6;
+
+/// In 2D, a bubble whose widest angular gap between neighbours exceeds this gets a bubble in
+/// the gap: a single vacancy leaves every neighbour with 5, which the 5-8 count cannot see. On
+/// the prototype, gaps of about 100 to 110 degrees with the [`OVERLAP`] deletion raised the
+/// worst q on the L-shape from 0.52 to 0.67.
+pub const ANGULAR_GAP_DEGREES: f64 = 110.0;
+
+/// An inserted bubble keeps at least this far from the boundary, in its radius; not measured
+/// yet.
+pub const INSERT_CLEARANCE: f64 = 1.2;
+
+/// An inserted bubble keeps at least this far from every bubble and every other insertion, in
+/// r0; not measured yet.
+pub const INSERT_SPACING: f64 = 0.75;
+
+// ---- seeding in 2D (the paper's section 2.1) -----------------------------------------------
+
+/// Corners sharper than this (interior angle, radians) get pinned neighbours: 30 degrees.
+/// Measured on 40 random star polygons: below about 31 degrees pinning raised the worst q
+/// (0.18 to 0.46 at 16 degrees, 0.43 to 0.60 at 26), above about 32 it lowered it (0.70 to
+/// 0.59 at 38), where sliding edge bubbles find better places.
+pub const ACUTE: f64 = std::f64::consts::FRAC_PI_6;
+
+/// An edge gets a pin beside an acute corner only when longer than this many h(corner); not
+/// measured yet.
+pub const PIN_EDGE: f64 = 2.5;
+
+/// When the pins at both ends of an edge would take more than this fraction of it, the edge
+/// gets none and its bubbles slide; not measured yet.
+pub const PIN_PAIR: f64 = 0.6;
+
+/// Along an edge, 1/h is integrated in steps of this fraction of the local h; not measured
+/// yet.
+pub const EDGE_STEP: f64 = 0.25;
+
+/// A quadtree leaf is split while h varies over it by more than this factor (10 %) and it is
+/// larger than h, so that one lattice spacing fits each leaf; not measured yet.
+pub const LEAF_VARIATION: f64 = 1.1;
+
+/// A leaf with no sample inside the domain is kept when the boundary passes within this many
+/// sides of its centre (a little over the half diagonal, 0.707); not measured yet.
+pub const LEAF_REACH: f64 = 0.75;
+
+/// The area of a hexagonal lattice's cell per h^2 (sqrt(3)/2 to three digits), for the
+/// estimate of the bubble count before any lattice is laid.
+pub const LATTICE_CELL: f64 = 0.866;
+
+/// Seeding refuses when the estimate exceeds this many times `max_bubbles` (the estimate
+/// counts the leaves' whole squares, partly outside); not measured yet.
+pub const ESTIMATE_SLACK: f64 = 2.0;
+
+/// Lattice points closer than this to a corner or edge bubble, in their mean h, are dropped;
+/// not measured yet.
+pub const EDGE_CLEARANCE: f64 = 0.8;
+
+/// Lattice points closer than this to the boundary, in their h, are dropped; not measured
+/// yet.
+pub const BOUNDARY_CLEARANCE: f64 = 0.5;
+
+/// Greedy thinning of the lattices from the smallest h: a kept point drops the others closer
+/// than this, in their mean h, so that the start is near the target density. On the
+/// prototype, a thinned lattice start was what made the paper's schedule enough (mean q 0.994
+/// on the square against 0.96 from a random start); the factor itself is not measured yet.
+pub const THINNING: f64 = 0.75;
+
+// ---- guards against an absurd size field ---------------------------------------------------
+
+/// Deepest quadtree leaf.
+pub const MAX_DEPTH: u32 = 40;
+
+/// Most quadtree leaves.
+pub const MAX_LEAVES: usize = 20_000_000;
+
+/// Shortest step along an edge, as a fraction of the edge.
+pub const MIN_EDGE_STEP: f64 = 1e-9;
