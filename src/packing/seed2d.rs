@@ -231,8 +231,17 @@ pub fn seed(domain: &Domain2, size: &SizeField, params: &PackingParams) -> Resul
     for v in &domain.vertices {
         b.push(*v, 0.5 * size.h_checked(v)?, Constraint::Fixed);
     }
-    // estimate the count before laying lattices: area / (sqrt(3)/2 h^2) per bubble
     let leaves = quadtree_leaves(domain, size)?;
+    check_estimate(&leaves, params)?;
+    edge_bubbles(domain, size, params, &mut b)?;
+    let cand = lattice_points(domain, size, &leaves)?;
+    interior_bubbles(domain, &cand, &mut b);
+    Ok(b)
+}
+
+/// Refuses a size field that asks for far more than `max_bubbles`, estimated before any
+/// lattice is laid: area / (sqrt(3)/2 h^2) per bubble.
+fn check_estimate(leaves: &[Leaf], params: &PackingParams) -> Result<()> {
     let estimate: f64 = leaves
         .iter()
         .map(|l| l.side * l.side / (LATTICE_CELL * l.spacing * l.spacing))
@@ -243,9 +252,19 @@ pub fn seed(domain: &Domain2, size: &SizeField, params: &PackingParams) -> Resul
             params.max_bubbles
         )));
     }
-    // Beside a convex corner sharper than ACUTE, one pinned bubble on each edge at h(corner)
-    // from it, where the edge is long enough; the edge's other bubbles go between its pins.
-    // The corner bubbles came first, one per vertex: their diameter is h there.
+    Ok(())
+}
+
+/// The bubbles of each segment, after the corner bubbles (one per vertex, first in `b`, their
+/// diameter h there). Beside a convex corner sharper than [`ACUTE`], one pinned bubble on each
+/// edge at h(corner) from it, where the edge is long enough; the edge's other bubbles go
+/// between its pins.
+fn edge_bubbles(
+    domain: &Domain2,
+    size: &SizeField,
+    params: &PackingParams,
+    b: &mut Bubbles<2>,
+) -> Result<()> {
     let acute: Vec<Option<f64>> = (0..domain.vertices.len())
         .map(|v| (domain.interior_angle(v) < ACUTE).then_some(2.0 * b.radius[v]))
         .collect();
@@ -269,6 +288,16 @@ pub fn seed(domain: &Domain2, size: &SizeField, params: &PackingParams) -> Resul
             b.push(p, 0.5 * size.h_checked(&p)?, Constraint::Edge(k as u32));
         }
     }
+    Ok(())
+}
+
+/// The points of the leaves' hexagonal lattices inside the domain, with h there. Every lattice
+/// is anchored to the bounding box's corner, so that leaves of one spacing make one lattice.
+fn lattice_points(
+    domain: &Domain2,
+    size: &SizeField,
+    leaves: &[Leaf],
+) -> Result<Vec<([f64; 2], f64)>> {
     let (blo, _) = domain.bounding_box();
     let row = 0.5 * 3f64.sqrt();
     let cand_per_leaf: Vec<Vec<([f64; 2], f64)>> = leaves
@@ -298,10 +327,15 @@ pub fn seed(domain: &Domain2, size: &SizeField, params: &PackingParams) -> Resul
     if let Some((p, _)) = cand.iter().find(|(_, h)| !(*h > 0.0 && h.is_finite())) {
         size.h_checked(p)?;
     }
+    Ok(cand)
+}
+
+/// The interior bubbles from the lattice points `cand`: clear of the boundary bubbles already
+/// in `b` and of the segments, then thinned greedily from the smallest h.
+fn interior_bubbles(domain: &Domain2, cand: &[([f64; 2], f64)], b: &mut Bubbles<2>) {
     let pts: Vec<[f64; 2]> = cand.iter().map(|c| c.0).collect();
     let tree = KdTree::new(&pts);
     let mut alive = vec![true; cand.len()];
-    // keep interior bubbles clear of the boundary ones and of the segments
     for i in 0..b.len() {
         let (p, hb) = (b.pos[i], 2.0 * b.radius[i]);
         tree.within(&p, 2.0 * hb, |j, d2| {
@@ -313,7 +347,10 @@ pub fn seed(domain: &Domain2, size: &SizeField, params: &PackingParams) -> Resul
     }
     let near_boundary: Vec<bool> = cand
         .par_iter()
-        .map(|(p, h)| domain.boundary_distance(*p, BOUNDARY_CLEARANCE * h) < BOUNDARY_CLEARANCE * h)
+        .map(|&(p, h)| {
+            let clearance = BOUNDARY_CLEARANCE * h;
+            domain.boundary_distance(p, clearance) < clearance
+        })
         .collect();
     for (a, nb) in alive.iter_mut().zip(near_boundary) {
         *a &= !nb;
@@ -339,5 +376,4 @@ pub fn seed(domain: &Domain2, size: &SizeField, params: &PackingParams) -> Resul
         });
         alive[i as usize] = false;
     }
-    Ok(b)
 }
