@@ -168,3 +168,30 @@ impl Rk4 {
         (moved, f0)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Free bubbles (no force) obey v' = -c v: one RK4 step multiplies v by the degree-4
+    /// Taylor polynomial of exp(-c dt), and moves x by the integral of v to the same order.
+    #[test]
+    fn rk4_step_of_the_damping_alone() {
+        let rk4 = Rk4::new(0.7, 0.5);
+        let (x, v) = (vec![[0.0, 1.0], [2.0, 0.0]], vec![[1.0, -2.0], [0.0, 0.0]]);
+        let mut xs = x.clone();
+        let (moved, f0) = rk4.step(&x, &v, &[0], &mut xs, |_, _| [0.0; 2]);
+        let z = -1.4 * 0.5;
+        let g = 1.0 + z + z * z / 2.0 + z * z * z / 6.0 + z * z * z * z / 24.0;
+        let (nx, nv) = moved[0];
+        assert!((nv[0] - g).abs() < 1e-15 && (nv[1] + 2.0 * g).abs() < 1e-15);
+        let travel = (1.0 - g) / 1.4;
+        assert!((nx[0] - travel).abs() < 1e-3 && (nx[1] - (1.0 - 2.0 * travel)).abs() < 2e-3);
+        assert_eq!(f0, vec![0.0]);
+        assert_eq!(
+            xs[1],
+            [2.0, 0.0],
+            "a bubble outside the step stays where it is"
+        );
+    }
+}

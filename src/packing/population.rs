@@ -242,3 +242,35 @@ fn widest_angle(mut ang: Vec<f64>) -> (f64, f64) {
     }
     best
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f64::consts::PI;
+
+    #[test]
+    fn widest_angle_wraps_around() {
+        let (gap, bis) = widest_angle(vec![0.25 * PI, -0.25 * PI, 0.0]);
+        assert!((gap - 1.5 * PI).abs() < 1e-12 && (bis - PI).abs() < 1e-12);
+    }
+
+    /// A hexagonal ring leaves no gap over 60 degrees; a vacancy in it leaves one of 120, which
+    /// the angular-gap rule fills at the vacancy, h from the centre.
+    #[test]
+    fn a_vacancy_is_found_by_its_angular_gap() {
+        let ring = |k: usize| {
+            let a = k as f64 * PI / 3.0;
+            [a.cos(), a.sin()]
+        };
+        let mut pos = vec![[0.0, 0.0]];
+        pos.extend((0..6).map(ring));
+        let mut rng = SplitMix64::new(1);
+        let gap = ANGULAR_GAP_DEGREES.to_radians();
+        let full: Vec<u32> = (1..7).collect();
+        assert_eq!(widest_gap(&pos, 0, &full, 1.0, gap, &mut rng), None);
+        let vacant: Vec<u32> = (1..7).filter(|&j| j != 3).collect();
+        let p = widest_gap(&pos, 0, &vacant, 1.0, gap, &mut rng).unwrap();
+        let want = ring(2);
+        assert!((p[0] - want[0]).abs() < 1e-12 && (p[1] - want[1]).abs() < 1e-12);
+    }
+}
