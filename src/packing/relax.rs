@@ -47,7 +47,7 @@ pub fn relax<const D: usize, G: PackingDomain<D>>(
             force_on(i, x, b, &nb, dom)
         });
         let settled = settle(b, dom, size, tol, &idx, &moved, &f0);
-        vmax = wake(b, &mut xs, &mut awake, &idx, settled)?;
+        vmax = commit(b, &mut xs, &mut awake, &idx, settled)?;
         steps += 1;
         if params.trace {
             eprintln!(
@@ -118,7 +118,7 @@ fn settle<const D: usize, G: PackingDomain<D>>(
 
 /// Moves the integrated bubbles to their settled states, in order, and leaves awake only the
 /// restless ones. Returns the largest |v| / r.
-fn wake<const D: usize>(
+fn commit<const D: usize>(
     b: &mut Bubbles<D>,
     xs: &mut [[f64; D]],
     awake: &mut [bool],
