@@ -183,10 +183,17 @@ fn recovery(s: &str) -> Result<Recovery> {
 
 fn read_problem(path: &Path, common: &Common) -> Result<Problem> {
     let mut p = Problem::read(path)?;
+    apply_common(&mut p, common);
+    Ok(p)
+}
+
+/// What the command line and the environment say over the problem file: `--seed`, and
+/// `BUBBLEMESH_TRACE` (a line per relaxation pass on stderr), read once here.
+fn apply_common(p: &mut Problem, common: &Common) {
     if let Some(s) = common.seed {
         p.packing.seed = s;
     }
-    Ok(p)
+    p.packing.trace = std::env::var_os("BUBBLEMESH_TRACE").is_some();
 }
 
 /// The thread pool, once, before any work: the output does not depend on the count.
@@ -382,9 +389,7 @@ fn demo(
         return Ok(());
     }
     let mut p = Problem::parse(text, Path::new(&format!("demo {name}")))?;
-    if let Some(s) = common.seed {
-        p.packing.seed = s;
-    }
+    apply_common(&mut p, common);
     let dir = out_dir.unwrap_or_else(|| PathBuf::from(format!("demo-{name}")));
     adapt(&p, &dir, Recovery::Spr, progress, common.quiet)
 }
