@@ -79,7 +79,7 @@ impl Mesh<2> {
 
     fn check_arrays(&self) -> Result<(), String> {
         let n = self.nodes.len();
-        if self.elements.len() % 3 != 0 || self.boundary.len() % 2 != 0 {
+        if !self.elements.len().is_multiple_of(3) || !self.boundary.len().is_multiple_of(2) {
             return Err("element or boundary arrays are not whole simplices".into());
         }
         if self.element_tags.len() != self.n_elements() {
