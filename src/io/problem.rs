@@ -1,4 +1,4 @@
-//! The problem file (INTERFACE.md): a TOML document with the domain, the size field, the
+//! The problem file (docs/problem-files.md): a TOML document with the domain, the size field, the
 //! packing parameters, the material, boundary conditions, loads and the adaptive target.
 //! Unknown keys are errors that name the key and its line; relative paths are taken from the
 //! problem file's folder.
@@ -195,218 +195,19 @@ impl Problem {
     }
 
     fn build(raw: Raw, base: &Path) -> Result<Problem> {
-        let dimension = match raw.dimension {
-            2 => 2,
-            3 => {
-                return Err(Error::Unsupported(
-                    "dimension = 3: the 3D mesher is not built yet (the 3D Delaunay kernel is: `bubblemesh delaunay`)"
-                        .into(),
-                ))
-            }
-            d => return Err(Error::input(format!("dimension = {d}: must be 2 or 3"))),
-        };
-        let g = raw.geometry;
-        if g.bbox.is_some() || g.extrude.is_some() {
-            return Err(Error::input(
-                "geometry.box and geometry.extrude are 3D forms; dimension is 2",
-            ));
-        }
-        let domain = match (g.outer, g.file) {
-            (Some(_), Some(_)) => {
-                return Err(Error::input(
-                    "geometry: give either outer or file, not both",
-                ))
-            }
-            (None, None) => return Err(Error::input("geometry: missing outer (or file)")),
-            (Some(outer), None) => {
-                let n = outer.len();
-                let markers = g.markers.unwrap_or_else(|| (1..=n as i32).collect());
-                if markers.len() != n {
-                    return Err(Error::input(format!(
-                        "geometry.markers: {} markers for {n} edges",
-                        markers.len()
-                    )));
-                }
-                let holes = g.holes.unwrap_or_default();
-                let hm = g.hole_markers.unwrap_or_default();
-                if hm.len() > holes.len() {
-                    return Err(Error::input(format!(
-                        "geometry.hole_markers: {} lists for {} holes",
-                        hm.len(),
-                        holes.len()
-                    )));
-                }
-                let mut names = vec!["geometry.outer".to_string()];
-                let mut loops = vec![outer];
-                let mut marks = vec![markers];
-                for (k, h) in holes.into_iter().enumerate() {
-                    let m = hm.get(k).cloned().unwrap_or_else(|| vec![0; h.len()]);
-                    if m.len() != h.len() {
-                        return Err(Error::input(format!(
-                            "geometry.hole_markers[{k}]: {} markers for {} edges",
-                            m.len(),
-                            h.len()
-                        )));
-                    }
-                    names.push(format!("geometry.holes[{k}]"));
-                    loops.push(h);
-                    marks.push(m);
-                }
-                Domain2::from_named_loops(loops, marks, &names)?
-            }
-            (None, Some(f)) => {
-                if g.markers.is_some() || g.holes.is_some() || g.hole_markers.is_some() {
-                    return Err(Error::input(
-                        "geometry: markers and holes come from the file with geometry.file",
-                    ));
-                }
-                let p = base.join(&f);
-                let ext = p
-                    .extension()
-                    .and_then(|e| e.to_str())
-                    .unwrap_or("")
-                    .to_ascii_lowercase();
-                if ext != "poly" {
-                    return Err(Error::input(format!(
-                        "geometry.file = \"{f}\": 2D domains are read from .poly files"
-                    )));
-                }
-                domain_from_poly(&crate::io::read_poly(&p)?, &p.display().to_string())?
-            }
-        };
+        let dimension = dimension_of(raw.dimension)?;
+        let domain = domain_2d(raw.geometry, base)?;
         let (lo, hi) = domain.bounding_box();
-        let s = raw.size.unwrap_or(RawSize {
-            h: None,
-            expr: None,
-            background: None,
-            grading: None,
-        });
-        let grading = s.grading.unwrap_or(DEFAULT_GRADING);
-        if !(grading > 0.0 && grading.is_finite()) {
-            return Err(Error::input(format!(
-                "size.grading = {grading}: must be positive"
-            )));
-        }
-        let size = match (s.h, s.expr, s.background) {
-            (Some(h), None, None) => SizeField::uniform(h)?,
-            (None, Some(e), None) => SizeField::expr(
-                Expr::parse(&e).map_err(|err| Error::input(format!("size.expr: {err}")))?,
-            ),
-            (None, None, Some(b)) => read_background(&base.join(&b), &b)?,
-            (None, None, None) => {
-                return Err(Error::input("size: give one of h, expr or background"))
-            }
-            _ => {
-                return Err(Error::input(
-                    "size: give only one of h, expr and background",
-                ))
-            }
-        };
-        let size = size.graded_2d(lo, hi, grading)?;
-        let mut packing = PackingParams {
-            grading,
-            ..PackingParams::default()
-        };
-        if let Some(p) = raw.packing {
-            let pos = |v: Option<f64>, name: &str, d: f64| -> Result<f64> {
-                match v {
-                    None => Ok(d),
-                    Some(x) if x > 0.0 && x.is_finite() => Ok(x),
-                    Some(x) => Err(Error::input(format!(
-                        "packing.{name} = {x}: must be positive"
-                    ))),
-                }
-            };
-            packing.damping_ratio = pos(p.damping_ratio, "damping_ratio", packing.damping_ratio)?;
-            packing.time_step = pos(p.time_step, "time_step", packing.time_step)?;
-            packing.tolerance = pos(p.tolerance, "tolerance", packing.tolerance)?;
-            packing.population_controls =
-                p.population_controls.unwrap_or(packing.population_controls);
-            packing.iterations = p.iterations.unwrap_or(packing.iterations);
-            packing.seed = p.seed.unwrap_or(packing.seed);
-            packing.max_bubbles = p.max_bubbles.unwrap_or(packing.max_bubbles);
-            packing.smoothing = p.smoothing.unwrap_or(packing.smoothing);
-            packing.features = p.features.unwrap_or(packing.features);
-            if let Some(n) = p.neighbors_2d {
-                if n[0] > n[1] || n[1] == 0 {
-                    return Err(Error::input(format!(
-                        "packing.neighbors_2d = {n:?}: need lower <= upper"
-                    )));
-                }
-                packing.neighbors = n;
-            }
-            let _ = p.neighbors_3d;
-        }
+        let (size, grading) = size_field(raw.size, base, lo, hi)?;
+        let packing = packing_params(raw.packing, grading)?;
         let has_elasticity = raw.material.is_some() || !raw.bc.is_empty();
-        let mut material = Material::default();
-        if let Some(m) = raw.material {
-            material.young = m.young.unwrap_or(material.young);
-            material.poisson = m.poisson.unwrap_or(material.poisson);
-            material.thickness = m.thickness.unwrap_or(material.thickness);
-            material.model = match m.model.as_deref() {
-                None | Some("plane_stress") => PlaneModel::PlaneStress,
-                Some("plane_strain") => PlaneModel::PlaneStrain,
-                Some(o) => {
-                    return Err(Error::input(format!(
-                        "material.model = \"{o}\": must be plane_stress or plane_strain"
-                    )))
-                }
-            };
-            material.validate()?;
-        }
-        let mut bcs = Vec::new();
-        for (k, b) in raw.bc.into_iter().enumerate() {
-            let at = format!("bc[{k}] (marker {})", b.marker);
-            let kind = match b.kind.as_str() {
-                "fixed" | "roller" => {
-                    if b.value.is_some() {
-                        return Err(Error::input(format!("{at}: kind = \"{}\" takes no value", b.kind)));
-                    }
-                    if b.kind == "fixed" {
-                        BcKind::Fixed
-                    } else {
-                        BcKind::Roller
-                    }
-                }
-                "traction" => BcKind::Traction(vector(b.value.as_ref(), &at)?),
-                "pressure" => BcKind::Pressure(match &b.value {
-                    Some(v) => field(v, &format!("{at}: value"))?,
-                    None => return Err(Error::input(format!("{at}: pressure needs a value"))),
-                }),
-                "displacement" => {
-                    let [u, v] = vector(b.value.as_ref(), &at)?;
-                    BcKind::Displacement([Some(u), Some(v)])
-                }
-                o => {
-                    return Err(Error::input(format!(
-                        "{at}: kind = \"{o}\": must be fixed, roller, traction, pressure or displacement"
-                    )))
-                }
-            };
-            bcs.push(BoundaryCondition {
-                marker: b.marker,
-                kind,
-            });
-        }
+        let material = material_of(raw.material)?;
+        let bcs = boundary_conditions(raw.bc)?;
         let body_force = match raw.load.and_then(|l| l.body_force) {
             None => None,
             Some(v) => Some(vector(Some(&toml::Value::Array(v)), "load.body_force")?),
         };
-        let mut adapt = AdaptParams::default();
-        if let Some(a) = raw.adapt {
-            adapt.target_error = a.target_error.unwrap_or(adapt.target_error);
-            if !(adapt.target_error > 0.0 && adapt.target_error < 1.0) {
-                return Err(Error::input(format!(
-                    "adapt.target_error = {}: must lie in (0, 1) (0.05 means 5 %)",
-                    adapt.target_error
-                )));
-            }
-            adapt.max_steps = a.max_steps.unwrap_or(adapt.max_steps);
-            adapt.order = a.order.unwrap_or(adapt.order);
-            if adapt.order == 0 {
-                return Err(Error::input("adapt.order = 0: must be at least 1"));
-            }
-        }
+        let adapt = adapt_params(raw.adapt)?;
         Ok(Problem {
             path: PathBuf::new(),
             dimension,
@@ -430,6 +231,258 @@ impl Problem {
             Domain::D2(d) => d,
         }
     }
+}
+
+/// The dimension, 2; 3 is refused until the 3D mesher exists.
+fn dimension_of(dimension: i64) -> Result<usize> {
+    match dimension {
+        2 => Ok(2),
+        3 => Err(Error::Unsupported(
+            "dimension = 3: the 3D mesher is not built yet (the 3D Delaunay kernel is: `bubblemesh delaunay`)"
+                .into(),
+        )),
+        d => Err(Error::input(format!("dimension = {d}: must be 2 or 3"))),
+    }
+}
+
+/// The 2D domain of `[geometry]`: its loops given inline (`outer`, `holes`) or a `.poly` file.
+fn domain_2d(g: RawGeometry, base: &Path) -> Result<Domain2> {
+    if g.bbox.is_some() || g.extrude.is_some() {
+        return Err(Error::input(
+            "geometry.box and geometry.extrude are 3D forms; dimension is 2",
+        ));
+    }
+    match (g.outer, g.file) {
+        (Some(_), Some(_)) => Err(Error::input(
+            "geometry: give either outer or file, not both",
+        )),
+        (None, None) => Err(Error::input("geometry: missing outer (or file)")),
+        (Some(outer), None) => domain_from_inline_loops(outer, g.markers, g.holes, g.hole_markers),
+        (None, Some(f)) => {
+            if g.markers.is_some() || g.holes.is_some() || g.hole_markers.is_some() {
+                return Err(Error::input(
+                    "geometry: markers and holes come from the file with geometry.file",
+                ));
+            }
+            let p = base.join(&f);
+            let ext = p
+                .extension()
+                .and_then(|e| e.to_str())
+                .unwrap_or("")
+                .to_ascii_lowercase();
+            if ext != "poly" {
+                return Err(Error::input(format!(
+                    "geometry.file = \"{f}\": 2D domains are read from .poly files"
+                )));
+            }
+            domain_from_poly(&crate::io::read_poly(&p)?, &p.display().to_string())
+        }
+    }
+}
+
+/// The domain of `geometry.outer` and `geometry.holes`, with their markers (edge numbers 1, 2,
+/// ... on the outer loop and 0 on the holes by default).
+fn domain_from_inline_loops(
+    outer: Vec<[f64; 2]>,
+    markers: Option<Vec<i32>>,
+    holes: Option<Vec<Vec<[f64; 2]>>>,
+    hole_markers: Option<Vec<Vec<i32>>>,
+) -> Result<Domain2> {
+    let n = outer.len();
+    let markers = markers.unwrap_or_else(|| (1..=n as i32).collect());
+    if markers.len() != n {
+        return Err(Error::input(format!(
+            "geometry.markers: {} markers for {n} edges",
+            markers.len()
+        )));
+    }
+    let holes = holes.unwrap_or_default();
+    let hm = hole_markers.unwrap_or_default();
+    if hm.len() > holes.len() {
+        return Err(Error::input(format!(
+            "geometry.hole_markers: {} lists for {} holes",
+            hm.len(),
+            holes.len()
+        )));
+    }
+    let mut names = vec!["geometry.outer".to_string()];
+    let mut loops = vec![outer];
+    let mut marks = vec![markers];
+    for (k, h) in holes.into_iter().enumerate() {
+        let m = hm.get(k).cloned().unwrap_or_else(|| vec![0; h.len()]);
+        if m.len() != h.len() {
+            return Err(Error::input(format!(
+                "geometry.hole_markers[{k}]: {} markers for {} edges",
+                m.len(),
+                h.len()
+            )));
+        }
+        names.push(format!("geometry.holes[{k}]"));
+        loops.push(h);
+        marks.push(m);
+    }
+    Domain2::from_named_loops(loops, marks, &names)
+}
+
+/// The size field of `[size]` (one of h, expr, background), graded over the box `lo`..`hi`,
+/// and its grading limit.
+fn size_field(
+    s: Option<RawSize>,
+    base: &Path,
+    lo: [f64; 2],
+    hi: [f64; 2],
+) -> Result<(SizeField, f64)> {
+    let s = s.unwrap_or(RawSize {
+        h: None,
+        expr: None,
+        background: None,
+        grading: None,
+    });
+    let grading = s.grading.unwrap_or(DEFAULT_GRADING);
+    if !(grading > 0.0 && grading.is_finite()) {
+        return Err(Error::input(format!(
+            "size.grading = {grading}: must be positive"
+        )));
+    }
+    let size = match (s.h, s.expr, s.background) {
+        (Some(h), None, None) => SizeField::uniform(h)?,
+        (None, Some(e), None) => SizeField::expr(
+            Expr::parse(&e).map_err(|err| Error::input(format!("size.expr: {err}")))?,
+        ),
+        (None, None, Some(b)) => read_background(&base.join(&b), &b)?,
+        (None, None, None) => return Err(Error::input("size: give one of h, expr or background")),
+        _ => {
+            return Err(Error::input(
+                "size: give only one of h, expr and background",
+            ))
+        }
+    };
+    Ok((size.graded_2d(lo, hi, grading)?, grading))
+}
+
+/// The packing parameters: the defaults with the grading and what `[packing]` sets.
+fn packing_params(p: Option<RawPacking>, grading: f64) -> Result<PackingParams> {
+    let mut packing = PackingParams {
+        grading,
+        ..PackingParams::default()
+    };
+    if let Some(p) = p {
+        let pos = |v: Option<f64>, name: &str, d: f64| -> Result<f64> {
+            match v {
+                None => Ok(d),
+                Some(x) if x > 0.0 && x.is_finite() => Ok(x),
+                Some(x) => Err(Error::input(format!(
+                    "packing.{name} = {x}: must be positive"
+                ))),
+            }
+        };
+        packing.damping_ratio = pos(p.damping_ratio, "damping_ratio", packing.damping_ratio)?;
+        packing.time_step = pos(p.time_step, "time_step", packing.time_step)?;
+        packing.tolerance = pos(p.tolerance, "tolerance", packing.tolerance)?;
+        packing.population_controls = p.population_controls.unwrap_or(packing.population_controls);
+        packing.iterations = p.iterations.unwrap_or(packing.iterations);
+        packing.seed = p.seed.unwrap_or(packing.seed);
+        packing.max_bubbles = p.max_bubbles.unwrap_or(packing.max_bubbles);
+        packing.smoothing = p.smoothing.unwrap_or(packing.smoothing);
+        packing.features = p.features.unwrap_or(packing.features);
+        if let Some(n) = p.neighbors_2d {
+            if n[0] > n[1] || n[1] == 0 {
+                return Err(Error::input(format!(
+                    "packing.neighbors_2d = {n:?}: need lower <= upper"
+                )));
+            }
+            packing.neighbors = n;
+        }
+        let _ = p.neighbors_3d;
+    }
+    Ok(packing)
+}
+
+/// The material: the defaults with what `[material]` sets, checked.
+fn material_of(m: Option<RawMaterial>) -> Result<Material> {
+    let mut material = Material::default();
+    if let Some(m) = m {
+        material.young = m.young.unwrap_or(material.young);
+        material.poisson = m.poisson.unwrap_or(material.poisson);
+        material.thickness = m.thickness.unwrap_or(material.thickness);
+        material.model = match m.model.as_deref() {
+            None | Some("plane_stress") => PlaneModel::PlaneStress,
+            Some("plane_strain") => PlaneModel::PlaneStrain,
+            Some(o) => {
+                return Err(Error::input(format!(
+                    "material.model = \"{o}\": must be plane_stress or plane_strain"
+                )))
+            }
+        };
+        material.validate()?;
+    }
+    Ok(material)
+}
+
+/// The `[[bc]]` entries, in file order.
+fn boundary_conditions(raw: Vec<RawBc>) -> Result<Vec<BoundaryCondition>> {
+    let mut bcs = Vec::new();
+    for (k, b) in raw.into_iter().enumerate() {
+        let at = format!("bc[{k}] (marker {})", b.marker);
+        bcs.push(BoundaryCondition {
+            marker: b.marker,
+            kind: bc_kind(&b, &at)?,
+        });
+    }
+    Ok(bcs)
+}
+
+/// The kind of one `[[bc]]` entry and its value; `at` names the entry in errors.
+fn bc_kind(b: &RawBc, at: &str) -> Result<BcKind> {
+    Ok(match b.kind.as_str() {
+        "fixed" | "roller" => {
+            if b.value.is_some() {
+                return Err(Error::input(format!(
+                    "{at}: kind = \"{}\" takes no value",
+                    b.kind
+                )));
+            }
+            if b.kind == "fixed" {
+                BcKind::Fixed
+            } else {
+                BcKind::Roller
+            }
+        }
+        "traction" => BcKind::Traction(vector(b.value.as_ref(), at)?),
+        "pressure" => BcKind::Pressure(match &b.value {
+            Some(v) => field(v, &format!("{at}: value"))?,
+            None => return Err(Error::input(format!("{at}: pressure needs a value"))),
+        }),
+        "displacement" => {
+            let [u, v] = vector(b.value.as_ref(), at)?;
+            BcKind::Displacement([Some(u), Some(v)])
+        }
+        o => {
+            return Err(Error::input(format!(
+                "{at}: kind = \"{o}\": must be fixed, roller, traction, pressure or displacement"
+            )))
+        }
+    })
+}
+
+/// The adaptive target: the defaults with what `[adapt]` sets, checked.
+fn adapt_params(a: Option<RawAdapt>) -> Result<AdaptParams> {
+    let mut adapt = AdaptParams::default();
+    if let Some(a) = a {
+        adapt.target_error = a.target_error.unwrap_or(adapt.target_error);
+        if !(adapt.target_error > 0.0 && adapt.target_error < 1.0) {
+            return Err(Error::input(format!(
+                "adapt.target_error = {}: must lie in (0, 1) (0.05 means 5 %)",
+                adapt.target_error
+            )));
+        }
+        adapt.max_steps = a.max_steps.unwrap_or(adapt.max_steps);
+        adapt.order = a.order.unwrap_or(adapt.order);
+        if adapt.order == 0 {
+            return Err(Error::input("adapt.order = 0: must be at least 1"));
+        }
+    }
+    Ok(adapt)
 }
 
 fn field(v: &toml::Value, at: &str) -> Result<Field> {

@@ -273,46 +273,68 @@ pub(super) fn read_vtu_raw(path: &Path) -> Result<RawMesh> {
     parse_vtu(&name, text, appended)
 }
 
+/// What the pass over the tags gathers: the arrays by section, the appended ones still to
+/// decode, and the header's encoding.
+struct Scan {
+    /// Each array with the offset of its tag, for errors that point at it.
+    arrays: Vec<(usize, Array)>,
+    /// Arrays in the appended section: (index in `arrays`, offset, type), decoded at the end
+    /// when every offset, and so every array's extent, is known.
+    pending: Vec<(usize, usize, String)>,
+    pieces: usize,
+    grid: bool,
+    /// NumberOfPoints and NumberOfCells of the `<Piece>`.
+    declared: (usize, usize),
+    zlib: bool,
+    header_type: String,
+}
+
 fn parse_vtu(name: &str, text: &str, appended: Option<(&[u8], bool)>) -> Result<RawMesh> {
-    // Arrays in the appended section: (index in `arrays`, offset, type), decoded at the end
-    // when every offset, and so every array's extent, is known.
-    let mut pending: Vec<(usize, usize, String)> = Vec::new();
     let mut x = Xml {
         name: name.to_string(),
         text,
         pos: 0,
     };
+    let mut scan = scan_tags(&mut x, appended.is_some())?;
+    if let Some((data, base64_encoded)) = appended {
+        decode_pending(&x, &mut scan, data, base64_encoded)?;
+    }
+    if !scan.grid || scan.pieces == 0 {
+        return Err(Error::input(format!(
+            "{name}: no UnstructuredGrid <Piece> found"
+        )));
+    }
+    let (np, nc) = scan.declared;
+    let arrays = &scan.arrays;
+    let mut raw = RawMesh {
+        points: points_of(&x, arrays, np)?,
+        ..RawMesh::default()
+    };
+    let by_size = cells_of(&x, arrays, np, nc)?;
+    attach_data(&mut raw, arrays, np, nc);
+    raw.cells = by_size.into_iter().filter(|b| b.nodes_per > 0).collect();
+    Ok(raw)
+}
+
+/// Walks the tags once: the header, the `<Piece>`, the sections and every `<DataArray>`.
+fn scan_tags(x: &mut Xml, has_appended: bool) -> Result<Scan> {
+    let mut scan = Scan {
+        arrays: Vec::new(),
+        pending: Vec::new(),
+        pieces: 0,
+        grid: false,
+        declared: (0, 0),
+        zlib: false,
+        header_type: "UInt32".to_string(),
+    };
     let mut section = String::new();
-    let mut arrays = Vec::new();
-    let mut pieces = 0;
-    let mut grid = false;
-    let mut declared = (0usize, 0usize);
-    let (mut zlib, mut header_type) = (false, "UInt32".to_string());
     while let Some(tag) = x.next_tag()? {
         match (tag.name, tag.closing) {
-            ("VTKFile", false) => {
-                if let Some(t) = tag.attr("type").filter(|t| *t != "UnstructuredGrid") {
-                    return Err(x.err(tag.start, format!("a {t} file, not an UnstructuredGrid")));
-                }
-                match tag.attr("compressor") {
-                    None | Some("") => {}
-                    Some("vtkZLibDataCompressor") => zlib = true,
-                    Some(c) => {
-                        return Err(x.err(
-                            tag.start,
-                            format!("compressor {c} is not supported; use zlib or none"),
-                        ))
-                    }
-                }
-                if tag.attr("byte_order") == Some("BigEndian") {
-                    return Err(x.err(tag.start, "big-endian .vtu files are not supported"));
-                }
-                header_type = tag.attr("header_type").unwrap_or("UInt32").to_string();
-            }
-            ("UnstructuredGrid", false) => grid = true,
+            ("VTKFile", false) => read_header(x, &tag, &mut scan)?,
+            ("UnstructuredGrid", false) => scan.grid = true,
             ("Piece", false) => {
-                pieces += 1;
-                if pieces > 1 {
+                scan.pieces += 1;
+                if scan.pieces > 1 {
                     return Err(x.err(tag.start, "several <Piece>s are not supported"));
                 }
                 let get = |k: &str| -> Result<usize> {
@@ -320,7 +342,7 @@ fn parse_vtu(name: &str, text: &str, appended: Option<(&[u8], bool)>) -> Result<
                         .and_then(|v| v.trim().parse().ok())
                         .ok_or_else(|| x.err(tag.start, format!("<Piece> without a valid {k}")))
                 };
-                declared = (get("NumberOfPoints")?, get("NumberOfCells")?);
+                scan.declared = (get("NumberOfPoints")?, get("NumberOfCells")?);
             }
 
             ("Points" | "Cells" | "PointData" | "CellData", false) if !tag.self_closing => {
@@ -333,11 +355,11 @@ fn parse_vtu(name: &str, text: &str, appended: Option<(&[u8], bool)>) -> Result<
                     let Some(off) = tag.attr("offset").and_then(|o| o.trim().parse().ok()) else {
                         return Err(x.err(tag.start, "appended DataArray without a valid offset"));
                     };
-                    if appended.is_none() {
+                    if !has_appended {
                         return Err(x.err(tag.start, "appended DataArray but no <AppendedData>"));
                     }
                     let dtype = tag.attr("type").unwrap_or("Float64").to_string();
-                    pending.push((arrays.len(), off, dtype));
+                    scan.pending.push((scan.arrays.len(), off, dtype));
                 } else if format != "ascii" && format != "binary" {
                     return Err(x.err(
                         tag.start,
@@ -346,111 +368,152 @@ fn parse_vtu(name: &str, text: &str, appended: Option<(&[u8], bool)>) -> Result<
                         ),
                     ));
                 }
-                let components = match tag.attr("NumberOfComponents") {
-                    None => 1,
-                    Some(c) => c
-                        .trim()
-                        .parse()
-                        .ok()
-                        .filter(|&c: &usize| c > 0)
-                        .ok_or_else(|| {
-                            x.err(
-                                tag.start,
-                                format!("NumberOfComponents=\"{c}\" is not a count"),
-                            )
-                        })?,
-                };
-                let name = tag.attr("Name").unwrap_or("").to_string();
-                let mut values = Vec::new();
-                if !tag.self_closing {
-                    let body_start = tag.end;
-                    let Some(close) = x.next_tag()? else {
-                        return Err(x.err(tag.start, "DataArray without </DataArray>"));
-                    };
-                    if close.name != "DataArray" || !close.closing {
-                        return Err(x.err(close.start, "expected </DataArray>"));
-                    }
-                    let body = &text[body_start..close.start];
-                    if format == "binary" {
-                        let dtype = tag.attr("type").unwrap_or("Float64");
-                        values = vtk_binary::decode(body, dtype, &header_type, zlib)
-                            .map_err(|e| x.err(tag.start, format!("DataArray \"{name}\": {e}")))?;
-                    }
-                    values.reserve(if format == "binary" {
-                        0
-                    } else {
-                        body.len() / 8
-                    });
-                    for tok in body.split_ascii_whitespace().filter(|_| format == "ascii") {
-                        match tok.parse::<f64>() {
-                            Ok(v) => values.push(v),
-                            Err(_) => {
-                                // Find the token's line only on the error path.
-                                let off =
-                                    body_start + (tok.as_ptr() as usize - body.as_ptr() as usize);
-                                return Err(x.err(
-                                    off,
-                                    format!("'{tok}' is not a number in DataArray \"{name}\""),
-                                ));
-                            }
-                        }
-                    }
-                    if values.len() % components != 0 {
-                        return Err(x.err(
-                            tag.start,
-                            format!(
-                                "DataArray \"{name}\" has {} values, not a multiple of its {components} components",
-                                values.len()
-                            ),
-                        ));
-                    }
-                }
-                arrays.push((
-                    tag.start,
-                    Array {
-                        section: section.clone(),
-                        name,
-                        components,
-                        values,
-                    },
-                ));
+                let array = read_data_array(x, &tag, format, &section, &scan)?;
+                scan.arrays.push((tag.start, array));
             }
             _ => {}
         }
     }
-    if let Some((data, base64_encoded)) = appended {
-        let mut offsets: Vec<usize> = pending.iter().map(|p| p.1).collect();
-        offsets.sort_unstable();
-        for (i, off, dtype) in &pending {
-            let next = offsets
-                .iter()
-                .copied()
-                .find(|&o| o > *off)
-                .unwrap_or(data.len());
-            let (at, a) = &mut arrays[*i];
-            let chunk = data.get(*off..next.min(data.len())).unwrap_or(&[]);
-            a.values =
-                vtk_binary::decode_appended(chunk, base64_encoded, dtype, &header_type, zlib)
-                    .map_err(|e| x.err(*at, format!("DataArray \"{}\": {e}", a.name)))?;
-            if a.values.len() % a.components != 0 {
-                return Err(x.err(*at, format!("DataArray \"{}\": not whole tuples", a.name)));
+    Ok(scan)
+}
+
+/// The `<VTKFile>` attributes: the grid type, the compressor, the byte order, the header type.
+fn read_header(x: &Xml, tag: &Tag, scan: &mut Scan) -> Result<()> {
+    if let Some(t) = tag.attr("type").filter(|t| *t != "UnstructuredGrid") {
+        return Err(x.err(tag.start, format!("a {t} file, not an UnstructuredGrid")));
+    }
+    match tag.attr("compressor") {
+        None | Some("") => {}
+        Some("vtkZLibDataCompressor") => scan.zlib = true,
+        Some(c) => {
+            return Err(x.err(
+                tag.start,
+                format!("compressor {c} is not supported; use zlib or none"),
+            ))
+        }
+    }
+    if tag.attr("byte_order") == Some("BigEndian") {
+        return Err(x.err(tag.start, "big-endian .vtu files are not supported"));
+    }
+    scan.header_type = tag.attr("header_type").unwrap_or("UInt32").to_string();
+    Ok(())
+}
+
+/// One `<DataArray>` of an accepted `format`: its components and, unless it is appended or
+/// closes itself, the numbers of its body up to `</DataArray>`.
+fn read_data_array(
+    x: &mut Xml,
+    tag: &Tag,
+    format: &str,
+    section: &str,
+    scan: &Scan,
+) -> Result<Array> {
+    let components = match tag.attr("NumberOfComponents") {
+        None => 1,
+        Some(c) => c
+            .trim()
+            .parse()
+            .ok()
+            .filter(|&c: &usize| c > 0)
+            .ok_or_else(|| {
+                x.err(
+                    tag.start,
+                    format!("NumberOfComponents=\"{c}\" is not a count"),
+                )
+            })?,
+    };
+    let name = tag.attr("Name").unwrap_or("").to_string();
+    let mut values = Vec::new();
+    if !tag.self_closing {
+        let body_start = tag.end;
+        let Some(close) = x.next_tag()? else {
+            return Err(x.err(tag.start, "DataArray without </DataArray>"));
+        };
+        if close.name != "DataArray" || !close.closing {
+            return Err(x.err(close.start, "expected </DataArray>"));
+        }
+        let body = &x.text[body_start..close.start];
+        if format == "binary" {
+            let dtype = tag.attr("type").unwrap_or("Float64");
+            values = vtk_binary::decode(body, dtype, &scan.header_type, scan.zlib)
+                .map_err(|e| x.err(tag.start, format!("DataArray \"{name}\": {e}")))?;
+        } else if format == "ascii" {
+            values = ascii_values(x, body, body_start, &name)?;
+        }
+        if values.len() % components != 0 {
+            return Err(x.err(
+                tag.start,
+                format!(
+                    "DataArray \"{name}\" has {} values, not a multiple of its {components} components",
+                    values.len()
+                ),
+            ));
+        }
+    }
+    Ok(Array {
+        section: section.to_string(),
+        name,
+        components,
+        values,
+    })
+}
+
+/// The numbers of an ASCII array's body, which starts at byte `body_start` of the file.
+fn ascii_values(x: &Xml, body: &str, body_start: usize, name: &str) -> Result<Vec<f64>> {
+    let mut values = Vec::with_capacity(body.len() / 8);
+    for tok in body.split_ascii_whitespace() {
+        match tok.parse::<f64>() {
+            Ok(v) => values.push(v),
+            Err(_) => {
+                // Find the token's line only on the error path.
+                let off = body_start + (tok.as_ptr() as usize - body.as_ptr() as usize);
+                return Err(x.err(
+                    off,
+                    format!("'{tok}' is not a number in DataArray \"{name}\""),
+                ));
             }
         }
     }
-    if !grid || pieces == 0 {
-        return Err(Error::input(format!(
-            "{name}: no UnstructuredGrid <Piece> found"
-        )));
-    }
-    let (np, nc) = declared;
-    let mut raw = RawMesh::default();
-    let find = |sec: &str, key: &str| {
-        arrays
+    Ok(values)
+}
+
+/// Decodes the appended arrays, each running from its offset to the next one's.
+fn decode_pending(x: &Xml, scan: &mut Scan, data: &[u8], base64_encoded: bool) -> Result<()> {
+    let mut offsets: Vec<usize> = scan.pending.iter().map(|p| p.1).collect();
+    offsets.sort_unstable();
+    for (i, off, dtype) in &scan.pending {
+        let next = offsets
             .iter()
-            .find(|(_, a)| a.section == sec && (key.is_empty() || a.name == key))
-    };
-    let Some((at, pts)) = find("Points", "") else {
-        return Err(Error::input(format!("{name}: no <Points> array")));
+            .copied()
+            .find(|&o| o > *off)
+            .unwrap_or(data.len());
+        let (at, a) = &mut scan.arrays[*i];
+        let chunk = data.get(*off..next.min(data.len())).unwrap_or(&[]);
+        a.values =
+            vtk_binary::decode_appended(chunk, base64_encoded, dtype, &scan.header_type, scan.zlib)
+                .map_err(|e| x.err(*at, format!("DataArray \"{}\": {e}", a.name)))?;
+        if a.values.len() % a.components != 0 {
+            return Err(x.err(*at, format!("DataArray \"{}\": not whole tuples", a.name)));
+        }
+    }
+    Ok(())
+}
+
+/// The first array of section `sec` named `key` (any name when `key` is empty).
+fn find_array<'s>(
+    arrays: &'s [(usize, Array)],
+    sec: &str,
+    key: &str,
+) -> Option<&'s (usize, Array)> {
+    arrays
+        .iter()
+        .find(|(_, a)| a.section == sec && (key.is_empty() || a.name == key))
+}
+
+/// The `<Points>` array as `np` points.
+fn points_of(x: &Xml, arrays: &[(usize, Array)], np: usize) -> Result<Vec<[f64; 3]>> {
+    let Some((at, pts)) = find_array(arrays, "Points", "") else {
+        return Err(Error::input(format!("{}: no <Points> array", x.name)));
     };
     if pts.components != 3 || pts.values.len() != 3 * np {
         return Err(x.err(
@@ -462,14 +525,19 @@ fn parse_vtu(name: &str, text: &str, appended: Option<(&[u8], bool)>) -> Result<
             ),
         ));
     }
-    raw.points = pts
+    Ok(pts
         .values
         .chunks_exact(3)
         .map(|c| [c[0], c[1], c[2]])
-        .collect();
+        .collect())
+}
+
+/// The `<Cells>` as blocks by nodes per cell, in file order; cells of other types go to a block
+/// of 0 nodes per cell, kept out of the mesh but counted for cell data.
+fn cells_of(x: &Xml, arrays: &[(usize, Array)], np: usize, nc: usize) -> Result<Vec<RawCells>> {
     let cell_array = |key: &str| {
-        find("Cells", key)
-            .ok_or_else(|| Error::input(format!("{name}: no <Cells> array \"{key}\"")))
+        find_array(arrays, "Cells", key)
+            .ok_or_else(|| Error::input(format!("{}: no <Cells> array \"{key}\"", x.name)))
     };
     let (_, conn) = cell_array("connectivity")?;
     let (at_off, offsets) = cell_array("offsets")?;
@@ -500,17 +568,7 @@ fn parse_vtu(name: &str, text: &str, appended: Option<(&[u8], bool)>) -> Result<
             (VTK_VERTEX, 1) | (VTK_LINE, 2) | (VTK_TRIANGLE, 3) | (VTK_TETRA, 4) => nodes.len(),
             _ => 0, // another cell type: kept out of the mesh but still counted for cell data
         };
-        let pos = match by_size.iter().position(|b| b.nodes_per == k) {
-            Some(p) => p,
-            None => {
-                by_size.push(RawCells {
-                    nodes_per: k,
-                    ..RawCells::default()
-                });
-                by_size.len() - 1
-            }
-        };
-        let block = &mut by_size[pos];
+        let block = block_of(&mut by_size, k);
         for &v in nodes.iter().take(if k == 0 { 0 } else { k }) {
             if v < 0.0 || v as usize >= np {
                 return Err(x.err(
@@ -524,6 +582,26 @@ fn parse_vtu(name: &str, text: &str, appended: Option<(&[u8], bool)>) -> Result<
         block.tags.push(1);
         block.ids.push(c as u64);
     }
+    Ok(by_size)
+}
+
+/// The block of cells with `k` nodes each, added at the end when there is none yet.
+fn block_of(by_size: &mut Vec<RawCells>, k: usize) -> &mut RawCells {
+    let pos = match by_size.iter().position(|b| b.nodes_per == k) {
+        Some(p) => p,
+        None => {
+            by_size.push(RawCells {
+                nodes_per: k,
+                ..RawCells::default()
+            });
+            by_size.len() - 1
+        }
+    };
+    &mut by_size[pos]
+}
+
+/// The point and cell data whose length fits the declared counts; the others are skipped.
+fn attach_data(raw: &mut RawMesh, arrays: &[(usize, Array)], np: usize, nc: usize) {
     // Cell data are given per cell in file order; the ids carry that order to the mesh.
     for (_, a) in arrays.iter().filter(|(_, a)| a.section == "PointData") {
         if a.values.len() == np * a.components {
@@ -546,6 +624,4 @@ fn parse_vtu(name: &str, text: &str, appended: Option<(&[u8], bool)>) -> Result<
         }
     }
     raw.cell_data_ids = Some(ids);
-    raw.cells = by_size.into_iter().filter(|b| b.nodes_per > 0).collect();
-    Ok(raw)
 }

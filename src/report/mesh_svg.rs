@@ -159,106 +159,204 @@ fn boundary_faces(mesh: &Mesh<3>) -> Vec<([u32; 3], usize)> {
     out
 }
 
+/// Left and top margins of the drawing area, px.
+const MARGIN: f64 = 20.0;
+const TOP: f64 = 44.0;
+
 /// Draws the mesh with `values` (one per element) as described by `pic`.
 pub fn svg_mesh_with<const D: usize>(mesh: &Mesh<D>, values: &[f64], pic: &MeshPicture) -> String {
-    let tf = |v: f64| -> Option<f64> {
-        if !v.is_finite() || (pic.log_scale && v <= 0.0) {
-            None
-        } else if pic.log_scale {
-            Some(v.log10())
-        } else {
-            Some(v)
-        }
-    };
-    let (lo, hi) = match pic.range {
-        Some((a, b)) => (tf(a).unwrap_or(0.0), tf(b).unwrap_or(1.0)),
-        None => values
-            .iter()
-            .filter_map(|&v| tf(v))
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-                (a.min(v), b.max(v))
-            }),
-    };
-    let (lo, hi) = if lo.is_finite() && hi > lo {
-        (lo, hi)
-    } else if lo.is_finite() {
-        (lo - 0.5, lo + 0.5)
+    let scale = Scale::new(values, pic);
+    let faces = if D == 2 {
+        plane_faces(mesh, values, &scale)
     } else {
-        (0.0, 1.0)
+        front_faces(mesh, values, &scale)
     };
-    let level = |e: usize| -> Option<usize> {
-        let v = tf(*values.get(e)?)?;
-        let t = ((v - lo) / (hi - lo)).clamp(0.0, 1.0);
-        Some(((t * LEVELS as f64) as usize).min(LEVELS - 1))
-    };
+    let frame = Frame::fit(&faces);
+    let outline = outlined(&faces, frame.scale);
 
-    // Project everything to the plane, in world units, before fitting to the screen.
-    let mut faces: Vec<Face> = Vec::new();
-    if D == 2 {
-        for (e, el) in mesh.elements().enumerate() {
-            let pts = [0, 1, 2].map(|k| {
-                let p = &mesh.nodes[el[k] as usize];
-                [p[0], -p[1]]
-            });
-            faces.push(Face {
-                pts,
-                level: level(e),
-                depth: 0.0,
-                shade: 1.0,
-            });
-        }
-    } else {
-        let m3 = Mesh::<3> {
-            nodes: mesh.nodes.iter().map(|p| [p[0], p[1], p[2]]).collect(),
-            elements: mesh.elements.clone(),
-            ..Mesh::default()
-        };
-        let eye = normalize([-1.0, -1.7, 1.2]);
-        let right = normalize(cross([0.0, 0.0, 1.0], eye));
-        let up = cross(eye, right);
-        let light = normalize([-0.6, -1.2, 1.8]);
-        for (f, t) in boundary_faces(&m3) {
-            let v = f.map(|i| m3.nodes[i as usize]);
-            let n = normalize(cross(sub(v[1], v[0]), sub(v[2], v[0])));
-            if dot(n, eye) <= 0.0 {
-                continue; // a back face: hidden by the front of a closed surface
-            }
-            let pts = v.map(|p| [dot(p, right), -dot(p, up)]);
-            let depth = v.iter().map(|&p| dot(p, eye)).sum::<f64>() / 3.0;
-            faces.push(Face {
-                pts,
-                level: level(t),
-                depth,
-                shade: 0.55 + 0.45 * dot(n, light).abs(),
-            });
-        }
-        faces.sort_by(|a, b| a.depth.total_cmp(&b.depth));
-    }
-
-    let (mut x0, mut y0, mut x1, mut y1) = (
-        f64::INFINITY,
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-        f64::NEG_INFINITY,
+    let mut s = svg_open(frame.width, frame.height);
+    let _ = writeln!(
+        s,
+        "<text x=\"{MARGIN}\" y=\"26\" font-size=\"16\">{}</text>",
+        esc(&pic.title)
     );
-    for f in &faces {
-        for p in f.pts {
-            x0 = x0.min(p[0]);
-            x1 = x1.max(p[0]);
-            y0 = y0.min(p[1]);
-            y1 = y1.max(p[1]);
+    if D == 2 {
+        draw_by_level(&mut s, &faces, &frame, outline);
+    } else {
+        draw_far_to_near(&mut s, &faces, &frame, outline);
+    }
+    let _ = writeln!(s, "</g>");
+    colour_bar(&mut s, &frame, &scale, pic);
+    let _ = writeln!(
+        s,
+        "<text x=\"{MARGIN}\" y=\"{:.1}\">{}</text>",
+        frame.height - 14.0,
+        esc(&pic.caption)
+    );
+    s.push_str("</svg>\n");
+    s
+}
+
+/// The colour scale: the range of the values (their log10 on a log scale) mapped to the levels.
+struct Scale {
+    lo: f64,
+    hi: f64,
+    log_scale: bool,
+}
+
+impl Scale {
+    /// The range of `pic`, or else that of the valid values, widened when it is a single value.
+    fn new(values: &[f64], pic: &MeshPicture) -> Scale {
+        let tf = |v: f64| on_scale(v, pic.log_scale);
+        let (lo, hi) = match pic.range {
+            Some((a, b)) => (tf(a).unwrap_or(0.0), tf(b).unwrap_or(1.0)),
+            None => values
+                .iter()
+                .filter_map(|&v| tf(v))
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                    (a.min(v), b.max(v))
+                }),
+        };
+        let (lo, hi) = if lo.is_finite() && hi > lo {
+            (lo, hi)
+        } else if lo.is_finite() {
+            (lo - 0.5, lo + 0.5)
+        } else {
+            (0.0, 1.0)
+        };
+        Scale {
+            lo,
+            hi,
+            log_scale: pic.log_scale,
         }
     }
-    if !x0.is_finite() {
-        (x0, y0, x1, y1) = (0.0, 0.0, 1.0, 1.0);
-    }
-    let scale = PLOT / (x1 - x0).max(y1 - y0).max(f64::MIN_POSITIVE);
-    let (margin, top) = (20.0, 44.0);
-    let (pw, ph) = ((x1 - x0) * scale, (y1 - y0) * scale);
-    let width = margin + pw.max(200.0) + 110.0;
-    let height = top + ph.max(220.0) + 40.0;
-    let sx = |p: [f64; 2]| [margin + (p[0] - x0) * scale, top + (p[1] - y0) * scale];
 
+    /// The colour level of element `e`, None when it has no valid value.
+    fn level(&self, values: &[f64], e: usize) -> Option<usize> {
+        let v = on_scale(*values.get(e)?, self.log_scale)?;
+        let t = ((v - self.lo) / (self.hi - self.lo)).clamp(0.0, 1.0);
+        Some(((t * LEVELS as f64) as usize).min(LEVELS - 1))
+    }
+}
+
+/// Where `v` sits on the scale (its log10 on a log scale), None when it cannot be drawn.
+fn on_scale(v: f64, log_scale: bool) -> Option<f64> {
+    if !v.is_finite() || (log_scale && v <= 0.0) {
+        None
+    } else if log_scale {
+        Some(v.log10())
+    } else {
+        Some(v)
+    }
+}
+
+/// The triangles of a 2D mesh in world units, y pointing down as on the screen.
+fn plane_faces<const D: usize>(mesh: &Mesh<D>, values: &[f64], scale: &Scale) -> Vec<Face> {
+    let mut faces: Vec<Face> = Vec::new();
+    for (e, el) in mesh.elements().enumerate() {
+        let pts = [0, 1, 2].map(|k| {
+            let p = &mesh.nodes[el[k] as usize];
+            [p[0], -p[1]]
+        });
+        faces.push(Face {
+            pts,
+            level: scale.level(values, e),
+            depth: 0.0,
+            shade: 1.0,
+        });
+    }
+    faces
+}
+
+/// The boundary faces of a 3D mesh that face the eye, projected to the view plane, lit, and
+/// sorted far to near.
+fn front_faces<const D: usize>(mesh: &Mesh<D>, values: &[f64], scale: &Scale) -> Vec<Face> {
+    let m3 = Mesh::<3> {
+        nodes: mesh.nodes.iter().map(|p| [p[0], p[1], p[2]]).collect(),
+        elements: mesh.elements.clone(),
+        ..Mesh::default()
+    };
+    let eye = normalize([-1.0, -1.7, 1.2]);
+    let right = normalize(cross([0.0, 0.0, 1.0], eye));
+    let up = cross(eye, right);
+    let light = normalize([-0.6, -1.2, 1.8]);
+    let mut faces: Vec<Face> = Vec::new();
+    for (f, t) in boundary_faces(&m3) {
+        let v = f.map(|i| m3.nodes[i as usize]);
+        let n = normalize(cross(sub(v[1], v[0]), sub(v[2], v[0])));
+        if dot(n, eye) <= 0.0 {
+            continue; // a back face: hidden by the front of a closed surface
+        }
+        let pts = v.map(|p| [dot(p, right), -dot(p, up)]);
+        let depth = v.iter().map(|&p| dot(p, eye)).sum::<f64>() / 3.0;
+        faces.push(Face {
+            pts,
+            level: scale.level(values, t),
+            depth,
+            shade: 0.55 + 0.45 * dot(n, light).abs(),
+        });
+    }
+    faces.sort_by(|a, b| a.depth.total_cmp(&b.depth));
+    faces
+}
+
+/// The fit of the faces' box to the drawing area, and the picture's size.
+struct Frame {
+    x0: f64,
+    y0: f64,
+    /// px per world unit.
+    scale: f64,
+    /// The drawing's width and height, px.
+    pw: f64,
+    ph: f64,
+    width: f64,
+    height: f64,
+}
+
+impl Frame {
+    /// The frame that fits `faces` (a unit box when there are none).
+    fn fit(faces: &[Face]) -> Frame {
+        let (mut x0, mut y0, mut x1, mut y1) = (
+            f64::INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NEG_INFINITY,
+        );
+        for f in faces {
+            for p in f.pts {
+                x0 = x0.min(p[0]);
+                x1 = x1.max(p[0]);
+                y0 = y0.min(p[1]);
+                y1 = y1.max(p[1]);
+            }
+        }
+        if !x0.is_finite() {
+            (x0, y0, x1, y1) = (0.0, 0.0, 1.0, 1.0);
+        }
+        let scale = PLOT / (x1 - x0).max(y1 - y0).max(f64::MIN_POSITIVE);
+        let (pw, ph) = ((x1 - x0) * scale, (y1 - y0) * scale);
+        Frame {
+            x0,
+            y0,
+            scale,
+            pw,
+            ph,
+            width: MARGIN + pw.max(200.0) + 110.0,
+            height: TOP + ph.max(220.0) + 40.0,
+        }
+    }
+
+    /// A world point on the screen.
+    fn screen(&self, p: [f64; 2]) -> [f64; 2] {
+        [
+            MARGIN + (p[0] - self.x0) * self.scale,
+            TOP + (p[1] - self.y0) * self.scale,
+        ]
+    }
+}
+
+/// True when the elements are large enough on screen for dark outlines.
+fn outlined(faces: &[Face], scale: f64) -> bool {
     let area: f64 = faces
         .iter()
         .map(|f| {
@@ -270,79 +368,86 @@ pub fn svg_mesh_with<const D: usize>(mesh: &Mesh<D>, values: &[f64], pic: &MeshP
         * scale;
     // Mean edge of an equilateral triangle with the mean area.
     let mean_edge = (4.0 * area / faces.len().max(1) as f64 / 3f64.sqrt()).sqrt();
-    let outline = mean_edge > OUTLINE_PX;
+    mean_edge > OUTLINE_PX
+}
 
-    let mut s = svg_open(width, height);
-    let _ = writeln!(
-        s,
-        "<text x=\"{margin}\" y=\"26\" font-size=\"16\">{}</text>",
-        esc(&pic.title)
-    );
-    let colour = |f: &Face| match f.level {
+/// The fill of a face: its level's colour, shaded, or grey without a valid value.
+fn colour(f: &Face) -> String {
+    match f.level {
         Some(l) => {
             let c = colormap((l as f64 + 0.5) / LEVELS as f64);
             hex(c.map(|x| (x as f64 * f.shade).round() as u8))
         }
         None => "#bbbbbb".into(),
-    };
-    let mut path = String::new();
-    let tri = |path: &mut String, f: &Face| {
-        for (k, p) in f.pts.iter().enumerate() {
-            let q = sx(*p);
-            path.push(if k == 0 { 'M' } else { 'L' });
-            px(path, q[0]);
-            path.push(' ');
-            px(path, q[1]);
-        }
-        path.push('Z');
-    };
-    if D == 2 {
-        // One path per colour level; a thin stroke of the fill colour hides the seams that
-        // anti-aliasing leaves between small neighbours.
-        let mut by_level: Vec<Vec<usize>> = vec![Vec::new(); LEVELS + 1];
-        for (i, f) in faces.iter().enumerate() {
-            by_level[f.level.unwrap_or(LEVELS)].push(i);
-        }
-        if outline {
-            let _ = writeln!(
-                s,
-                "<g stroke=\"#333\" stroke-width=\"0.5\" stroke-linejoin=\"round\">"
-            );
-        } else {
-            let _ = writeln!(s, "<g stroke-width=\"0.3\" stroke-linejoin=\"round\">");
-        }
-        for members in by_level.iter().filter(|m| !m.is_empty()) {
-            path.clear();
-            for &i in members {
-                tri(&mut path, &faces[i]);
-            }
-            let c = colour(&faces[members[0]]);
-            if outline {
-                let _ = writeln!(s, "<path fill=\"{c}\" d=\"{path}\"/>");
-            } else {
-                let _ = writeln!(s, "<path fill=\"{c}\" stroke=\"{c}\" d=\"{path}\"/>");
-            }
-        }
-    } else {
-        let stroke = if outline { "#222" } else { "none" };
+    }
+}
+
+/// Appends the closed outline of a face to a path's data.
+fn push_face(path: &mut String, f: &Face, frame: &Frame) {
+    for (k, p) in f.pts.iter().enumerate() {
+        let q = frame.screen(*p);
+        path.push(if k == 0 { 'M' } else { 'L' });
+        px(path, q[0]);
+        path.push(' ');
+        px(path, q[1]);
+    }
+    path.push('Z');
+}
+
+/// The 2D faces, one path per colour level, in an open `<g>`.
+fn draw_by_level(s: &mut String, faces: &[Face], frame: &Frame, outline: bool) {
+    // One path per colour level; a thin stroke of the fill colour hides the seams that
+    // anti-aliasing leaves between small neighbours.
+    let mut by_level: Vec<Vec<usize>> = vec![Vec::new(); LEVELS + 1];
+    for (i, f) in faces.iter().enumerate() {
+        by_level[f.level.unwrap_or(LEVELS)].push(i);
+    }
+    if outline {
         let _ = writeln!(
             s,
-            "<g stroke=\"{stroke}\" stroke-width=\"0.4\" stroke-linejoin=\"round\">"
+            "<g stroke=\"#333\" stroke-width=\"0.5\" stroke-linejoin=\"round\">"
         );
-        for f in &faces {
-            path.clear();
-            tri(&mut path, f);
-            let _ = writeln!(s, "<path fill=\"{}\" d=\"{path}\"/>", colour(f));
+    } else {
+        let _ = writeln!(s, "<g stroke-width=\"0.3\" stroke-linejoin=\"round\">");
+    }
+    let mut path = String::new();
+    for members in by_level.iter().filter(|m| !m.is_empty()) {
+        path.clear();
+        for &i in members {
+            push_face(&mut path, &faces[i], frame);
+        }
+        let c = colour(&faces[members[0]]);
+        if outline {
+            let _ = writeln!(s, "<path fill=\"{c}\" d=\"{path}\"/>");
+        } else {
+            let _ = writeln!(s, "<path fill=\"{c}\" stroke=\"{c}\" d=\"{path}\"/>");
         }
     }
-    let _ = writeln!(s, "</g>");
+}
 
-    // The colour bar, with ticks in the data's own units.
+/// The 3D faces, one path each in the given (far to near) order, in an open `<g>`.
+fn draw_far_to_near(s: &mut String, faces: &[Face], frame: &Frame, outline: bool) {
+    let stroke = if outline { "#222" } else { "none" };
+    let _ = writeln!(
+        s,
+        "<g stroke=\"{stroke}\" stroke-width=\"0.4\" stroke-linejoin=\"round\">"
+    );
+    let mut path = String::new();
+    for f in faces {
+        path.clear();
+        push_face(&mut path, f, frame);
+        let _ = writeln!(s, "<path fill=\"{}\" d=\"{path}\"/>", colour(f));
+    }
+}
+
+/// The colour bar right of the drawing, with ticks in the data's own units.
+fn colour_bar(s: &mut String, frame: &Frame, scale: &Scale, pic: &MeshPicture) {
+    let (lo, hi) = (scale.lo, scale.hi);
     let (bx, by, bw, bh) = (
-        margin + pw.max(200.0) + 24.0,
-        top + 10.0,
+        MARGIN + frame.pw.max(200.0) + 24.0,
+        TOP + 10.0,
         18.0,
-        (ph.max(220.0) - 20.0).min(360.0),
+        (frame.ph.max(220.0) - 20.0).min(360.0),
     );
     let _ = writeln!(
         s,
@@ -385,12 +490,4 @@ pub fn svg_mesh_with<const D: usize>(mesh: &Mesh<D>, values: &[f64], pic: &MeshP
             tick_label(v)
         );
     }
-    let _ = writeln!(
-        s,
-        "<text x=\"{margin}\" y=\"{:.1}\">{}</text>",
-        height - 14.0,
-        esc(&pic.caption)
-    );
-    s.push_str("</svg>\n");
-    s
 }
