@@ -1,0 +1,614 @@
+//! A polygon with holes and a marker on every boundary edge: built from its loops, validated
+//! with exact predicates (no zero-length edge, no repeated vertex, no crossing, holes inside the
+//! outer loop and outside one another), with banded inside tests and boundary projection.
+
+use super::polygon::{bbox, closest_on_segment, dist2, point_in_loop, signed_area};
+use super::predicates::{orient2d, segments_intersect};
+use crate::{Error, Result};
+
+/// A boundary segment of a 2D domain.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Segment {
+    /// Start point.
+    pub a: [f64; 2],
+    /// End point.
+    pub b: [f64; 2],
+    /// The marker carried to the mesh's boundary edges.
+    pub marker: i32,
+    /// Indices of the start and end vertices in `Domain2::vertices`.
+    pub ends: [usize; 2],
+    /// True when the domain lies to the left of a -> b.
+    pub inside_left: bool,
+}
+
+impl Segment {
+    /// The point at parameter `u` in [0, 1], on the segment or, where rounding puts it off the
+    /// line, a few ulps to the domain's side of it, never outside: three consecutive boundary
+    /// points then never enclose a sliver triangle inside the domain.
+    pub fn point_at(&self, u: f64) -> [f64; 2] {
+        let (a, b) = (self.a, self.b);
+        let mut p = [a[0] + u * (b[0] - a[0]), a[1] + u * (b[1] - a[1])];
+        let t = [b[0] - a[0], b[1] - a[1]];
+        let n = if self.inside_left {
+            [-t[1], t[0]]
+        } else {
+            [t[1], -t[0]]
+        };
+        for _ in 0..16 {
+            let o = orient2d(a, b, p);
+            if o == 0.0 || (o > 0.0) == self.inside_left {
+                break;
+            }
+            let step = |x: f64, d: f64| {
+                if d > 0.0 {
+                    x.next_up()
+                } else if d < 0.0 {
+                    x.next_down()
+                } else {
+                    x
+                }
+            };
+            p = [step(p[0], n[0]), step(p[1], n[1])];
+        }
+        p
+    }
+}
+
+/// A polygon with holes: loop 0 is the outer boundary, the others are holes. Loops may have
+/// either orientation; the inside is what the outer loop encloses and no hole does.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Domain2 {
+    /// The loops' vertices, loop after loop.
+    pub vertices: Vec<[f64; 2]>,
+    /// Where each loop starts in `vertices` (and, last, `vertices.len()`).
+    pub loop_starts: Vec<usize>,
+    /// The boundary segments: edge i of a loop joins its vertex i to vertex i + 1.
+    pub segments: Vec<Segment>,
+    /// Horizontal bands of segment indices, for inside tests that do not scan every segment.
+    bands: Bands,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+struct Bands {
+    y0: f64,
+    dy: f64,
+    lists: Vec<Vec<u32>>,
+}
+
+impl Domain2 {
+    /// Builds and validates a domain from loops (outer first) and the marker of each edge.
+    /// `names` name the loops in error messages (e.g. `geometry.outer`, `geometry.holes[0]`).
+    pub fn from_named_loops(
+        loops: Vec<Vec<[f64; 2]>>,
+        markers: Vec<Vec<i32>>,
+        names: &[String],
+    ) -> Result<Self> {
+        let name = |k: usize| names.get(k).cloned().unwrap_or_else(|| format!("loop {k}"));
+        if loops.is_empty() {
+            return Err(Error::input("geometry: no outer loop"));
+        }
+        for (k, lp) in loops.iter().enumerate() {
+            if lp.len() < 3 {
+                return Err(Error::input(format!(
+                    "{}: {} vertices; a loop needs at least 3",
+                    name(k),
+                    lp.len()
+                )));
+            }
+            if let Some(i) = lp
+                .iter()
+                .position(|p| !p[0].is_finite() || !p[1].is_finite())
+            {
+                return Err(Error::input(format!(
+                    "{}: vertex {i} has a non-finite coordinate",
+                    name(k)
+                )));
+            }
+            if markers[k].len() != lp.len() {
+                return Err(Error::input(format!(
+                    "{}: {} markers for {} edges",
+                    name(k),
+                    markers[k].len(),
+                    lp.len()
+                )));
+            }
+        }
+        let mut vertices = Vec::new();
+        let mut loop_starts = vec![0];
+        let mut segments = Vec::new();
+        for (k, (lp, mk)) in loops.iter().zip(&markers).enumerate() {
+            let s = vertices.len();
+            let n = lp.len();
+            vertices.extend_from_slice(lp);
+            // the inside is left of a counter-clockwise outer loop and of a clockwise hole
+            let inside_left = (signed_area(lp) > 0.0) == (k == 0);
+            for i in 0..n {
+                segments.push(Segment {
+                    a: lp[i],
+                    b: lp[(i + 1) % n],
+                    marker: mk[i],
+                    ends: [s + i, s + (i + 1) % n],
+                    inside_left,
+                });
+            }
+            loop_starts.push(vertices.len());
+        }
+        let bands = Bands::new(&segments);
+        let d = Domain2 {
+            vertices,
+            loop_starts,
+            segments,
+            bands,
+        };
+        d.validate(&name)?;
+        Ok(d)
+    }
+
+    /// [`Domain2::from_named_loops`] with loops named `loop 0`, `loop 1`, ...
+    pub fn from_loops(loops: Vec<Vec<[f64; 2]>>, markers: Vec<Vec<i32>>) -> Result<Self> {
+        Self::from_named_loops(loops, markers, &[])
+    }
+
+    /// The number of loops.
+    pub fn n_loops(&self) -> usize {
+        self.loop_starts.len() - 1
+    }
+
+    /// The vertices of loop `k`.
+    pub fn loop_vertices(&self, k: usize) -> &[[f64; 2]] {
+        &self.vertices[self.loop_starts[k]..self.loop_starts[k + 1]]
+    }
+
+    /// Which loop vertex `v` belongs to.
+    pub fn loop_of_vertex(&self, v: usize) -> usize {
+        self.loop_starts.partition_point(|&s| s <= v) - 1
+    }
+
+    /// Area: the outer loop's less the holes'.
+    pub fn area(&self) -> f64 {
+        let a = |k: usize| signed_area(self.loop_vertices(k)).abs();
+        a(0) - (1..self.n_loops()).map(a).sum::<f64>()
+    }
+
+    /// Axis-aligned bounding box (min, max).
+    pub fn bounding_box(&self) -> ([f64; 2], [f64; 2]) {
+        bbox(self.loop_vertices(0))
+    }
+
+    /// The interior angle at vertex `v` in radians (measured inside the domain).
+    pub fn interior_angle(&self, v: usize) -> f64 {
+        let k = self.loop_of_vertex(v);
+        let (s, e) = (self.loop_starts[k], self.loop_starts[k + 1]);
+        let n = e - s;
+        let i = v - s;
+        let prev = self.vertices[s + (i + n - 1) % n];
+        let next = self.vertices[s + (i + 1) % n];
+        let p = self.vertices[v];
+        let a1 = (prev[1] - p[1]).atan2(prev[0] - p[0]);
+        let a2 = (next[1] - p[1]).atan2(next[0] - p[0]);
+        let mut ang = a1 - a2; // counter-clockwise sweep from next to prev
+        while ang < 0.0 {
+            ang += 2.0 * std::f64::consts::PI;
+        }
+        // The sweep from next to prev is inside for a counter-clockwise outer loop and for a
+        // clockwise hole; flip it otherwise.
+        let ccw = signed_area(self.loop_vertices(k)) > 0.0;
+        if ccw == (k == 0) {
+            ang
+        } else {
+            2.0 * std::f64::consts::PI - ang
+        }
+    }
+
+    /// True when `p` lies strictly inside the domain (even-odd rule over all loops; points on
+    /// the boundary may go either way).
+    pub fn contains(&self, p: [f64; 2]) -> bool {
+        let mut inside = false;
+        for &s in self.bands.list(p[1]) {
+            let s = &self.segments[s as usize];
+            let (a, b) = (s.a, s.b);
+            if (a[1] > p[1]) != (b[1] > p[1]) {
+                // the crossing is to the right of p when p is left of the upward edge
+                let o = orient2d(a, b, p);
+                if (b[1] > a[1]) == (o > 0.0) {
+                    inside = !inside;
+                }
+            }
+        }
+        inside
+    }
+
+    /// The closest boundary point to `p`, with the index of its segment.
+    ///
+    /// The bands within a strip around `p` are searched, the strip doubling until it holds the
+    /// best distance found (a segment nearer than r meets the strip of half-width r); ties go
+    /// to the lowest segment index.
+    pub fn closest_boundary_point(&self, p: [f64; 2]) -> ([f64; 2], usize) {
+        let last = self.bands.lists.len() - 1;
+        let mut r = self.bands.dy;
+        loop {
+            let b0 = self.bands.index(p[1] - r);
+            let b1 = self.bands.index(p[1] + r);
+            let mut best = (f64::INFINITY, p, usize::MAX);
+            for band in &self.bands.lists[b0..=b1] {
+                for &k in band {
+                    let k = k as usize;
+                    let s = &self.segments[k];
+                    let q = closest_on_segment(s.a, s.b, p);
+                    let d = dist2(p, q);
+                    if d < best.0 || (d == best.0 && k < best.2) {
+                        best = (d, q, k);
+                    }
+                }
+            }
+            if best.0.sqrt() <= r || (b0 == 0 && b1 == last) {
+                return (best.1, best.2.min(self.segments.len() - 1));
+            }
+            r *= 2.0;
+        }
+    }
+
+    /// The distance from `p` to the nearest boundary segment, or `limit` when that is farther;
+    /// only the segments of the bands within `limit` are looked at.
+    pub fn boundary_distance(&self, p: [f64; 2], limit: f64) -> f64 {
+        let mut best2 = limit * limit;
+        let b0 = self.bands.index(p[1] - limit);
+        let b1 = self.bands.index(p[1] + limit);
+        for band in &self.bands.lists[b0..=b1] {
+            for &s in band {
+                let s = &self.segments[s as usize];
+                best2 = best2.min(dist2(p, closest_on_segment(s.a, s.b, p)));
+            }
+        }
+        best2.sqrt()
+    }
+
+    /// The segments before and after segment `k` in its loop (they share its ends).
+    pub fn adjacent_segments(&self, k: usize) -> [usize; 2] {
+        let l = self.loop_of_vertex(k);
+        let (s, e) = (self.loop_starts[l], self.loop_starts[l + 1]);
+        let n = e - s;
+        [s + (k - s + n - 1) % n, s + (k - s + 1) % n]
+    }
+
+    /// [`Domain2::boundary_distance`] leaving out the segments `skip`.
+    pub fn boundary_distance_except(&self, p: [f64; 2], limit: f64, skip: &[usize]) -> f64 {
+        let mut best2 = limit * limit;
+        let b0 = self.bands.index(p[1] - limit);
+        let b1 = self.bands.index(p[1] + limit);
+        for band in &self.bands.lists[b0..=b1] {
+            for &s in band {
+                if skip.contains(&(s as usize)) {
+                    continue;
+                }
+                let s = &self.segments[s as usize];
+                best2 = best2.min(dist2(p, closest_on_segment(s.a, s.b, p)));
+            }
+        }
+        best2.sqrt()
+    }
+
+    /// Checks the loops in the order a user would fix them: zero-length edges, repeated
+    /// vertices, crossings, then the holes' places.
+    fn validate(&self, name: &dyn Fn(usize) -> String) -> Result<()> {
+        let loop_of_seg: Vec<usize> = (0..self.segments.len())
+            .map(|s| self.loop_of_vertex(self.segments[s].ends[0]))
+            .collect();
+        self.check_edge_lengths(name, &loop_of_seg)?;
+        self.check_distinct_vertices(name)?;
+        if let Some((i, j)) = self.first_crossing() {
+            return Err(self.crossing_error(name, &loop_of_seg, i, j));
+        }
+        self.check_holes_placed(name)
+    }
+
+    /// No edge of zero length.
+    fn check_edge_lengths(
+        &self,
+        name: &dyn Fn(usize) -> String,
+        loop_of_seg: &[usize],
+    ) -> Result<()> {
+        for (s, seg) in self.segments.iter().enumerate() {
+            if seg.a == seg.b {
+                let k = loop_of_seg[s];
+                let i = s - self.loop_starts[k];
+                let n = self.loop_vertices(k).len();
+                return Err(Error::input(format!(
+                    "{}: edge {i} (vertex {i} -> {}) has zero length at {}",
+                    name(k),
+                    (i + 1) % n,
+                    fmt_pt(seg.a)
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    /// No two vertices at the same point, in one loop or across loops.
+    fn check_distinct_vertices(&self, name: &dyn Fn(usize) -> String) -> Result<()> {
+        let mut order: Vec<usize> = (0..self.vertices.len()).collect();
+        order.sort_by(|&i, &j| {
+            self.vertices[i]
+                .partial_cmp(&self.vertices[j])
+                .unwrap()
+                .then(i.cmp(&j))
+        });
+        for w in order.windows(2) {
+            if self.vertices[w[0]] == self.vertices[w[1]] {
+                let (ka, kb) = (self.loop_of_vertex(w[0]), self.loop_of_vertex(w[1]));
+                let (ia, ib) = (w[0] - self.loop_starts[ka], w[1] - self.loop_starts[kb]);
+                let what = if ka == kb {
+                    format!("{}: vertices {ia} and {ib} coincide", name(ka))
+                } else {
+                    format!(
+                        "{} vertex {ia} and {} vertex {ib} coincide",
+                        name(ka),
+                        name(kb)
+                    )
+                };
+                return Err(Error::input(format!(
+                    "{what} at {}",
+                    fmt_pt(self.vertices[w[0]])
+                )));
+            }
+        }
+        Ok(())
+    }
+
+    /// The lowest pair (i, j), i < j, of segments that cross or fold back on each other.
+    fn first_crossing(&self) -> Option<(usize, usize)> {
+        // a sweep over x-sorted segment boxes keeps this near-linear for tidy input
+        let n = self.segments.len();
+        let lo = |s: &Segment| s.a[0].min(s.b[0]);
+        let hi = |s: &Segment| s.a[0].max(s.b[0]);
+        let mut by_x: Vec<usize> = (0..n).collect();
+        by_x.sort_by(|&i, &j| {
+            lo(&self.segments[i])
+                .partial_cmp(&lo(&self.segments[j]))
+                .unwrap()
+                .then(i.cmp(&j))
+        });
+        let mut found: Option<(usize, usize)> = None;
+        for (pos, &i) in by_x.iter().enumerate() {
+            let si = &self.segments[i];
+            for &j in &by_x[pos + 1..] {
+                let sj = &self.segments[j];
+                if lo(sj) > hi(si) {
+                    break;
+                }
+                if si.a[1].max(si.b[1]) < sj.a[1].min(sj.b[1])
+                    || sj.a[1].max(sj.b[1]) < si.a[1].min(si.b[1])
+                {
+                    continue;
+                }
+                if meet_badly(si, sj) {
+                    let (i, j) = (i.min(j), i.max(j));
+                    if found.is_none_or(|f| (i, j) < f) {
+                        found = Some((i, j));
+                    }
+                }
+            }
+        }
+        found
+    }
+
+    /// The error for segments `i` < `j` that cross: within one loop or between two.
+    fn crossing_error(
+        &self,
+        name: &dyn Fn(usize) -> String,
+        loop_of_seg: &[usize],
+        i: usize,
+        j: usize,
+    ) -> Error {
+        let local = |s: usize| s - self.loop_starts[loop_of_seg[s]];
+        let (ki, kj) = (loop_of_seg[i], loop_of_seg[j]);
+        let near = fmt_pt(self.segments[j].a);
+        Error::input(if ki == kj {
+            format!(
+                "{}: self-intersecting: edge {} crosses edge {} (near {near})",
+                name(ki),
+                local(i),
+                local(j)
+            )
+        } else {
+            format!(
+                "{} edge {} crosses {} edge {} (near {near})",
+                name(kj),
+                local(j),
+                name(ki),
+                local(i)
+            )
+        })
+    }
+
+    /// Every hole inside the outer loop and outside the other holes. With no crossings, each
+    /// hole is wholly inside or outside every other loop, so one vertex tells.
+    fn check_holes_placed(&self, name: &dyn Fn(usize) -> String) -> Result<()> {
+        let nl = self.n_loops();
+        let inside_loop = |p: [f64; 2], k: usize| point_in_loop(p, self.loop_vertices(k));
+        for h in 1..nl {
+            let p = self.loop_vertices(h)[0];
+            if !inside_loop(p, 0) {
+                return Err(Error::input(format!(
+                    "{} lies outside {}",
+                    name(h),
+                    name(0)
+                )));
+            }
+            for g in 1..nl {
+                if g != h && inside_loop(p, g) {
+                    return Err(Error::input(format!("{} lies inside {}", name(h), name(g))));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// True when two boundary segments whose boxes overlap cross, or, when they share a vertex,
+/// one folds back along the other.
+fn meet_badly(si: &Segment, sj: &Segment) -> bool {
+    let shared = si.ends.iter().any(|v| sj.ends.contains(v));
+    if shared {
+        // adjacent edges meet only at their shared vertex unless one folds back
+        let (p, q, r) = if si.ends[1] == sj.ends[0] {
+            (si.a, si.b, sj.b)
+        } else if sj.ends[1] == si.ends[0] {
+            (sj.a, sj.b, si.b)
+        } else {
+            (si.a, si.b, sj.a) // a two-edge loop cannot occur (loops have >= 3)
+        };
+        orient2d(p, q, r) == 0.0
+            && (q[0] - p[0]) * (r[0] - q[0]) + (q[1] - p[1]) * (r[1] - q[1]) < 0.0
+    } else {
+        segments_intersect(si.a, si.b, sj.a, sj.b)
+    }
+}
+
+/// A point as the messages print it.
+fn fmt_pt(p: [f64; 2]) -> String {
+    format!("({}, {})", p[0], p[1])
+}
+
+impl Bands {
+    fn new(segments: &[Segment]) -> Bands {
+        let (mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY);
+        for s in segments {
+            y0 = y0.min(s.a[1]).min(s.b[1]);
+            y1 = y1.max(s.a[1]).max(s.b[1]);
+        }
+        let nb = ((segments.len() as f64).sqrt().ceil() as usize).clamp(1, 4096);
+        let dy = ((y1 - y0) / nb as f64).max(f64::MIN_POSITIVE);
+        let mut lists = vec![Vec::new(); nb];
+        for (k, s) in segments.iter().enumerate() {
+            if !(s.a[1].is_finite() && s.b[1].is_finite()) {
+                continue;
+            }
+            let b0 = (((s.a[1].min(s.b[1]) - y0) / dy) as usize).min(nb - 1);
+            let b1 = (((s.a[1].max(s.b[1]) - y0) / dy) as usize).min(nb - 1);
+            for l in &mut lists[b0..=b1] {
+                l.push(k as u32);
+            }
+        }
+        Bands { y0, dy, lists }
+    }
+
+    fn index(&self, y: f64) -> usize {
+        let b = (y - self.y0) / self.dy;
+        if b > 0.0 {
+            (b as usize).min(self.lists.len() - 1)
+        } else {
+            0
+        }
+    }
+
+    fn list(&self, y: f64) -> &[u32] {
+        let b = (y - self.y0) / self.dy;
+        if !(b >= 0.0) || b as usize > self.lists.len() {
+            return &[];
+        }
+        &self.lists[(b as usize).min(self.lists.len() - 1)]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sq() -> Vec<[f64; 2]> {
+        vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]
+    }
+
+    fn names() -> Vec<String> {
+        vec![
+            "geometry.outer".into(),
+            "geometry.holes[0]".into(),
+            "geometry.holes[1]".into(),
+        ]
+    }
+
+    fn err(loops: Vec<Vec<[f64; 2]>>) -> String {
+        let markers = loops.iter().map(|l| vec![1; l.len()]).collect();
+        Domain2::from_named_loops(loops, markers, &names())
+            .unwrap_err()
+            .to_string()
+    }
+
+    #[test]
+    fn lshape_area_inside_angles() {
+        let l = vec![
+            [0.0, 0.0],
+            [1.0, 0.0],
+            [1.0, 0.5],
+            [0.5, 0.5],
+            [0.5, 1.0],
+            [0.0, 1.0],
+        ];
+        let d = Domain2::from_loops(vec![l], vec![vec![1, 2, 3, 4, 5, 6]]).unwrap();
+        assert!((d.area() - 0.75).abs() < 1e-15);
+        assert!(d.contains([0.25, 0.75]) && !d.contains([0.75, 0.75]) && !d.contains([2.0, 0.1]));
+        assert!((d.interior_angle(3) - 1.5 * std::f64::consts::PI).abs() < 1e-12);
+        assert!((d.interior_angle(0) - 0.5 * std::f64::consts::PI).abs() < 1e-12);
+    }
+
+    #[test]
+    fn holes_of_either_orientation() {
+        let hole = vec![[0.4, 0.4], [0.4, 0.6], [0.6, 0.6], [0.6, 0.4]];
+        let d = Domain2::from_loops(vec![sq(), hole], vec![vec![1; 4], vec![0; 4]]).unwrap();
+        assert!((d.area() - 0.96).abs() < 1e-12);
+        assert!(!d.contains([0.5, 0.5]) && d.contains([0.2, 0.5]));
+        assert!((d.interior_angle(5) - 1.5 * std::f64::consts::PI).abs() < 1e-12);
+    }
+
+    #[test]
+    fn bad_loops_are_named() {
+        assert_eq!(
+            err(vec![vec![[0.0, 0.0], [1.0, 0.0]]]),
+            "geometry.outer: 2 vertices; a loop needs at least 3"
+        );
+        assert_eq!(
+            err(vec![vec![[0.0, 0.0], [f64::NAN, 0.0], [1.0, 1.0]]]),
+            "geometry.outer: vertex 1 has a non-finite coordinate"
+        );
+        assert_eq!(
+            err(vec![vec![[0.0, 0.0], [1.0, 0.0], [1.0, 0.0], [0.0, 1.0]]]),
+            "geometry.outer: edge 1 (vertex 1 -> 2) has zero length at (1, 0)"
+        );
+        assert_eq!(
+            err(vec![vec![
+                [0.0, 0.0],
+                [1.0, 0.0],
+                [0.5, 0.5],
+                [1.0, 1.0],
+                [0.0, 1.0],
+                [0.5, 0.5]
+            ]]),
+            "geometry.outer: vertices 2 and 5 coincide at (0.5, 0.5)"
+        );
+        assert_eq!(
+            err(vec![vec![[0.0, 0.0], [1.0, 1.0], [1.0, 0.0], [0.0, 1.0]]]),
+            "geometry.outer: self-intersecting: edge 0 crosses edge 2 (near (1, 0))"
+        );
+        let crossing = vec![[0.5, 0.5], [1.5, 0.5], [1.5, 0.7]];
+        assert_eq!(
+            err(vec![sq(), crossing]),
+            "geometry.holes[0] edge 0 crosses geometry.outer edge 1 (near (0.5, 0.5))"
+        );
+        let outside = vec![[2.0, 2.0], [3.0, 2.0], [3.0, 3.0]];
+        assert_eq!(
+            err(vec![sq(), outside]),
+            "geometry.holes[0] lies outside geometry.outer"
+        );
+        let big = vec![[0.2, 0.2], [0.8, 0.2], [0.8, 0.8], [0.2, 0.8]];
+        let small = vec![[0.4, 0.4], [0.6, 0.4], [0.6, 0.6]];
+        assert_eq!(
+            err(vec![sq(), big, small]),
+            "geometry.holes[1] lies inside geometry.holes[0]"
+        );
+        let a = vec![[0.1, 0.1], [0.5, 0.1], [0.5, 0.5]];
+        let b = vec![[0.3, 0.05], [0.6, 0.3], [0.3, 0.3]];
+        assert!(err(vec![sq(), a, b]).contains("crosses"));
+        // a loop that folds back on itself along a line
+        assert!(err(vec![vec![[0.0, 0.0], [2.0, 0.0], [1.0, 0.0]]]).contains("self-intersecting"));
+    }
+}
