@@ -11,6 +11,7 @@ pub mod triangle;
 mod vtk_binary;
 pub mod vtu;
 
+use std::collections::HashMap;
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -291,6 +292,35 @@ struct RawMesh {
 impl RawMesh {
     fn into_mesh<const D: usize>(self, path: &Path) -> Result<(Mesh<D>, MeshData)> {
         let name = path.display();
+        self.check_dimension::<D>(&name)?;
+        let mut mesh = Mesh::<D> {
+            nodes: self
+                .points
+                .iter()
+                .map(|p| std::array::from_fn(|k| p[k]))
+                .collect(),
+            ..Mesh::default()
+        };
+        let (domain_rows, id_to_element) = self.fill_cells(&mut mesh, &name)?;
+        let ne = mesh.element_tags.len();
+        let cell_data = self
+            .cell_data
+            .into_iter()
+            .enumerate()
+            .map(|(k, a)| {
+                let ids = self.cell_data_ids.as_ref().map(|ids| &ids[k][..]);
+                on_elements(a, ne, ids, &domain_rows, &id_to_element)
+            })
+            .collect();
+        let data = MeshData {
+            point_data: self.point_data,
+            cell_data,
+        };
+        Ok((mesh, data))
+    }
+
+    /// A 2D mesh has no tetrahedra and lies in the plane z = 0; a 3D mesh has tetrahedra.
+    fn check_dimension<const D: usize>(&self, name: &dyn std::fmt::Display) -> Result<()> {
         if D == 2 {
             if self.cells.iter().any(|c| c.nodes_per == 4) {
                 return Err(Error::input(format!(
@@ -314,18 +344,20 @@ impl RawMesh {
                 "{name}: the file holds no tetrahedra where a 3D mesh was expected"
             )));
         }
+        Ok(())
+    }
+
+    /// Puts the cells of D + 1 nodes into `mesh` as elements and those of D nodes as boundary
+    /// faces; returns which rows of all cells are elements, and the element of each file id,
+    /// for cell data given per cell or by id.
+    fn fill_cells<const D: usize>(
+        &self,
+        mesh: &mut Mesh<D>,
+        name: &dyn std::fmt::Display,
+    ) -> Result<(Vec<usize>, HashMap<u64, usize>)> {
         let n = self.points.len();
-        let mut mesh = Mesh::<D> {
-            nodes: self
-                .points
-                .iter()
-                .map(|p| std::array::from_fn(|k| p[k]))
-                .collect(),
-            ..Mesh::default()
-        };
-        // Which rows of all cells are domain elements, for cell data given per cell.
         let mut domain_rows = Vec::new();
-        let mut id_to_element = std::collections::HashMap::new();
+        let mut id_to_element = HashMap::new();
         let mut row = 0usize;
         for block in &self.cells {
             if let Some(&v) = block.conn.iter().find(|&&v| v as usize >= n) {
@@ -351,38 +383,41 @@ impl RawMesh {
             }
             row += count;
         }
-        let ne = mesh.element_tags.len();
-        let mut cell_data = Vec::new();
-        for (k, a) in self.cell_data.into_iter().enumerate() {
-            let c = a.components;
-            let mut values = vec![f64::NAN; ne * c];
-            match &self.cell_data_ids {
-                Some(ids) => {
-                    for (i, id) in ids[k].iter().enumerate() {
-                        if let Some(&e) = id_to_element.get(id) {
-                            values[e * c..(e + 1) * c].copy_from_slice(a.item(i));
-                        }
-                    }
-                }
-                None => {
-                    for (e, &r) in domain_rows.iter().enumerate() {
-                        if r < a.len() {
-                            values[e * c..(e + 1) * c].copy_from_slice(a.item(r));
-                        }
-                    }
+        Ok((domain_rows, id_to_element))
+    }
+}
+
+/// A cell-data array moved onto the `ne` elements (NaN where an element has no value): by the
+/// file ids `ids` of its items when given, else by the rows of the elements among all cells.
+fn on_elements(
+    a: DataArray,
+    ne: usize,
+    ids: Option<&[u64]>,
+    domain_rows: &[usize],
+    id_to_element: &HashMap<u64, usize>,
+) -> DataArray {
+    let c = a.components;
+    let mut values = vec![f64::NAN; ne * c];
+    match ids {
+        Some(ids) => {
+            for (i, id) in ids.iter().enumerate() {
+                if let Some(&e) = id_to_element.get(id) {
+                    values[e * c..(e + 1) * c].copy_from_slice(a.item(i));
                 }
             }
-            cell_data.push(DataArray {
-                name: a.name,
-                components: c,
-                values,
-            });
         }
-        let data = MeshData {
-            point_data: self.point_data,
-            cell_data,
-        };
-        Ok((mesh, data))
+        None => {
+            for (e, &r) in domain_rows.iter().enumerate() {
+                if r < a.len() {
+                    values[e * c..(e + 1) * c].copy_from_slice(a.item(r));
+                }
+            }
+        }
+    }
+    DataArray {
+        name: a.name,
+        components: c,
+        values,
     }
 }
 

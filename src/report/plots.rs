@@ -279,66 +279,77 @@ pub fn svg_convergence(
         H - TOP - BOTTOM
     );
     let mut k_legend = 0;
-    if let (Some(m), Some(&(px0, py0))) = (
+    if let (Some(m), Some(&first)) = (
         reference_slope,
         series
             .first()
             .and_then(|(_, p)| p.iter().find(|(x, y)| *x > 0.0 && *y > 0.0)),
     ) {
-        let (xa, xb) = (10f64.powf(axes.x.0), 10f64.powf(axes.x.1));
-        let y = |x: f64| py0 * (x / px0).powf(m);
-        let _ = writeln!(
-            s,
-            "<line x1=\"{:.1}\" y1=\"{:.1}\" x2=\"{:.1}\" y2=\"{:.1}\" stroke=\"#555\" stroke-dasharray=\"6 4\" clip-path=\"url(#frame)\"/>",
-            axes.sx(xa),
-            axes.sy(y(xa)),
-            axes.sx(xb),
-            axes.sy(y(xb))
-        );
-        // The label sits above the line, two thirds along, clear of the first points.
-        let xl = 10f64.powf(axes.x.0 + 0.7 * (axes.x.1 - axes.x.0));
-        let (lx, ly) = (axes.sx(xl), axes.sy(y(xl)) - 10.0);
-        let ly = ly.clamp(TOP + 14.0, H - BOTTOM - 6.0);
-        let _ = writeln!(
-            s,
-            "<text x=\"{lx:.1}\" y=\"{ly:.1}\" text-anchor=\"start\" fill=\"#555\" font-size=\"12\">slope {}</text>",
-            slope_label(m)
-        );
-        let _ = writeln!(
-            s,
-            "<line x1=\"{0}\" y1=\"{1}\" x2=\"{2:.1}\" y2=\"{1}\" stroke=\"#555\" stroke-dasharray=\"6 4\"/>\
-             <text x=\"{3:.1}\" y=\"{4:.1}\" font-size=\"12\">slope {5}</text>",
-            W - RIGHT + 16.0,
-            TOP + 14.0,
-            W - RIGHT + 38.0,
-            W - RIGHT + 44.0,
-            TOP + 18.0,
-            slope_label(m)
-        );
+        reference_line(&mut s, &axes, m, first);
         k_legend = 1;
     }
     for (k, (name, p)) in series.iter().enumerate() {
         let colour = PALETTE[k % PALETTE.len()];
-        let p: Vec<&(f64, f64)> = p.iter().filter(|(x, y)| *x > 0.0 && *y > 0.0).collect();
-        let mut line = String::new();
-        for (x, y) in &p {
-            let _ = write!(line, "{:.1},{:.1} ", axes.sx(*x), axes.sy(*y));
-        }
-        let _ = writeln!(
-            s,
-            "<polyline points=\"{}\" fill=\"none\" stroke=\"{colour}\" stroke-width=\"2\"/>",
-            line.trim_end()
-        );
-        for (x, y) in &p {
-            let _ = writeln!(
-                s,
-                "<circle cx=\"{:.1}\" cy=\"{:.1}\" r=\"3.5\" fill=\"{colour}\"/>",
-                axes.sx(*x),
-                axes.sy(*y)
-            );
-        }
+        draw_series(&mut s, &axes, colour, p);
         legend(&mut s, k + k_legend, colour, name);
     }
     s.push_str("</svg>\n");
     s
+}
+
+/// The dashed line of slope `m` through `(px0, py0)` across the frame, labelled beside it and
+/// in the legend's first row.
+fn reference_line(s: &mut String, axes: &Axes, m: f64, (px0, py0): (f64, f64)) {
+    let (xa, xb) = (10f64.powf(axes.x.0), 10f64.powf(axes.x.1));
+    let y = |x: f64| py0 * (x / px0).powf(m);
+    let _ = writeln!(
+        s,
+        "<line x1=\"{:.1}\" y1=\"{:.1}\" x2=\"{:.1}\" y2=\"{:.1}\" stroke=\"#555\" stroke-dasharray=\"6 4\" clip-path=\"url(#frame)\"/>",
+        axes.sx(xa),
+        axes.sy(y(xa)),
+        axes.sx(xb),
+        axes.sy(y(xb))
+    );
+    // The label sits above the line, two thirds along, clear of the first points.
+    let xl = 10f64.powf(axes.x.0 + 0.7 * (axes.x.1 - axes.x.0));
+    let (lx, ly) = (axes.sx(xl), axes.sy(y(xl)) - 10.0);
+    let ly = ly.clamp(TOP + 14.0, H - BOTTOM - 6.0);
+    let _ = writeln!(
+        s,
+        "<text x=\"{lx:.1}\" y=\"{ly:.1}\" text-anchor=\"start\" fill=\"#555\" font-size=\"12\">slope {}</text>",
+        slope_label(m)
+    );
+    let _ = writeln!(
+        s,
+        "<line x1=\"{0}\" y1=\"{1}\" x2=\"{2:.1}\" y2=\"{1}\" stroke=\"#555\" stroke-dasharray=\"6 4\"/>\
+         <text x=\"{3:.1}\" y=\"{4:.1}\" font-size=\"12\">slope {5}</text>",
+        W - RIGHT + 16.0,
+        TOP + 14.0,
+        W - RIGHT + 38.0,
+        W - RIGHT + 44.0,
+        TOP + 18.0,
+        slope_label(m)
+    );
+}
+
+/// One series' positive points as a polyline with a dot at each.
+fn draw_series(s: &mut String, axes: &Axes, colour: &str, p: &[(f64, f64)]) {
+    let p: Vec<&(f64, f64)> = p.iter().filter(|(x, y)| *x > 0.0 && *y > 0.0).collect();
+    let mut line = String::new();
+    for (x, y) in &p {
+        let _ = write!(line, "{:.1},{:.1} ", axes.sx(*x), axes.sy(*y));
+    }
+    let _ = writeln!(
+        s,
+        "<polyline points=\"{}\" fill=\"none\" stroke=\"{colour}\" stroke-width=\"2\"/>",
+        line.trim_end()
+    );
+    for (x, y) in &p {
+        let _ = writeln!(
+            s,
+            "<circle cx=\"{:.1}\" cy=\"{:.1}\" r=\"3.5\" fill=\"{colour}\"/>",
+            axes.sx(*x),
+            axes.sy(*y)
+        );
+    }
 }
