@@ -1,5 +1,6 @@
 //! Meshes and tools shared by the io, quality and report tests: structured meshes with boundary
-//! markers, and the referee's Python (required when `CI` is set, skipped otherwise).
+//! markers, sample mesh data, and the referee's Python (required when `CI` is set, skipped
+//! otherwise).
 
 #![allow(dead_code)]
 
@@ -7,7 +8,8 @@ use std::collections::HashMap;
 use std::path::PathBuf;
 use std::process::Command;
 
-use bubblemesh::{Mesh2, Mesh3};
+use bubblemesh::io::{DataArray, MeshData};
+use bubblemesh::{Mesh, Mesh2, Mesh3};
 
 /// A tiny deterministic generator, so that jittered meshes are the same on every run.
 pub struct Lcg(pub u64);
@@ -155,6 +157,27 @@ pub fn grid3(n: usize, l: f64, jitter: f64) -> Mesh3 {
         m.boundary_markers.push(marker);
     }
     m
+}
+
+/// Point data (a `size` scalar, a `displacement` vector) and cell data (an `error` scalar)
+/// for `m`, with values that tell the nodes and elements apart.
+pub fn data_for<const D: usize>(m: &Mesh<D>) -> MeshData {
+    let n = m.nodes.len();
+    let ne = m.n_elements();
+    MeshData {
+        point_data: vec![
+            DataArray::scalar("size", (0..n).map(|i| 0.5 + i as f64 / 7.0).collect()),
+            DataArray::new(
+                "displacement",
+                D,
+                (0..n * D).map(|i| (i as f64).sin()).collect(),
+            ),
+        ],
+        cell_data: vec![DataArray::scalar(
+            "error",
+            (0..ne).map(|e| 1e-3 * (e + 1) as f64).collect(),
+        )],
+    }
 }
 
 /// The referee venv's Python: `$BUBBLEMESH_REFEREE_PYTHON` (set by `.ci/run`), else the
