@@ -251,16 +251,7 @@ impl Domain2 {
     /// The distance from `p` to the nearest boundary segment, or `limit` when that is farther;
     /// only the segments of the bands within `limit` are looked at.
     pub fn boundary_distance(&self, p: [f64; 2], limit: f64) -> f64 {
-        let mut best2 = limit * limit;
-        let b0 = self.bands.index(p[1] - limit);
-        let b1 = self.bands.index(p[1] + limit);
-        for band in &self.bands.lists[b0..=b1] {
-            for &s in band {
-                let s = &self.segments[s as usize];
-                best2 = best2.min(dist2(p, closest_on_segment(s.a, s.b, p)));
-            }
-        }
-        best2.sqrt()
+        self.distance_to_segments(p, limit, |_| true)
     }
 
     /// The segments before and after segment `k` in its loop (they share its ends).
@@ -273,12 +264,19 @@ impl Domain2 {
 
     /// [`Domain2::boundary_distance`] leaving out the segments `skip`.
     pub fn boundary_distance_except(&self, p: [f64; 2], limit: f64, skip: &[usize]) -> f64 {
+        self.distance_to_segments(p, limit, |s| !skip.contains(&s))
+    }
+
+    /// The distance from `p` to the nearest segment that `keep` accepts among those of the
+    /// bands within `limit`, or `limit` when that is farther.
+    #[inline]
+    fn distance_to_segments(&self, p: [f64; 2], limit: f64, keep: impl Fn(usize) -> bool) -> f64 {
         let mut best2 = limit * limit;
         let b0 = self.bands.index(p[1] - limit);
         let b1 = self.bands.index(p[1] + limit);
         for band in &self.bands.lists[b0..=b1] {
             for &s in band {
-                if skip.contains(&(s as usize)) {
+                if !keep(s as usize) {
                     continue;
                 }
                 let s = &self.segments[s as usize];

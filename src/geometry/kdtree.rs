@@ -211,15 +211,19 @@ impl<const D: usize> KdTree<D> {
 mod tests {
     use super::*;
 
-    #[test]
-    fn matches_brute_force() {
-        let mut s = 12345u64;
-        let mut rnd = || {
+    /// A deterministic generator of numbers in [0, 1).
+    fn lcg(mut s: u64) -> impl FnMut() -> f64 {
+        move || {
             s = s
                 .wrapping_mul(6364136223846793005)
                 .wrapping_add(1442695040888963407);
             (s >> 11) as f64 / (1u64 << 53) as f64
-        };
+        }
+    }
+
+    #[test]
+    fn matches_brute_force() {
+        let mut rnd = lcg(12345);
         let pts: Vec<[f64; 2]> = (0..3000).map(|_| [rnd(), rnd()]).collect();
         let t = KdTree::new(&pts);
         for k in 0..50 {
@@ -237,13 +241,7 @@ mod tests {
 
     #[test]
     fn min_weighted_matches_brute_force() {
-        let mut s = 777u64;
-        let mut rnd = || {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (s >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rnd = lcg(777);
         let pts: Vec<[f64; 2]> = (0..2000).map(|_| [rnd(), rnd()]).collect();
         let w: Vec<f64> = (0..2000).map(|_| 0.1 * rnd()).collect();
         let t = KdTree::new(&pts);

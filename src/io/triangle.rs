@@ -220,6 +220,20 @@ pub(super) fn index(l: &Lines<'_>, v: i64, base: usize, n: usize) -> Result<usiz
     Ok(i as usize)
 }
 
+/// A section header '<count> <markers (0 or 1)>', read as `what` and checked against `layout`:
+/// the count and the number of markers on each line after it.
+fn count_header(l: &mut Lines<'_>, what: &str, layout: &str) -> Result<(i64, i64)> {
+    let h: Vec<i64> = {
+        let line = l.expect(what)?;
+        l.numbers(line, 1, true)?
+    };
+    let nmark = h.get(1).copied().unwrap_or(0);
+    if h[0] < 0 || !(0..=1).contains(&nmark) || h.len() > 2 {
+        return Err(l.err(format!("expected '{layout}'")));
+    }
+    Ok((h[0], nmark))
+}
+
 /// Reads a Triangle `.poly` file; when it lists no vertices they come from the `.node` file
 /// beside it. Regional attributes are skipped.
 pub fn read_poly(path: &Path) -> Result<PolyFile> {
@@ -252,15 +266,12 @@ pub fn read_poly(path: &Path) -> Result<PolyFile> {
         vertex_markers: pts.markers,
         ..PolyFile::default()
     };
-    let h: Vec<i64> = {
-        let line = l.expect("the segment header '<segments> <markers>'")?;
-        l.numbers(line, 1, true)?
-    };
-    let nmark = h.get(1).copied().unwrap_or(0);
-    if h[0] < 0 || !(0..=1).contains(&nmark) || h.len() > 2 {
-        return Err(l.err("expected '<segments> <markers (0 or 1)>'"));
-    }
-    for _ in 0..h[0] {
+    let (count, nmark) = count_header(
+        &mut l,
+        "the segment header '<segments> <markers>'",
+        "<segments> <markers (0 or 1)>",
+    )?;
+    for _ in 0..count {
         let line = l.expect("a segment")?;
         let v: Vec<i64> = l.numbers(line, 3 + nmark as usize, false)?;
         out.segments
@@ -341,15 +352,12 @@ pub(super) fn read_triangle_raw(node_path: &Path) -> Result<RawMesh> {
         } else {
             let text = read_text(&bpath)?;
             let mut l = Lines::new(bpath.display().to_string(), &text, true);
-            let h: Vec<i64> = {
-                let line = l.expect("the header '<faces> <markers>'")?;
-                l.numbers(line, 1, true)?
-            };
-            let nmark = h.get(1).copied().unwrap_or(0);
-            if h[0] < 0 || !(0..=1).contains(&nmark) || h.len() > 2 {
-                return Err(l.err("expected '<faces> <markers (0 or 1)>'"));
-            }
-            for _ in 0..h[0] {
+            let (count, nmark) = count_header(
+                &mut l,
+                "the header '<faces> <markers>'",
+                "<faces> <markers (0 or 1)>",
+            )?;
+            for _ in 0..count {
                 let line = l.expect("a face")?;
                 let v: Vec<i64> = l.numbers(line, 4 + nmark as usize, false)?;
                 for &x in &v[1..4] {

@@ -602,26 +602,17 @@ fn block_of(by_size: &mut Vec<RawCells>, k: usize) -> &mut RawCells {
 
 /// The point and cell data whose length fits the declared counts; the others are skipped.
 fn attach_data(raw: &mut RawMesh, arrays: &[(usize, Array)], np: usize, nc: usize) {
+    raw.point_data = fitting(arrays, "PointData", np);
+    raw.cell_data = fitting(arrays, "CellData", nc);
     // Cell data are given per cell in file order; the ids carry that order to the mesh.
-    for (_, a) in arrays.iter().filter(|(_, a)| a.section == "PointData") {
-        if a.values.len() == np * a.components {
-            raw.point_data.push(DataArray::new(
-                a.name.clone(),
-                a.components,
-                a.values.clone(),
-            ));
-        }
-    }
-    let mut ids = Vec::new();
-    for (_, a) in arrays.iter().filter(|(_, a)| a.section == "CellData") {
-        if a.values.len() == nc * a.components {
-            raw.cell_data.push(DataArray::new(
-                a.name.clone(),
-                a.components,
-                a.values.clone(),
-            ));
-            ids.push((0..nc as u64).collect());
-        }
-    }
-    raw.cell_data_ids = Some(ids);
+    raw.cell_data_ids = Some(vec![(0..nc as u64).collect(); raw.cell_data.len()]);
+}
+
+/// The arrays of section `sec` with one tuple for each of `n` items.
+fn fitting(arrays: &[(usize, Array)], sec: &str, n: usize) -> Vec<DataArray> {
+    arrays
+        .iter()
+        .filter(|(_, a)| a.section == sec && a.values.len() == n * a.components)
+        .map(|(_, a)| DataArray::new(a.name.clone(), a.components, a.values.clone()))
+        .collect()
 }
