@@ -1,7 +1,7 @@
-//! The Delaunay triangulation of a point set, by spade, with each point keeping its index. It sits
-//! in geometry as a geometric primitive: `size` locates points and grades sizes on it. The
-//! mesher's constrained kernels (`delaunay`) come later in the chain geometry -> size ->
-//! packing -> delaunay, so `size` cannot use them.
+//! The Delaunay triangulation of a point set, by spade, with each point keeping its index. It
+//! sits in geometry as a geometric primitive: `size` locates points and grades sizes on it, and
+//! the mesher's constrained kernels (`delaunay`), which come later in the chain geometry -> size
+//! -> packing -> delaunay and so cannot serve `size`, build on the same indexed points.
 
 /// A point that keeps its index through spade. Spade's plain bulk loading reorders the
 /// vertices, so each carries its own number; its order-keeping ("stable") loaders re-insert the
