@@ -46,7 +46,7 @@
 //!
 //! A problem file meshed, solved and estimated:
 //! ```
-//! use bubblemesh::{estimate::Recovery, io::problem::Problem};
+//! use bubblemesh::{estimate::Recovery, Problem};
 //! let text = r#"
 //! dimension = 2
 //! [geometry]
@@ -89,7 +89,7 @@ pub mod report;
 pub mod size;
 
 pub use app::demos;
-pub use app::{adapt_problem, mesh_problem, solution_data, solve_problem, Solved};
+pub use app::{adapt_problem, mesh_problem, solution_data, solve_problem, Problem, Solved};
 pub use error::{Error, Result};
 pub use mesh::{Mesh, Mesh2, Mesh3};
 pub use mesher::{mesh_2d, triangulate_bubbles, MeshOutput};

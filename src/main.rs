@@ -1,9 +1,9 @@
 //! The `bubblemesh` command: a thin shell over the library (argument parsing, progress,
 //! exit codes: 0 success, 2 bad input, 1 internal failure).
 
+use bubblemesh::app::problem::Problem;
 use bubblemesh::app::{self, write_meshes};
 use bubblemesh::estimate::Recovery;
-use bubblemesh::io::problem::Problem;
 use bubblemesh::io::{self, AnyMesh, MeshData, MshVersion, WriteOptions};
 use bubblemesh::{demos, Error, Result};
 use clap::{Args, Parser, Subcommand};
@@ -219,7 +219,7 @@ fn run(cli: Cli) -> Result<()> {
         &cli.cmd
     {
         for o in output {
-            io::check_output_path(o)?;
+            app::check_output_path(o)?;
         }
     }
     match cli.cmd {

@@ -13,9 +13,9 @@ use bubblemesh::estimate::{estimate, Recovery};
 #[allow(dead_code)]
 #[path = "support/exact.rs"]
 mod exact;
+use bubblemesh::app::problem::Problem;
 use bubblemesh::fem::{solve, Material, PlaneModel, Problem2};
 use bubblemesh::geometry::Domain2;
-use bubblemesh::io::problem::Problem;
 use bubblemesh::packing::PackingParams;
 use bubblemesh::size::SizeField;
 use exact::{ExactSolution, LShapeMode1};
@@ -23,7 +23,7 @@ use std::f64::consts::PI;
 use std::path::Path;
 use std::sync::Arc;
 
-/// The L of INTERFACE.md, 80 x 80 with the re-entrant corner at (40, 40). The notch edges are
+/// The L of the problem-file docs (docs/problem-files.md), 80 x 80 with the re-entrant corner at (40, 40). The notch edges are
 /// split 0.5 from the corner (same markers, so the problem is unchanged): the packer keeps edge
 /// bubbles 1e-3 of their segment's length from its ends (`admit` in packing/seed2d.rs), which
 /// merges bubbles, and fails the triangulation, once h at a corner falls below about 1e-3 of

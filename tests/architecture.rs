@@ -7,8 +7,7 @@
 use std::path::{Path, PathBuf};
 
 const CHAIN: &[&str] = &[
-    "geometry", "size", "packing", "delaunay", "mesh", "mesher", "fem", "estimate", "adapt",
-    "app",
+    "geometry", "size", "packing", "delaunay", "mesh", "mesher", "fem", "estimate", "adapt", "app",
 ];
 
 /// The modules each module beside the chain may use.
@@ -120,17 +119,24 @@ fn every_import_points_down_the_chain() {
             } else if r == "self" || r == "super" {
                 continue;
             } else {
-                wrong.push(format!("{}: crate::{r} is not a known module or root item", file.display()));
+                wrong.push(format!(
+                    "{}: crate::{r} is not a known module or root item",
+                    file.display()
+                ));
                 continue;
             };
             if target == module {
                 continue;
             }
-            let allowed = match (CHAIN.iter().position(|m| *m == module), CHAIN.iter().position(|m| *m == target)) {
+            let allowed = match (
+                CHAIN.iter().position(|m| *m == module),
+                CHAIN.iter().position(|m| *m == target),
+            ) {
                 // a stage uses the stages before it, the error type, and (app alone) io and report
                 (Some(a), Some(b)) => b < a,
                 (Some(a), None) => {
-                    target == "error" || (CHAIN[a] == "app" && (target == "io" || target == "report"))
+                    target == "error"
+                        || (CHAIN[a] == "app" && (target == "io" || target == "report"))
                 }
                 (None, _) => BESIDE
                     .iter()
@@ -138,11 +144,18 @@ fn every_import_points_down_the_chain() {
                     .is_some_and(|b| b.1.contains(&target.as_str())),
             };
             if !allowed {
-                wrong.push(format!("{}: {module} uses {target} (crate::{r})", file.display()));
+                wrong.push(format!(
+                    "{}: {module} uses {target} (crate::{r})",
+                    file.display()
+                ));
             }
         }
     }
-    assert!(wrong.is_empty(), "imports against the chain:\n{}", wrong.join("\n"));
+    assert!(
+        wrong.is_empty(),
+        "imports against the chain:\n{}",
+        wrong.join("\n")
+    );
 }
 
 #[test]
@@ -174,6 +187,8 @@ fn source_files_are_short_and_point_inside_the_repository() {
 
 #[test]
 fn the_reference_parser_sees_braces_and_paths() {
-    let refs = crate_references("use crate::{io::{self, A}, mesh::Mesh, Error};\nlet x = crate::fem::solve;");
+    let refs = crate_references(
+        "use crate::{io::{self, A}, mesh::Mesh, Error};\nlet x = crate::fem::solve;",
+    );
     assert_eq!(refs, ["io", "mesh", "Error", "fem"]);
 }

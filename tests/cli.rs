@@ -1,4 +1,4 @@
-//! The commands of INTERFACE.md end to end: demo, adapt, solve, quality and delaunay, with
+//! The commands of docs/commands.md end to end: demo, adapt, solve, quality and delaunay, with
 //! their files, JSON summaries and exit codes.
 
 use std::path::Path;

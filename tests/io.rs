@@ -5,9 +5,9 @@ mod io_support;
 
 use std::path::Path;
 
+use bubblemesh::app::{write_mesh, write_mesh_with};
 use bubblemesh::io::{
-    read_mesh, read_mesh_any, read_node, read_poly, write_mesh, write_mesh_with, AnyMesh, MeshData,
-    MshVersion, WriteOptions,
+    read_mesh, read_mesh_any, read_node, read_poly, AnyMesh, MeshData, MshVersion, WriteOptions,
 };
 use bubblemesh::{Mesh, Mesh2};
 use io_support::{data_for, grid2, grid3};

@@ -5,9 +5,9 @@ mod io_support;
 
 use std::path::Path;
 
+use bubblemesh::app::{write_mesh, write_mesh_with};
 use bubblemesh::io::{
-    read_mesh_any, read_node, read_poly, write_atomic, write_mesh, write_mesh_with, MeshData,
-    MshVersion, WriteOptions,
+    read_mesh_any, read_node, read_poly, write_atomic, MeshData, MshVersion, WriteOptions,
 };
 use io_support::{data_for, grid2, grid3};
 
@@ -175,6 +175,16 @@ fn atomic_write_leaves_nothing_on_error() {
         .unwrap_err()
         .to_string()
         .ends_with("x.obj: unknown mesh format ('.obj'); use .msh, .vtu, .mesh, .node or .svg"));
+    // io alone writes the mesh formats; the picture is the application's
+    let e = bubblemesh::io::write_mesh(
+        &d.path().join("x.svg"),
+        &grid2(1, 1, 1.0, 1.0, 0.0),
+        &MeshData::none(),
+    );
+    assert!(e
+        .unwrap_err()
+        .to_string()
+        .ends_with("x.svg: unknown mesh format ('.svg'); use .msh, .vtu, .mesh or .node"));
 }
 
 /// Truncations and byte flips of valid files: the readers answer with an error or a mesh,

@@ -2,9 +2,9 @@
 //! by mesh edges with its marker, no inverted or duplicate triangle, the constrained Delaunay
 //! property, determinism, and exact errors for bad input.
 
+use bubblemesh::app::problem::Problem;
 use bubblemesh::geometry::predicates::orient2d;
 use bubblemesh::geometry::Domain2;
-use bubblemesh::io::problem::Problem;
 use bubblemesh::packing::PackingParams;
 use bubblemesh::Mesh2;
 use std::collections::{HashMap, HashSet};

@@ -2,7 +2,8 @@
 
 mod io_support;
 
-use bubblemesh::io::{write_mesh, MeshData};
+use bubblemesh::app::write_mesh;
+use bubblemesh::io::MeshData;
 use bubblemesh::mesh::quality::{
     element_angles, element_q, element_tau, percentile_sorted, QualityReport,
 };

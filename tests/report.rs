@@ -2,7 +2,8 @@
 
 mod io_support;
 
-use bubblemesh::io::{write_mesh, MeshData};
+use bubblemesh::app::write_mesh;
+use bubblemesh::io::MeshData;
 use bubblemesh::report::{
     svg_convergence, svg_error_distribution, svg_mesh_quality, svg_mesh_scalar,
 };

@@ -3,8 +3,8 @@
 
 use super::{adapt_problem, solution_data};
 use crate::adapt::adaptive::AdaptReport;
+use crate::app::problem::Problem;
 use crate::estimate::Recovery;
-use crate::io::problem::Problem;
 use crate::{io, report, Error, Result};
 use std::path::Path;
 
@@ -44,18 +44,14 @@ fn write_adaptive_run(
             100.0 * step.report.eta
         );
         let svg = report::svg_mesh_scalar(step.mesh, &step.estimate.element_errors, &title, true);
-        io::write_atomic(&out_dir.join(format!("step_{k}_error.svg")), |w| {
-            w.write_all(svg.as_bytes())
-        })?;
+        io::write_text(&out_dir.join(format!("step_{k}_error.svg")), &svg)?;
         distributions.push((format!("step {k}"), step.estimate.element_errors.clone()));
         Ok(())
     })?;
     let json = serde_json::to_string_pretty(&report).map_err(|e| Error::internal(e.to_string()))?;
-    io::write_atomic(&out_dir.join("report.json"), |w| {
-        w.write_all(json.as_bytes())
-    })?;
+    io::write_text(&out_dir.join("report.json"), &json)?;
     let svg = report::svg_error_distribution(&distributions);
-    io::write_atomic(&out_dir.join("errors.svg"), |w| w.write_all(svg.as_bytes()))?;
+    io::write_text(&out_dir.join("errors.svg"), &svg)?;
     let series = vec![(
         "estimated eta".to_string(),
         report
@@ -65,8 +61,6 @@ fn write_adaptive_run(
             .collect::<Vec<_>>(),
     )];
     let svg = report::svg_convergence(&series, Some(-0.5));
-    io::write_atomic(&out_dir.join("convergence.svg"), |w| {
-        w.write_all(svg.as_bytes())
-    })?;
+    io::write_text(&out_dir.join("convergence.svg"), &svg)?;
     Ok(report)
 }

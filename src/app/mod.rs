@@ -5,18 +5,19 @@
 
 mod adapt_dir;
 pub mod demos;
+pub mod problem;
 
 pub use adapt_dir::adapt_to_dir;
 
 use crate::adapt::adaptive::{adapt_2d, AdaptReport, AdaptSettings, Step};
 use crate::estimate::{self, ErrorEstimate, Recovery};
 use crate::fem::{self, Solution};
-use crate::io::problem::Problem;
 use crate::io::{self, MeshData, WriteOptions};
 use crate::mesh::quality::QualityReport;
 use crate::mesher::{self, MeshOutput};
 use crate::size::Expr;
-use crate::{adapt, Error, Mesh, Mesh2, Mesh3, Result};
+use crate::{adapt, report, Error, Mesh, Mesh2, Mesh3, Result};
+pub use problem::Problem;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -86,6 +87,41 @@ pub fn adapt_problem(
     )
 }
 
+/// What `write_mesh` writes, as an error message lists them.
+const OUTPUT_FORMATS: &str = ".msh, .vtu, .mesh, .node or .svg";
+
+/// Checks, before any work is done, that `path` names a format [`write_mesh`] writes.
+pub fn check_output_path(path: &Path) -> Result<()> {
+    match io::extension(path).as_str() {
+        "svg" => Ok(()),
+        _ => io::check_output_path(path).map_err(|_| io::unknown_format(path, OUTPUT_FORMATS)),
+    }
+}
+
+/// Writes `mesh` (2D or 3D) with its data in the format the extension of `path` names: the mesh
+/// formats of [`io::write_mesh`], or `.svg`, a picture of the mesh (or of the 3D boundary
+/// surface) shaded by q, with a colour bar and a caption (the data are checked, not drawn).
+pub fn write_mesh<const D: usize>(path: &Path, mesh: &Mesh<D>, data: &MeshData) -> Result<()> {
+    write_mesh_with(path, mesh, data, WriteOptions::default())
+}
+
+/// [`write_mesh`] with format options.
+pub fn write_mesh_with<const D: usize>(
+    path: &Path,
+    mesh: &Mesh<D>,
+    data: &MeshData,
+    options: WriteOptions,
+) -> Result<()> {
+    data.check(mesh)?;
+    match io::extension(path).as_str() {
+        "svg" => io::write_text(path, &report::svg_mesh_quality(mesh)),
+        _ => {
+            check_output_path(path)?;
+            io::write_mesh_with(path, mesh, data, options)
+        }
+    }
+}
+
 /// Writes `mesh` with `data` to each path, in the format its extension names.
 pub fn write_meshes<const D: usize>(
     outs: &[PathBuf],
@@ -94,7 +130,7 @@ pub fn write_meshes<const D: usize>(
     options: WriteOptions,
 ) -> Result<()> {
     for o in outs {
-        io::write_mesh_with(o, mesh, data, options)?;
+        write_mesh_with(o, mesh, data, options)?;
     }
     Ok(())
 }

@@ -1,12 +1,11 @@
-//! File formats: mesh writers picked by extension (`.msh`, `.vtu`, `.mesh`, `.node`/`.ele`,
-//! `.svg`), mesh readers (`.msh`, `.vtu`, `.mesh`, `.node`/`.ele`), geometry inputs (`.poly`,
+//! File formats: mesh writers picked by extension (`.msh`, `.vtu`, `.mesh`, `.node`/`.ele`;
+//! the `.svg` picture is `report`'s, written by `app`), mesh readers (`.msh`, `.vtu`, `.mesh`, `.node`/`.ele`), geometry inputs (`.poly`,
 //! OFF, STL), and [`write_atomic`], which every writer uses so that no partial file is left.
 
 mod lines;
 pub mod medit;
 pub mod msh;
 pub mod surface;
-pub mod svg;
 pub mod triangle;
 mod vtk_binary;
 pub mod vtu;
@@ -163,7 +162,7 @@ pub fn write_text(path: &Path, text: &str) -> Result<()> {
 }
 
 /// The lower-case extension of `path`, or "".
-fn extension(path: &Path) -> String {
+pub fn extension(path: &Path) -> String {
     path.extension()
         .map(|e| e.to_string_lossy().to_ascii_lowercase())
         .unwrap_or_default()
@@ -171,7 +170,7 @@ fn extension(path: &Path) -> String {
 
 /// Writes `mesh` (2D or 3D) with its data in the format that the extension of `path` names:
 /// `.msh` (Gmsh 4.1 ASCII), `.vtu`, `.mesh` (Medit), `.node` (with `.ele` and `.poly`/`.face`
-/// beside it), `.svg` (a picture shaded by q; the data are not drawn).
+/// beside it).
 pub fn write_mesh<const D: usize>(path: &Path, mesh: &Mesh<D>, data: &MeshData) -> Result<()> {
     write_mesh_with(path, mesh, data, WriteOptions::default())
 }
@@ -179,8 +178,8 @@ pub fn write_mesh<const D: usize>(path: &Path, mesh: &Mesh<D>, data: &MeshData) 
 /// Checks, before any work is done, that `path` names a format [`write_mesh`] writes.
 pub fn check_output_path(path: &Path) -> Result<()> {
     match extension(path).as_str() {
-        "msh" | "vtu" | "mesh" | "node" | "ele" | "svg" => Ok(()),
-        e => Err(unknown_format(path, e)),
+        "msh" | "vtu" | "mesh" | "node" | "ele" => Ok(()),
+        _ => Err(unknown_format(path, MESH_FORMATS)),
     }
 }
 
@@ -198,19 +197,24 @@ pub fn write_mesh_with<const D: usize>(
         "vtu" => vtu::write_vtu(path, mesh, data),
         "mesh" => medit::write_medit(path, mesh),
         "node" | "ele" => triangle::write_triangle(&path.with_extension("node"), mesh),
-        "svg" => svg::write_svg(path, mesh),
-        e => Err(unknown_format(path, e)),
+        _ => Err(unknown_format(path, MESH_FORMATS)),
     }
 }
 
-fn unknown_format(path: &Path, ext: &str) -> Error {
+/// The mesh formats [`write_mesh`] writes, as an error message lists them.
+pub const MESH_FORMATS: &str = ".msh, .vtu, .mesh or .node";
+
+/// The error for an output path whose extension names no format the caller writes; `formats`
+/// lists those it does.
+pub fn unknown_format(path: &Path, formats: &str) -> Error {
+    let ext = extension(path);
     let ext = if ext.is_empty() {
         "no extension".to_string()
     } else {
         format!("'.{ext}'")
     };
     Error::input(format!(
-        "{}: unknown mesh format ({ext}); use .msh, .vtu, .mesh, .node or .svg",
+        "{}: unknown mesh format ({ext}); use {formats}",
         path.display()
     ))
 }
@@ -435,6 +439,3 @@ fn distinct(tags: &[i32]) -> Vec<i32> {
     v.dedup();
     v
 }
-
-/// The problem file.
-pub mod problem;

@@ -1,4 +1,4 @@
-//! Dihedral angles and sliver counts (the quality measure of INTERFACE.md: the smallest dihedral
+//! Dihedral angles and sliver counts (the quality measure of docs/quality.md: the smallest dihedral
 //! angle, in degrees). The flips that remove slivers live in [`crate::delaunay::d3::recover`],
 //! which owns the mesh they act on.
 

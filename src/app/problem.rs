@@ -346,9 +346,9 @@ fn size_field(
     }
     let size = match (s.h, s.expr, s.background) {
         (Some(h), None, None) => SizeField::uniform(h)?,
-        (None, Some(e), None) => SizeField::expr(
-            Expr::parse(&e).map_err(|err| Error::input(format!("size.expr: {err}")))?,
-        ),
+        (None, Some(e), None) => {
+            SizeField::expr(Expr::parse(&e).map_err(|err| Error::expression("size.expr", err))?)
+        }
         (None, None, Some(b)) => read_background(&base.join(&b), &b)?,
         (None, None, None) => return Err(Error::input("size: give one of h, expr or background")),
         _ => {
@@ -385,15 +385,19 @@ fn packing_params(p: Option<RawPacking>, grading: f64) -> Result<PackingParams> 
         packing.max_bubbles = p.max_bubbles.unwrap_or(packing.max_bubbles);
         packing.smoothing = p.smoothing.unwrap_or(packing.smoothing);
         packing.features = p.features.unwrap_or(packing.features);
-        if let Some(n) = p.neighbors_2d {
-            if n[0] > n[1] || n[1] == 0 {
-                return Err(Error::input(format!(
-                    "packing.neighbors_2d = {n:?}: need lower <= upper"
-                )));
+        for (key, given, bounds) in [
+            ("neighbors_2d", p.neighbors_2d, &mut packing.neighbors),
+            ("neighbors_3d", p.neighbors_3d, &mut packing.neighbors_3d),
+        ] {
+            if let Some(n) = given {
+                if n[0] > n[1] || n[1] == 0 {
+                    return Err(Error::input(format!(
+                        "packing.{key} = {n:?}: need lower <= upper"
+                    )));
+                }
+                *bounds = n;
             }
-            packing.neighbors = n;
         }
-        let _ = p.neighbors_3d;
     }
     Ok(packing)
 }
@@ -490,7 +494,8 @@ fn field(v: &toml::Value, at: &str) -> Result<Field> {
         toml::Value::Float(x) => Ok(fem::constant(*x)),
         toml::Value::Integer(i) => Ok(fem::constant(*i as f64)),
         toml::Value::String(s) => {
-            let e = Expr::parse(s).map_err(|err| Error::input(format!("{at}: \"{s}\": {err}")))?;
+            let e =
+                Expr::parse(s).map_err(|err| Error::expression(format!("{at}: \"{s}\""), err))?;
             if e.uses('z') {
                 return Err(Error::input(format!(
                     "{at}: \"{s}\" uses z in a 2D problem"
