@@ -122,15 +122,30 @@ where
     Space<D>: Dim<D>,
 {
     let xi = refinement_indices(estimate, target);
+    scaled_sizes(mesh, params, |e| {
+        if xi[e] > 0.0 {
+            xi[e].powf(-1.0 / params.order)
+        } else {
+            f64::INFINITY
+        }
+    })
+}
+
+/// Each element's size times `ratio(e)`, the ratio kept in [min_ratio, max_ratio] and the size
+/// in [h_min, h_max]: the last step of both size rules.
+fn scaled_sizes<const D: usize>(
+    mesh: &Mesh<D>,
+    params: &SizeParams,
+    ratio: impl Fn(usize) -> f64,
+) -> Vec<f64>
+where
+    Space<D>: Dim<D>,
+{
     (0..mesh.n_elements())
         .map(|e| {
             let h = element_size(mesh, e);
-            let ratio = if xi[e] > 0.0 {
-                xi[e].powf(-1.0 / params.order)
-            } else {
-                f64::INFINITY
-            };
-            (h * ratio.clamp(params.min_ratio, params.max_ratio)).clamp(params.h_min, params.h_max)
+            (h * ratio(e).clamp(params.min_ratio, params.max_ratio))
+                .clamp(params.h_min, params.h_max)
         })
         .collect()
 }
@@ -165,18 +180,14 @@ where
     } else {
         f64::INFINITY
     };
-    (0..mesh.n_elements())
-        .map(|e| {
-            let h = element_size(mesh, e);
-            let err = estimate.element_errors[e];
-            let ratio = if err > 0.0 && ebar.is_finite() {
-                (ebar / err).powf(1.0 / q)
-            } else {
-                f64::INFINITY
-            };
-            (h * ratio.clamp(params.min_ratio, params.max_ratio)).clamp(params.h_min, params.h_max)
-        })
-        .collect()
+    scaled_sizes(mesh, params, |e| {
+        let err = estimate.element_errors[e];
+        if err > 0.0 && ebar.is_finite() {
+            (ebar / err).powf(1.0 / q)
+        } else {
+            f64::INFINITY
+        }
+    })
 }
 
 /// The new element sizes by `params.rule`: [`new_element_sizes`] (eq. 16) or
