@@ -163,7 +163,7 @@ impl<const D: usize> KdTree<D> {
         m
     }
 
-    /// min(`best`, min over points j of w[j] + g |q - p_j|), by branch and bound: a subtree is
+    /// min(`best`, min over points j of `w[j] + g |q - p_j|`), by branch and bound: a subtree is
     /// skipped when its least weight plus g times its distance from `q` cannot go below the best
     /// so far. `minima` is [`KdTree::node_minima`] of `w`; `g` > 0.
     pub fn min_weighted(&self, q: &[f64; D], w: &[f64], minima: &[f64], g: f64, best: f64) -> f64 {
