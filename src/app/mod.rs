@@ -16,7 +16,7 @@ use crate::io::{self, MeshData, WriteOptions};
 use crate::mesh::quality::QualityReport;
 use crate::mesher::{self, MeshOutput};
 use crate::size::Expr;
-use crate::{adapt, report, Error, Mesh, Mesh2, Mesh3, Result};
+use crate::{adapt, report, Error, Mesh, Mesh2, Result};
 pub use problem::Problem;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -144,23 +144,24 @@ pub fn quality_of_file(path: &Path, size: Option<&str>) -> Result<QualityReport>
     };
     let (m, _) = io::read_mesh_any(path)?;
     Ok(match &m {
-        io::AnyMesh::Two(m) => {
-            let f = expr
-                .as_ref()
-                .map(|e| move |p: &[f64; 2]| e.eval([p[0], p[1], 0.0]));
-            QualityReport::new(
-                m,
-                f.as_ref().map(|f| f as &(dyn Fn(&[f64; 2]) -> f64 + Sync)),
-            )
-        }
-        io::AnyMesh::Three(m) => {
-            let f = expr.as_ref().map(|e| move |p: &[f64; 3]| e.eval(*p));
-            QualityReport::new(
-                m,
-                f.as_ref().map(|f| f as &(dyn Fn(&[f64; 3]) -> f64 + Sync)),
-            )
-        }
+        io::AnyMesh::Two(m) => quality_report(m, expr.as_ref()),
+        io::AnyMesh::Three(m) => quality_report(m, expr.as_ref()),
     })
+}
+
+/// The quality report of `mesh`, with h from `size` (an expression in x, y, z; z = 0 in 2D).
+fn quality_report<const D: usize>(mesh: &Mesh<D>, size: Option<&Expr>) -> QualityReport {
+    let h = size.map(|e| {
+        move |p: &[f64; D]| {
+            let mut x = [0.0; 3];
+            x[..D].copy_from_slice(p);
+            e.eval(x)
+        }
+    });
+    QualityReport::new(
+        mesh,
+        h.as_ref().map(|f| f as &(dyn Fn(&[f64; D]) -> f64 + Sync)),
+    )
 }
 
 /// The Delaunay triangulation (2D) or tetrahedralization (3D) of the points of a `.node`
@@ -171,24 +172,24 @@ pub fn delaunay_of_file(path: &Path) -> Result<(io::AnyMesh, f64)> {
     if pts.dim == 2 {
         let p = pts.points::<2>().unwrap_or_default();
         let tris = crate::delaunay::d2::delaunay(&p).map_err(|e| e.context(path.display()))?;
-        let mesh = Mesh2 {
-            element_tags: vec![1; tris.len()],
-            elements: tris.iter().flatten().copied().collect(),
-            nodes: p,
-            ..Default::default()
-        };
+        let mesh = bare_mesh(p, tris.iter().flatten().copied().collect());
         Ok((io::AnyMesh::Two(mesh), t.elapsed().as_secs_f64()))
     } else {
         let p = pts.points::<3>().unwrap_or_default();
         let tet = crate::delaunay::d3::tetrahedralize(&p)
             .map_err(|e| Error::from(e).context(path.display()))?;
-        let mesh = Mesh3 {
-            element_tags: vec![1; tet.tets.len()],
-            elements: tet.tets.iter().flatten().copied().collect(),
-            nodes: tet.points,
-            ..Default::default()
-        };
+        let mesh = bare_mesh(tet.points, tet.tets.iter().flatten().copied().collect());
         Ok((io::AnyMesh::Three(mesh), t.elapsed().as_secs_f64()))
+    }
+}
+
+/// A mesh of elements alone (tag 1, no boundary elements), as `delaunay` makes it.
+fn bare_mesh<const D: usize>(nodes: Vec<[f64; D]>, elements: Vec<u32>) -> Mesh<D> {
+    Mesh {
+        element_tags: vec![1; elements.len() / (D + 1)],
+        elements,
+        nodes,
+        ..Default::default()
     }
 }
 

@@ -11,8 +11,9 @@ mod spr;
 
 use crate::error::Error;
 use crate::fem::element::{Element, HasElement, Voigt};
-use crate::fem::{topology, Material, Solution};
+use crate::fem::{Material, Solution};
 use crate::mesh::dim::{Dim, Space};
+use crate::mesh::topology;
 use crate::mesh::Mesh;
 use rayon::prelude::*;
 

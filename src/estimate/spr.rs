@@ -9,8 +9,8 @@
 
 use super::nodal_average;
 use crate::fem::element::Voigt;
-use crate::fem::topology::{boundary_nodes, NodeElements};
 use crate::mesh::dim::{Dim, Space};
+use crate::mesh::topology::{boundary_nodes, NodeElements};
 use crate::mesh::Mesh;
 use rayon::prelude::*;
 

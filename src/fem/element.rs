@@ -192,17 +192,6 @@ pub fn compliance_matrix(m: &Material) -> [[f64; 3]; 3] {
     ]
 }
 
-/// σᵀ C σ for a symmetric 3×3 C (an energy density, up to the factor 1/2).
-pub fn quadratic_form(c: &[[f64; 3]; 3], s: &[f64; 3]) -> f64 {
-    let mut q = 0.0;
-    for i in 0..3 {
-        for j in 0..3 {
-            q += s[i] * c[i][j] * s[j];
-        }
-    }
-    q
-}
-
 /// Shape-function gradients of a triangle: `(area, [dN/dx; 3], [dN/dy; 3])`.
 /// The area is signed (positive when counter-clockwise).
 pub fn gradients(x: &[[f64; 2]; 3]) -> (f64, [f64; 3], [f64; 3]) {

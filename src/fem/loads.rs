@@ -3,8 +3,9 @@
 //! the element behind it.
 
 use super::element::Element;
-use super::{topology, BcKind, Problem};
+use super::{BcKind, Problem};
 use crate::mesh::dim::{dot, Dim, Space};
+use crate::mesh::topology;
 use crate::mesh::Mesh;
 
 /// A load on a boundary facet as a function of the point and the outward normal.

@@ -12,9 +12,6 @@ pub mod element;
 pub mod linsolve;
 mod loads;
 
-/// Mesh adjacency, which lived here first.
-pub use crate::mesh::topology;
-
 #[cfg(test)]
 #[allow(dead_code)]
 #[path = "../../tests/support/exact.rs"]

@@ -19,7 +19,6 @@ mod rng;
 pub mod seed2d;
 pub mod tunables;
 
-pub use crate::geometry::kdtree;
 pub use bubbles::{remove_coincident, Bubbles, Constraint, PackingDomain};
 pub use params::{PackingParams, PackingReport};
 pub use population::population_control;

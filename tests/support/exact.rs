@@ -198,14 +198,17 @@ pub fn energy_error(
                 x,
                 &|p| {
                     let s = exact.stress(p);
-                    element::quadratic_form(&c, &[s[0] - sh[0], s[1] - sh[1], s[2] - sh[2]])
+                    element::voigt_quadratic_form::<2, _>(
+                        &c,
+                        &[s[0] - sh[0], s[1] - sh[1], s[2] - sh[2]],
+                    )
                 },
                 sing,
                 24,
             );
             let nrm = integrate(
                 x,
-                &|p| element::quadratic_form(&c, &exact.stress(p)),
+                &|p| element::voigt_quadratic_form::<2, _>(&c, &exact.stress(p)),
                 sing,
                 24,
             );
