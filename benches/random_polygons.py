@@ -19,11 +19,8 @@ import statistics
 import subprocess
 import sys
 
-count = int(sys.argv[1]) if len(sys.argv) > 1 else 40
-out = sys.argv[2] if len(sys.argv) > 2 else "/tmp/random_polygons"
 root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 referee = os.path.join(root, "..", "shared", "referee")
-os.makedirs(out, exist_ok=True)
 
 
 def star(n, r0, r1, cx, cy, rng):
@@ -57,29 +54,37 @@ def quality(mesh, prob):
     return q["min"], q["mean"]
 
 
-rows = []
-for s in range(1, count + 1):
-    prob = os.path.join(out, f"s{s}.toml")
-    with open(prob, "w") as f:
-        f.write(problem(s))
-    ours, theirs = os.path.join(out, f"b{s}.msh"), os.path.join(out, f"g{s}.msh")
-    run = subprocess.run([os.path.join(root, "target/release/bubblemesh"), "mesh", prob, "-o",
-                          ours, "--quiet"], capture_output=True, text=True)
-    if run.returncode != 0:
-        print(f"s{s}: refused: {run.stderr.strip()}", flush=True)
-        continue
-    subprocess.run([sys.executable, os.path.join(referee, "gmsh_problem.py"), prob, theirs],
-                   capture_output=True, check=True)
-    ok = subprocess.run([sys.executable, os.path.join(referee, "check.py"), prob, ours],
-                        capture_output=True).returncode == 0
-    b, g = quality(ours, prob), quality(theirs, prob)
-    rows.append((b, g, ok))
-    print(f"s{s}: bubblemesh worst {b[0]:.3f} mean {b[1]:.4f} conforming {ok} | "
-          f"gmsh worst {g[0]:.3f} mean {g[1]:.4f}", flush=True)
+def main():
+    count = int(sys.argv[1]) if len(sys.argv) > 1 else 40
+    out = sys.argv[2] if len(sys.argv) > 2 else "/tmp/random_polygons"
+    os.makedirs(out, exist_ok=True)
+    rows = []
+    for s in range(1, count + 1):
+        prob = os.path.join(out, f"s{s}.toml")
+        with open(prob, "w") as f:
+            f.write(problem(s))
+        ours, theirs = os.path.join(out, f"b{s}.msh"), os.path.join(out, f"g{s}.msh")
+        run = subprocess.run([os.path.join(root, "target/release/bubblemesh"), "mesh", prob, "-o",
+                              ours, "--quiet"], capture_output=True, text=True)
+        if run.returncode != 0:
+            print(f"s{s}: refused: {run.stderr.strip()}", flush=True)
+            continue
+        subprocess.run([sys.executable, os.path.join(referee, "gmsh_problem.py"), prob, theirs],
+                       capture_output=True, check=True)
+        ok = subprocess.run([sys.executable, os.path.join(referee, "check.py"), prob, ours],
+                            capture_output=True).returncode == 0
+        b, g = quality(ours, prob), quality(theirs, prob)
+        rows.append((b, g, ok))
+        print(f"s{s}: bubblemesh worst {b[0]:.3f} mean {b[1]:.4f} conforming {ok} | "
+              f"gmsh worst {g[0]:.3f} mean {g[1]:.4f}", flush=True)
 
-med = lambda v: statistics.median(v)
-print(f"{len(rows)} cases, {sum(r[2] for r in rows)} conforming: worst q median "
-      f"{med([r[0][0] for r in rows]):.3f} (gmsh {med([r[1][0] for r in rows]):.3f}), smallest "
-      f"{min(r[0][0] for r in rows):.3f} (gmsh {min(r[1][0] for r in rows):.3f}); mean q median "
-      f"{med([r[0][1] for r in rows]):.4f} (gmsh {med([r[1][1] for r in rows]):.4f}); "
-      f"better worst q in {sum(r[0][0] > r[1][0] for r in rows)}")
+    med = lambda v: statistics.median(v)
+    print(f"{len(rows)} cases, {sum(r[2] for r in rows)} conforming: worst q median "
+          f"{med([r[0][0] for r in rows]):.3f} (gmsh {med([r[1][0] for r in rows]):.3f}), smallest "
+          f"{min(r[0][0] for r in rows):.3f} (gmsh {min(r[1][0] for r in rows):.3f}); mean q median "
+          f"{med([r[0][1] for r in rows]):.4f} (gmsh {med([r[1][1] for r in rows]):.4f}); "
+          f"better worst q in {sum(r[0][0] > r[1][0] for r in rows)}")
+
+
+if __name__ == "__main__":
+    main()

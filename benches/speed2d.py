@@ -1,0 +1,127 @@
+#!/usr/bin/env python3
+"""Speed of the 2D mesher side by side with Gmsh Frontal-Delaunay, and before/after with --base:
+graded domains of about 10^4, 10^5 and 10^6 triangles, the uniform unit square at h = 0.004, and
+circles given as polygons of 10^3 to 10^5 vertices (seeding and validation must grow near-linearly
+in the boundary vertex count). The meshers run alternately, --reps times; medians.
+
+usage (from the crate root, after `cargo build --release`):
+    PY=$(../shared/referee/setup.sh)
+    $PY benches/speed2d.py [--cases graded,square,circles] [--reps 3] [--bin BIN] [--base BIN]
+                           [--no-gmsh] [--out DIR]
+
+Prints per case and mesher: elements, the median of bubblemesh's `seconds` and of its phases
+(seed, relax, triangulate) or Gmsh's seconds, and the ratios to Gmsh and to the base.
+"""
+import argparse
+import json
+import math
+import os
+import statistics
+import subprocess
+import sys
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+ROOT = os.path.dirname(HERE)
+REF = os.path.join(ROOT, "..", "shared", "referee")
+
+
+def loop(pts):
+    return str([[round(x, 9), round(y, 9)] for x, y in pts])
+
+
+def graded(scale):
+    """A smooth blob 1.9 x 1.2 with three round holes; h = min(hmax, hmin + 0.0375 |x - 1|)."""
+    n = 200
+    outer = []
+    for i in range(n):
+        a = 2 * math.pi * i / n
+        r = 0.55 * (1 + 0.12 * math.sin(3 * a))
+        outer.append((1.0 + 1.7 * r * math.cos(a), 0.6 + r * math.sin(a)))
+    holes = []
+    for cx, cy, r, m in ((0.55, 0.6, 0.12, 60), (1.05, 0.45, 0.09, 48), (1.45, 0.7, 0.1, 48)):
+        holes.append([(cx + r * math.cos(2 * math.pi * i / m), cy + r * math.sin(2 * math.pi * i / m)) for i in range(m)][::-1])
+    hmax, hmin = 0.0075 * scale, 0.00125 * scale
+    return (f"dimension = 2\n[geometry]\nouter = {loop(outer)}\nholes = [{', '.join(loop(h) for h in holes)}]\n"
+            f'[size]\nexpr = "min({hmax:g}, {hmin:g} + 0.0375*abs(x - 1.0))"\n')
+
+
+def circle(n):
+    pts = [(math.cos(2 * math.pi * i / n), math.sin(2 * math.pi * i / n)) for i in range(n)]
+    return f"dimension = 2\n[geometry]\nouter = {loop(pts)}\n[size]\nh = 0.05\n"
+
+
+CIRCLES = (1000, 3000, 10000, 30000, 100000)
+
+SQUARE = "dimension = 2\n[geometry]\nouter = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]\n[size]\nh = 0.004\n"
+
+
+def cases(which):
+    out = []
+    if "graded" in which:
+        out += [("graded 1e4", graded(8.0)), ("graded 1e5", graded(1.45)), ("graded 1e6", graded(0.46))]
+    if "square" in which:
+        out.append(("square h=0.004", SQUARE))
+    if "circles" in which:
+        out += [(f"circle n={n}", circle(n)) for n in CIRCLES]
+    return out
+
+
+def bm(binary, prob, mesh):
+    p = subprocess.run([binary, "mesh", prob, "-o", mesh, "--json", "--quiet"], capture_output=True, text=True)
+    if p.returncode != 0:
+        return {"error": p.stderr.strip()[-200:]}
+    return json.loads(p.stdout.strip().splitlines()[-1])
+
+
+def gmsh(py, prob, mesh):
+    p = subprocess.run([py, os.path.join(REF, "gmsh_problem.py"), prob, mesh], capture_output=True, text=True)
+    if p.returncode != 0:
+        return {"error": p.stderr.strip()[-200:]}
+    return json.loads(p.stdout.strip().splitlines()[-1])
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--cases", default="graded,square,circles")
+    ap.add_argument("--reps", type=int, default=3)
+    ap.add_argument("--bin", default=os.environ.get("BIN", os.path.join(ROOT, "target", "release", "bubblemesh")))
+    ap.add_argument("--base", default="")
+    ap.add_argument("--no-gmsh", action="store_true")
+    ap.add_argument("--out", default="/tmp/speed2d")
+    ap.add_argument("--max-vertices", type=int, default=100000, help="largest circle polygon")
+    a = ap.parse_args()
+    os.makedirs(a.out, exist_ok=True)
+    py = sys.executable
+    print("| case | mesher | elements | seconds | seed | relax | triangulate | / Gmsh | / base |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for name, text in cases(a.cases.split(",")):
+        if name.startswith("circle n=") and int(name.split("=")[1]) > a.max_vertices:
+            continue
+        prob = os.path.join(a.out, name.replace(" ", "_").replace("=", "") + ".toml")
+        open(prob, "w").write(text)
+        runs = {"bubblemesh": [], "base": [], "gmsh": []}
+        for _ in range(a.reps):
+            runs["bubblemesh"].append(bm(a.bin, prob, prob[:-5] + ".msh"))
+            if a.base:
+                runs["base"].append(bm(a.base, prob, prob[:-5] + "_base.msh"))
+            if not a.no_gmsh:
+                runs["gmsh"].append(gmsh(py, prob, prob[:-5] + "_gmsh.msh"))
+        med = {}
+        for k, rs in runs.items():
+            if rs and all("error" not in r for r in rs):
+                med[k] = statistics.median(r["seconds"] for r in rs)
+        for k, rs in runs.items():
+            if not rs:
+                continue
+            if any("error" in r for r in rs):
+                print(f"| {name} | {k} | failed: {[r for r in rs if 'error' in r][0]['error']} |||||||")
+                continue
+            ph = [statistics.median(r.get(f, float("nan")) for r in rs) for f in ("seconds_seed", "seconds_relax", "seconds_triangulate")]
+            g = f"{med[k] / med['gmsh']:.2f}" if "gmsh" in med and k != "gmsh" else ""
+            b = f"{med[k] / med['base']:.3f}" if "base" in med and k == "bubblemesh" else ""
+            phases = " | ".join("" if math.isnan(x) else f"{x:.3f}" for x in ph)
+            print(f"| {name} | {k} | {rs[0]['elements']} | {med[k]:.3f} | {phases} | {g} | {b} |", flush=True)
+
+
+if __name__ == "__main__":
+    main()
