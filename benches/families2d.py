@@ -106,7 +106,10 @@ def fam_blobs(n):
         else:
             cx, cy, r = centres[0]
             slope, hmin = rng.uniform(0.15, 0.4), rng.choice([0.005, 0.01])
-            size = (f'expr = "min(0.08, {hmin} + {slope:.3f}*abs(sqrt((x-{cx:.5f})^2 + (y-{cy:.5f})^2) - {r:.5f}))"')
+            # "x - -0.1" is no expression for Gmsh's parser: the centre's sign goes into the operator
+            dx, dy = (f"x{-cx:+.5f}", f"y{-cy:+.5f}")
+            size = f'expr = "min(0.08, {hmin} + {slope:.3f}*abs(sqrt(({dx})^2 + ({dy})^2) - {r:.5f}))"'
+
         yield f"blobs-{s}", problem_text(outer, holes, size)
 
 
