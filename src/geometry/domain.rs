@@ -1,9 +1,10 @@
 //! A polygon with holes and a marker on every boundary edge: built from its loops, validated
 //! with exact predicates (no zero-length edge, no repeated vertex, no crossing, holes inside the
-//! outer loop and outside one another), with banded inside tests and boundary projection.
+//! outer loop and outside one another), with inside tests and boundary projection through a tree of the segments.
 
-use super::polygon::{bbox, closest_on_segment, dist2, point_in_loop, signed_area};
+use super::polygon::{bbox, point_in_loop, signed_area};
 use super::predicates::{orient2d, segments_intersect};
+use super::segtree::SegTree;
 use crate::{Error, Result};
 
 /// A boundary segment of a 2D domain.
@@ -64,15 +65,8 @@ pub struct Domain2 {
     pub loop_starts: Vec<usize>,
     /// The boundary segments: edge i of a loop joins its vertex i to vertex i + 1.
     pub segments: Vec<Segment>,
-    /// Horizontal bands of segment indices, for inside tests that do not scan every segment.
-    bands: Bands,
-}
-
-#[derive(Clone, Debug, PartialEq)]
-struct Bands {
-    y0: f64,
-    dy: f64,
-    lists: Vec<Vec<u32>>,
+    /// A bounding-volume tree of the segments, so that no query scans every segment.
+    tree: SegTree,
 }
 
 impl Domain2 {
@@ -133,12 +127,13 @@ impl Domain2 {
             }
             loop_starts.push(vertices.len());
         }
-        let bands = Bands::new(&segments);
+        let ends: Vec<([f64; 2], [f64; 2])> = segments.iter().map(|s| (s.a, s.b)).collect();
+        let tree = SegTree::new(&ends);
         let d = Domain2 {
             vertices,
             loop_starts,
             segments,
-            bands,
+            tree,
         };
         d.validate(&name)?;
         Ok(d)
@@ -203,53 +198,29 @@ impl Domain2 {
     /// True when `p` lies strictly inside the domain (even-odd rule over all loops; points on
     /// the boundary may go either way).
     pub fn contains(&self, p: [f64; 2]) -> bool {
-        let mut inside = false;
-        for &s in self.bands.list(p[1]) {
-            let s = &self.segments[s as usize];
-            let (a, b) = (s.a, s.b);
-            if (a[1] > p[1]) != (b[1] > p[1]) {
-                // the crossing is to the right of p when p is left of the upward edge
-                let o = orient2d(a, b, p);
-                if (b[1] > a[1]) == (o > 0.0) {
-                    inside = !inside;
-                }
-            }
-        }
-        inside
+        self.tree.ray_parity(p, |k| self.ends(k))
     }
 
-    /// The closest boundary point to `p`, with the index of its segment.
-    ///
-    /// The bands within a strip around `p` are searched, the strip doubling until it holds the
-    /// best distance found (a segment nearer than r meets the strip of half-width r); ties go
-    /// to the lowest segment index.
+    #[inline]
+    fn ends(&self, k: usize) -> ([f64; 2], [f64; 2]) {
+        let s = &self.segments[k];
+        (s.a, s.b)
+    }
+
+    /// The closest boundary point to `p`, with the index of its segment; ties go to the lowest
+    /// segment index.
     pub fn closest_boundary_point(&self, p: [f64; 2]) -> ([f64; 2], usize) {
-        let last = self.bands.lists.len() - 1;
-        let mut r = self.bands.dy;
-        loop {
-            let b0 = self.bands.index(p[1] - r);
-            let b1 = self.bands.index(p[1] + r);
-            let mut best = (f64::INFINITY, p, usize::MAX);
-            for band in &self.bands.lists[b0..=b1] {
-                for &k in band {
-                    let k = k as usize;
-                    let s = &self.segments[k];
-                    let q = closest_on_segment(s.a, s.b, p);
-                    let d = dist2(p, q);
-                    if d < best.0 || (d == best.0 && k < best.2) {
-                        best = (d, q, k);
-                    }
-                }
-            }
-            if best.0.sqrt() <= r || (b0 == 0 && b1 == last) {
-                return (best.1, best.2.min(self.segments.len() - 1));
-            }
-            r *= 2.0;
+        match self
+            .tree
+            .nearest(p, f64::INFINITY, |k| self.ends(k), |_| true)
+        {
+            Some((_, k, q)) => (q, k),
+            None => (p, self.segments.len() - 1),
         }
     }
 
     /// The distance from `p` to the nearest boundary segment, or `limit` when that is farther;
-    /// only the segments of the bands within `limit` are looked at.
+    /// only the segments within `limit` are looked at.
     pub fn boundary_distance(&self, p: [f64; 2], limit: f64) -> f64 {
         self.distance_to_segments(p, limit, |_| true)
     }
@@ -267,23 +238,14 @@ impl Domain2 {
         self.distance_to_segments(p, limit, |s| !skip.contains(&s))
     }
 
-    /// The distance from `p` to the nearest segment that `keep` accepts among those of the
-    /// bands within `limit`, or `limit` when that is farther.
+    /// The distance from `p` to the nearest segment that `keep` accepts, or `limit` when that
+    /// is farther; boxes farther than `limit` are never opened.
     #[inline]
     fn distance_to_segments(&self, p: [f64; 2], limit: f64, keep: impl Fn(usize) -> bool) -> f64 {
-        let mut best2 = limit * limit;
-        let b0 = self.bands.index(p[1] - limit);
-        let b1 = self.bands.index(p[1] + limit);
-        for band in &self.bands.lists[b0..=b1] {
-            for &s in band {
-                if !keep(s as usize) {
-                    continue;
-                }
-                let s = &self.segments[s as usize];
-                best2 = best2.min(dist2(p, closest_on_segment(s.a, s.b, p)));
-            }
+        match self.tree.nearest(p, limit * limit, |k| self.ends(k), keep) {
+            Some((d2, _, _)) => d2.sqrt(),
+            None => limit,
         }
-        best2.sqrt()
     }
 
     /// Checks the loops in the order a user would fix them: zero-length edges, repeated
@@ -355,39 +317,29 @@ impl Domain2 {
 
     /// The lowest pair (i, j), i < j, of segments that cross or fold back on each other.
     fn first_crossing(&self) -> Option<(usize, usize)> {
-        // a sweep over x-sorted segment boxes keeps this near-linear for tidy input
-        let n = self.segments.len();
-        let lo = |s: &Segment| s.a[0].min(s.b[0]);
-        let hi = |s: &Segment| s.a[0].max(s.b[0]);
-        let mut by_x: Vec<usize> = (0..n).collect();
-        by_x.sort_by(|&i, &j| {
-            lo(&self.segments[i])
-                .partial_cmp(&lo(&self.segments[j]))
-                .unwrap()
-                .then(i.cmp(&j))
-        });
-        let mut found: Option<(usize, usize)> = None;
-        for (pos, &i) in by_x.iter().enumerate() {
-            let si = &self.segments[i];
-            for &j in &by_x[pos + 1..] {
-                let sj = &self.segments[j];
-                if lo(sj) > hi(si) {
-                    break;
-                }
-                if si.a[1].max(si.b[1]) < sj.a[1].min(sj.b[1])
-                    || sj.a[1].max(sj.b[1]) < si.a[1].min(si.b[1])
-                {
-                    continue;
-                }
-                if meet_badly(si, sj) {
-                    let (i, j) = (i.min(j), i.max(j));
-                    if found.is_none_or(|f| (i, j) < f) {
-                        found = Some((i, j));
+        // each segment meets the few whose boxes overlap its own: near-linear for any outline
+        for (i, si) in self.segments.iter().enumerate() {
+            let bx = [
+                si.a[0].min(si.b[0]),
+                si.a[1].min(si.b[1]),
+                si.a[0].max(si.b[0]),
+                si.a[1].max(si.b[1]),
+            ];
+            let mut first: Option<usize> = None;
+            self.tree.overlapping(
+                bx,
+                |k| self.ends(k),
+                |j| {
+                    if j > i && first.is_none_or(|f| j < f) && meet_badly(si, &self.segments[j]) {
+                        first = Some(j);
                     }
-                }
+                },
+            );
+            if let Some(j) = first {
+                return Some((i, j));
             }
         }
-        found
+        None
     }
 
     /// The error for segments `i` < `j` that cross: within one loop or between two.
@@ -466,47 +418,6 @@ fn meet_badly(si: &Segment, sj: &Segment) -> bool {
 /// A point as the messages print it.
 fn fmt_pt(p: [f64; 2]) -> String {
     format!("({}, {})", p[0], p[1])
-}
-
-impl Bands {
-    fn new(segments: &[Segment]) -> Bands {
-        let (mut y0, mut y1) = (f64::INFINITY, f64::NEG_INFINITY);
-        for s in segments {
-            y0 = y0.min(s.a[1]).min(s.b[1]);
-            y1 = y1.max(s.a[1]).max(s.b[1]);
-        }
-        let nb = ((segments.len() as f64).sqrt().ceil() as usize).clamp(1, 4096);
-        let dy = ((y1 - y0) / nb as f64).max(f64::MIN_POSITIVE);
-        let mut lists = vec![Vec::new(); nb];
-        for (k, s) in segments.iter().enumerate() {
-            if !(s.a[1].is_finite() && s.b[1].is_finite()) {
-                continue;
-            }
-            let b0 = (((s.a[1].min(s.b[1]) - y0) / dy) as usize).min(nb - 1);
-            let b1 = (((s.a[1].max(s.b[1]) - y0) / dy) as usize).min(nb - 1);
-            for l in &mut lists[b0..=b1] {
-                l.push(k as u32);
-            }
-        }
-        Bands { y0, dy, lists }
-    }
-
-    fn index(&self, y: f64) -> usize {
-        let b = (y - self.y0) / self.dy;
-        if b > 0.0 {
-            (b as usize).min(self.lists.len() - 1)
-        } else {
-            0
-        }
-    }
-
-    fn list(&self, y: f64) -> &[u32] {
-        let b = (y - self.y0) / self.dy;
-        if !(b >= 0.0) || b as usize > self.lists.len() {
-            return &[];
-        }
-        &self.lists[(b as usize).min(self.lists.len() - 1)]
-    }
 }
 
 #[cfg(test)]

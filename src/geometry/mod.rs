@@ -6,6 +6,7 @@ mod domain;
 pub mod kdtree;
 mod polygon;
 pub mod predicates;
+mod segtree;
 mod triangulation;
 
 pub use domain::{Domain2, Segment};
