@@ -197,9 +197,11 @@ impl Problem {
     fn build(raw: Raw, base: &Path) -> Result<Problem> {
         let dimension = dimension_of(raw.dimension)?;
         let domain = domain_2d(raw.geometry, base)?;
-        let (lo, hi) = domain.bounding_box();
-        let (size, grading) = size_field(raw.size, base, lo, hi)?;
+        let (size, grading) = size_field(raw.size, base)?;
         let packing = packing_params(raw.packing, grading)?;
+        // h is looked at only inside the domain and on its boundary; sampling it costs a few
+        // cells per bubble, so the bubble limit bounds the cells too.
+        let size = size.graded_2d(&domain, grading, packing.max_bubbles.saturating_mul(4))?;
         let has_elasticity = raw.material.is_some() || !raw.bc.is_empty();
         let material = material_of(raw.material)?;
         let bcs = boundary_conditions(raw.bc)?;
@@ -324,14 +326,9 @@ fn domain_from_inline_loops(
     Domain2::from_named_loops(loops, marks, &names)
 }
 
-/// The size field of `[size]` (one of h, expr, background), graded over the box `lo`..`hi`,
-/// and its grading limit.
-fn size_field(
-    s: Option<RawSize>,
-    base: &Path,
-    lo: [f64; 2],
-    hi: [f64; 2],
-) -> Result<(SizeField, f64)> {
+/// The size field of `[size]` (one of h, expr, background), not yet graded, and its grading
+/// limit.
+fn size_field(s: Option<RawSize>, base: &Path) -> Result<(SizeField, f64)> {
     let s = s.unwrap_or(RawSize {
         h: None,
         expr: None,
@@ -357,7 +354,7 @@ fn size_field(
             ))
         }
     };
-    Ok((size.graded_2d(lo, hi, grading)?, grading))
+    Ok((size, grading))
 }
 
 /// The packing parameters: the defaults with the grading and what `[packing]` sets.

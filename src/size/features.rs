@@ -30,6 +30,18 @@ impl Features {
             .min_weighted(&p, &self.size, &self.minima, self.grading, h)
     }
 
+    /// The cones of points `pts` with apex sizes `size`, graded at `grading` (the graded
+    /// expressions' steep samples use them too).
+    pub fn from_points(pts: &[[f64; 2]], size: Vec<f64>, grading: f64) -> Features {
+        let tree = KdTree::new(pts);
+        Features {
+            minima: tree.node_minima(&size),
+            tree,
+            size,
+            grading,
+        }
+    }
+
     /// The smallest feature size (where h <= it, [`Features::cap`] returns at the tree's root).
     pub fn smallest(&self) -> f64 {
         self.minima[0]
@@ -104,13 +116,7 @@ pub fn boundary_features(
     if pts.is_empty() {
         return Ok(None);
     }
-    let tree = KdTree::new(&pts);
-    Ok(Some(Features {
-        minima: tree.node_minima(&sizes),
-        tree,
-        size: sizes,
-        grading,
-    }))
+    Ok(Some(Features::from_points(&pts, sizes, grading)))
 }
 
 #[cfg(test)]

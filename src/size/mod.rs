@@ -5,11 +5,13 @@
 pub mod background;
 pub mod expr;
 pub mod features;
+pub mod graded;
 
 use crate::{Error, Result};
 pub use background::Background;
 pub use expr::{Expr, ExprError};
 pub use features::Features;
+pub use graded::Graded;
 
 /// The default limit on |grad h| (the contract's `grading = 0.3`).
 pub const DEFAULT_GRADING: f64 = 0.3;
@@ -26,6 +28,8 @@ pub struct SizeField {
 enum Kind {
     Uniform(f64),
     Expr(Expr),
+    /// A 2D expression capped where it is steeper than the grading limit (`graded`).
+    Graded(Graded),
     Background2(Background<2>),
     Background3(Background<3>),
     /// A 2D field capped by the geometry's small features.
@@ -99,6 +103,13 @@ impl SizeField {
         match &self.kind {
             Kind::Uniform(h) => *h,
             Kind::Expr(e) => e.eval_at(p),
+            Kind::Graded(g) => {
+                if D == 2 {
+                    g.eval([p[0], p[1]])
+                } else {
+                    g.expr.eval_at(p)
+                }
+            }
             Kind::Background2(b) => b.eval_slice(p, hint),
             Kind::Background3(b) => b.eval_slice(p, hint),
             Kind::Featured(base, f) => {
@@ -150,10 +161,16 @@ impl SizeField {
         )
     }
 
-    /// Limits |grad h| to `grading` on a 2D domain's bounding box: an expression whose gradient
-    /// already stays under the limit is kept exact; otherwise it is sampled on a quadtree that
-    /// follows h and the samples are corrected (`Background::grade`).
-    pub fn graded_2d(self, lo: [f64; 2], hi: [f64; 2], grading: f64) -> Result<Self> {
+    /// Limits |grad h| to `grading` on a 2D domain, looking at h only inside it and on its
+    /// boundary: an expression is sampled on a quadtree of the cells that meet the domain (at
+    /// most `limit` leaves) and capped by cones where it is steeper than the limit, exact
+    /// elsewhere (`graded`); a background mesh is graded along its edges.
+    pub fn graded_2d(
+        self,
+        domain: &crate::geometry::Domain2,
+        grading: f64,
+        limit: usize,
+    ) -> Result<Self> {
         match self.kind {
             Kind::Uniform(_) => Ok(self),
             Kind::Background2(mut b) => {
@@ -163,19 +180,15 @@ impl SizeField {
                     origin: self.origin,
                 })
             }
-            Kind::Expr(_) => {
-                let mut bg = Background::<2>::sample_2d(&|p| self.h(p), lo, hi)
-                    .map_err(|e| e.context(&self.origin))?;
-                if bg.max_gradient() <= grading * (1.0 + 1e-9) {
-                    return Ok(self);
-                }
-                bg.grade(grading);
+            Kind::Expr(e) => {
+                let g = Graded::new(e, domain, grading, limit)
+                    .map_err(|err| err.context(&self.origin))?;
                 Ok(SizeField {
-                    kind: Kind::Background2(bg),
+                    kind: Kind::Graded(g),
                     origin: self.origin,
                 })
             }
-            Kind::Background3(_) | Kind::Featured(..) => Ok(self),
+            Kind::Graded(_) | Kind::Background3(_) | Kind::Featured(..) => Ok(self),
         }
     }
 }
@@ -206,20 +219,17 @@ mod tests {
 
     #[test]
     fn gentle_expression_kept_steep_one_graded() {
+        let sq = vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+        let d = crate::geometry::Domain2::from_loops(vec![sq], vec![vec![1; 4]]).unwrap();
         let gentle = SizeField::expr(Expr::parse("0.05 + 0.1*x").unwrap());
-        let g = gentle.graded_2d([0.0, 0.0], [1.0, 1.0], 0.3).unwrap();
-        assert!(matches!(g.kind, Kind::Expr(_)));
+        let g = gentle.graded_2d(&d, 0.3, 1 << 22).unwrap();
+        assert!(matches!(&g.kind, Kind::Graded(g) if !g.is_graded()));
+        assert_eq!(g.h(&[0.3, 0.2]), 0.05 + 0.1 * 0.3);
         // a jump from 0.01 to 0.2 across x = 0.5: grading must make it a ramp of slope <= 0.3
-        let steep = SizeField::expr(
-            Expr::parse(
-                "0.01 + 0.19*(x > 0.5)"
-                    .replace("(x > 0.5)", "max(0, min(1, 1000*(x-0.5)))")
-                    .as_str(),
-            )
-            .unwrap(),
-        );
-        let g = steep.graded_2d([0.0, 0.0], [1.0, 1.0], 0.3).unwrap();
-        assert!(matches!(g.kind, Kind::Background2(_)));
+        let steep =
+            SizeField::expr(Expr::parse("0.01 + 0.19*max(0, min(1, 1000*(x-0.5)))").unwrap());
+        let g = steep.graded_2d(&d, 0.3, 1 << 22).unwrap();
+        assert!(matches!(&g.kind, Kind::Graded(g) if g.is_graded()));
         let h1 = g.h(&[0.52, 0.5]);
         assert!(
             h1 <= 0.01 + 0.3 * 0.03 + 1e-3,
@@ -228,5 +238,10 @@ mod tests {
         assert!((g.h(&[0.2, 0.5]) - 0.01).abs() < 1e-3);
         let far = g.h(&[0.99, 0.5]);
         assert!(far > 0.1 && far <= 0.2 + 1e-9, "{far}");
+        // a graded field is never above the expression
+        for i in 0..=200 {
+            let p = [i as f64 / 200.0, 0.3];
+            assert!(g.h(&p) <= steep.h(&p), "{p:?}");
+        }
     }
 }
