@@ -244,7 +244,8 @@ impl Domain2 {
     fn distance_to_segments(&self, p: [f64; 2], limit: f64, keep: impl Fn(usize) -> bool) -> f64 {
         match self.tree.nearest(p, limit * limit, |k| self.ends(k), keep) {
             Some((d2, _, _)) => d2.sqrt(),
-            None => limit,
+            // as the banded scan gave it, to the last bit
+            None => (limit * limit).sqrt(),
         }
     }
 

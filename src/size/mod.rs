@@ -228,7 +228,7 @@ mod tests {
         // a jump from 0.01 to 0.2 across x = 0.5: grading must make it a ramp of slope <= 0.3
         let steep =
             SizeField::expr(Expr::parse("0.01 + 0.19*max(0, min(1, 1000*(x-0.5)))").unwrap());
-        let g = steep.graded_2d(&d, 0.3, 1 << 22).unwrap();
+        let g = steep.clone().graded_2d(&d, 0.3, 1 << 22).unwrap();
         assert!(matches!(&g.kind, Kind::Graded(g) if g.is_graded()));
         let h1 = g.h(&[0.52, 0.5]);
         assert!(
