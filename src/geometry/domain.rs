@@ -67,6 +67,9 @@ pub struct Domain2 {
     pub segments: Vec<Segment>,
     /// A bounding-volume tree of the segments, so that no query scans every segment.
     tree: SegTree,
+    /// Whether each loop runs counter-clockwise (kept: the sum over a loop's vertices had
+    /// made every corner's interior angle cost the whole loop).
+    loop_ccw: Vec<bool>,
 }
 
 impl Domain2 {
@@ -129,11 +132,13 @@ impl Domain2 {
         }
         let ends: Vec<([f64; 2], [f64; 2])> = segments.iter().map(|s| (s.a, s.b)).collect();
         let tree = SegTree::new(&ends);
+        let loop_ccw = loops.iter().map(|lp| signed_area(lp) > 0.0).collect();
         let d = Domain2 {
             vertices,
             loop_starts,
             segments,
             tree,
+            loop_ccw,
         };
         d.validate(&name)?;
         Ok(d)
@@ -187,8 +192,7 @@ impl Domain2 {
         }
         // The sweep from next to prev is inside for a counter-clockwise outer loop and for a
         // clockwise hole; flip it otherwise.
-        let ccw = signed_area(self.loop_vertices(k)) > 0.0;
-        if ccw == (k == 0) {
+        if self.loop_ccw[k] == (k == 0) {
             ang
         } else {
             2.0 * std::f64::consts::PI - ang

@@ -163,21 +163,69 @@ impl<const D: usize> KdTree<D> {
         m
     }
 
+    /// The bounding box (least and greatest corner) of each node's points, for
+    /// [`KdTree::min_weighted`].
+    pub fn node_boxes(&self) -> Vec<[[f64; D]; 2]> {
+        let mut b = vec![[[f64::INFINITY; D], [f64::NEG_INFINITY; D]]; self.nodes.len()];
+        // Children follow their parent in `nodes`, so one backward pass sees them first.
+        for n in (0..self.nodes.len()).rev() {
+            let nd = self.nodes[n];
+            let mut bx = [[f64::INFINITY; D], [f64::NEG_INFINITY; D]];
+            let mut grow = |o: &[[f64; D]; 2]| {
+                for d in 0..D {
+                    bx[0][d] = bx[0][d].min(o[0][d]);
+                    bx[1][d] = bx[1][d].max(o[1][d]);
+                }
+            };
+            if nd.left == 0 {
+                for &i in &self.idx[nd.start as usize..nd.end as usize] {
+                    let p = self.pts[i as usize];
+                    grow(&[p, p]);
+                }
+            } else {
+                grow(&b[nd.left as usize]);
+                grow(&b[nd.left as usize + 1]);
+            }
+            b[n] = bx;
+        }
+        b
+    }
+
     /// min(`best`, min over points j of `w[j] + g |q - p_j|`), by branch and bound: a subtree is
-    /// skipped when its least weight plus g times its distance from `q` cannot go below the best
-    /// so far. `minima` is [`KdTree::node_minima`] of `w`; `g` > 0.
-    pub fn min_weighted(&self, q: &[f64; D], w: &[f64], minima: &[f64], g: f64, best: f64) -> f64 {
+    /// skipped when its least weight plus g times the distance from `q` to its points' box
+    /// cannot go below the best so far. `minima` is [`KdTree::node_minima`] of `w`, `boxes`
+    /// is [`KdTree::node_boxes`]; `g` > 0. (The splitting planes alone had bounded the
+    /// distance so loosely that a point inside a circle of samples opened most of the tree.)
+    pub fn min_weighted(
+        &self,
+        q: &[f64; D],
+        w: &[f64],
+        minima: &[f64],
+        boxes: &[[[f64; D]; 2]],
+        g: f64,
+        best: f64,
+    ) -> f64 {
         let mut best = best;
         if self.pts.is_empty() {
             return best;
         }
-        // (node, a lower bound of the distance from q to its points); the nearer child on top.
+        let lower = |n: u32| {
+            let [lo, hi] = &boxes[n as usize];
+            let mut d2 = 0.0;
+            for d in 0..D {
+                let o = (lo[d] - q[d]).max(q[d] - hi[d]).max(0.0);
+                d2 += o * o;
+            }
+            minima[n as usize] + g * d2.sqrt()
+        };
+        // (node, a lower bound of its values); the more promising child on top.
         let mut stack = [(0u32, 0.0f64); 128];
+        stack[0].1 = lower(0);
         let mut top = 1usize;
         while top > 0 {
             top -= 1;
             let (n, lb) = stack[top];
-            if minima[n as usize] + g * lb >= best {
+            if lb >= best {
                 continue;
             }
             let nd = self.nodes[n as usize];
@@ -192,15 +240,15 @@ impl<const D: usize> KdTree<D> {
                 }
                 continue;
             }
-            // the left child holds coordinates <= split, the right >= split
-            let diff = q[nd.axis as usize] - nd.split;
-            let (near, far) = if diff <= 0.0 {
-                (nd.left, nd.left + 1)
+            let (l, r) = (nd.left, nd.left + 1);
+            let (bl, br) = (lower(l), lower(r));
+            let (near, far) = if bl <= br {
+                ((l, bl), (r, br))
             } else {
-                (nd.left + 1, nd.left)
+                ((r, br), (l, bl))
             };
-            stack[top] = (far, lb.max(diff.abs()));
-            stack[top + 1] = (near, lb);
+            stack[top] = far;
+            stack[top + 1] = near;
             top += 2;
         }
         best
@@ -246,6 +294,7 @@ mod tests {
         let w: Vec<f64> = (0..2000).map(|_| 0.1 * rnd()).collect();
         let t = KdTree::new(&pts);
         let m = t.node_minima(&w);
+        let bx = t.node_boxes();
         for k in 0..200 {
             let q = [2.0 * rnd() - 0.5, 2.0 * rnd() - 0.5];
             let g = [0.1, 0.3, 2.0][k % 3];
@@ -253,7 +302,7 @@ mod tests {
             let want = (0..pts.len())
                 .map(|j| w[j] + g * crate::geometry::dist2(pts[j], q).sqrt())
                 .fold(cap, f64::min);
-            assert_eq!(t.min_weighted(&q, &w, &m, g, cap), want);
+            assert_eq!(t.min_weighted(&q, &w, &m, &bx, g, cap), want);
         }
     }
 }

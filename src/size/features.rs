@@ -17,6 +17,8 @@ pub struct Features {
     size: Vec<f64>,
     /// The least size under each node of the tree (the root's first: the smallest of all).
     minima: Vec<f64>,
+    /// The box of each node's points.
+    boxes: Vec<[[f64; 2]; 2]>,
     grading: f64,
 }
 
@@ -27,7 +29,7 @@ impl Features {
         // A weighted nearest-point search: along a fine curve every sample is a feature, and
         // a ball of radius h / grading would hold hundreds of them.
         self.tree
-            .min_weighted(&p, &self.size, &self.minima, self.grading, h)
+            .min_weighted(&p, &self.size, &self.minima, &self.boxes, self.grading, h)
     }
 
     /// The cones of points `pts` with apex sizes `size`, graded at `grading` (the graded
@@ -36,6 +38,7 @@ impl Features {
         let tree = KdTree::new(pts);
         Features {
             minima: tree.node_minima(&size),
+            boxes: tree.node_boxes(),
             tree,
             size,
             grading,
