@@ -55,7 +55,8 @@ impl Graded {
     #[inline]
     pub fn eval(&self, p: [f64; 2]) -> f64 {
         let mut h = self.expr.eval_at(&p);
-        if !(h > 0.0 && h.is_finite()) && !self.domain.contains(p) {
+        let valid = h > 0.0 && h.is_finite();
+        if !(valid || self.domain.contains(p)) {
             let (q, _) = self.domain.closest_boundary_point(p);
             h = self.expr.eval_at(&q);
         }
