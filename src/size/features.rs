@@ -17,6 +17,8 @@ pub struct Features {
     size: Vec<f64>,
     /// The least size under each node of the tree (the root's first: the smallest of all).
     minima: Vec<f64>,
+    /// The box of each node's points.
+    boxes: Vec<[[f64; 2]; 2]>,
     grading: f64,
 }
 
@@ -27,7 +29,20 @@ impl Features {
         // A weighted nearest-point search: along a fine curve every sample is a feature, and
         // a ball of radius h / grading would hold hundreds of them.
         self.tree
-            .min_weighted(&p, &self.size, &self.minima, self.grading, h)
+            .min_weighted(&p, &self.size, &self.minima, &self.boxes, self.grading, h)
+    }
+
+    /// The cones of points `pts` with apex sizes `size`, graded at `grading` (the graded
+    /// expressions' steep samples use them too).
+    pub fn from_points(pts: &[[f64; 2]], size: Vec<f64>, grading: f64) -> Features {
+        let tree = KdTree::new(pts);
+        Features {
+            minima: tree.node_minima(&size),
+            boxes: tree.node_boxes(),
+            tree,
+            size,
+            grading,
+        }
     }
 
     /// The smallest feature size (where h <= it, [`Features::cap`] returns at the tree's root).
@@ -104,13 +119,7 @@ pub fn boundary_features(
     if pts.is_empty() {
         return Ok(None);
     }
-    let tree = KdTree::new(&pts);
-    Ok(Some(Features {
-        minima: tree.node_minima(&sizes),
-        tree,
-        size: sizes,
-        grading,
-    }))
+    Ok(Some(Features::from_points(&pts, sizes, grading)))
 }
 
 #[cfg(test)]
