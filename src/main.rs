@@ -296,7 +296,12 @@ fn mesh(
             serde_json::json!({"nodes": n, "elements": e, "seconds": s,
                 "seconds_seed": out.packing.seconds_seed, "seconds_relax": out.packing.seconds_relax,
                 "seconds_triangulate": out.seconds_triangulate, "bubbles_inserted": out.packing.inserted,
-                "bubbles_deleted": out.packing.deleted, "steps": out.packing.steps})
+                "bubbles_deleted": out.packing.deleted, "steps": out.packing.steps,
+                "bubbles_seeded": out.packing.seeded, "relaxation_passes": out.packing.passes,
+                "population_controls": out.packing.controls,
+                "population_stable": out.packing.stable,
+                "last_inserted": out.packing.last_inserted,
+                "last_deleted": out.packing.last_deleted})
         );
     } else if !common.quiet {
         outln!(
@@ -305,8 +310,25 @@ fn mesh(
             out.packing.seconds_relax,
             out.seconds_triangulate
         );
+        if !no_relax {
+            outln!("{}", population_summary(&out.packing));
+        }
     }
     Ok(())
+}
+
+/// One line on what population control did: how many controls ran, and whether the
+/// population became stable or the cap (packing.population_controls) stopped it.
+fn population_summary(p: &bubblemesh::packing::PackingReport) -> String {
+    let state = if p.stable {
+        "stable"
+    } else {
+        "not stable (packing.population_controls reached)"
+    };
+    format!(
+        "packing: {} seeded, +{} -{} in {} population controls, {state}; last control +{} -{}; {} steps",
+        p.seeded, p.inserted, p.deleted, p.controls, p.last_inserted, p.last_deleted, p.steps
+    )
 }
 
 fn delaunay(points: &Path, output: &[PathBuf], json: bool, common: &Common) -> Result<()> {

@@ -29,9 +29,14 @@ pub use seed2d::{seed, segment_chains};
 use crate::size::SizeField;
 use crate::Result;
 
-/// The paper's Fig. 2 after seeding (the caller seeds, with [`seed`] in 2D): relax, and while
-/// population controls remain, control the population and relax again; the packing stops after
-/// the relaxation that follows the last of `population_controls` controls.
+/// The paper's Fig. 2 after seeding (the caller seeds, with [`seed`] in 2D): relax, then
+/// control the population and relax again until a control finds no change worth making (at
+/// most [`STABLE_FRACTION`](tunables::STABLE_FRACTION) of the bubbles inserted or deleted:
+/// the population is stable) or `population_controls` controls have run. A fixed number of
+/// controls had stopped long before a graded population settled; the report says how many ran,
+/// whether the population became stable, and what the last control did. A last pass of
+/// [`FINAL_PASS`](tunables::FINAL_PASS) times `iterations` steps then settles the bubbles that
+/// are still restless, unless the last pass came to rest.
 pub fn pack<const D: usize, G: PackingDomain<D>>(
     b: &mut Bubbles<D>,
     dom: &G,
@@ -44,29 +49,60 @@ pub fn pack<const D: usize, G: PackingDomain<D>>(
     report.seeded = b.len();
     if params.relax {
         let mut rng = SplitMix64::new(params.seed);
-        let passes = params.population_controls + 1;
-        for pass in 1..=passes {
-            progress(&format!("relaxation pass {pass} of {passes}"));
-            let (steps, v) = relax(b, dom, size, params, params.iterations)?;
-            report.steps += steps;
-            report.final_velocity = v;
-            report.converged = v < params.tolerance;
-            if pass == passes {
-                break;
-            }
+        let cap = params.population_controls;
+        progress("relaxation pass 1");
+        relax_pass(b, dom, size, params, params.iterations, report)?;
+        for c in 1..=cap {
             let tp = std::time::Instant::now();
             let (ins, del) = population_control(b, dom, size, params, &mut rng)?;
             if params.trace {
                 eprintln!(
-                    "population control: +{ins} -{del} in {:.3}s",
+                    "population control {c}: +{ins} -{del} in {:.3}s",
                     tp.elapsed().as_secs_f64()
                 );
             }
+            report.controls = c;
             report.inserted += ins;
             report.deleted += del;
+            report.last_inserted = ins;
+            report.last_deleted = del;
+            report.stable = (ins + del) as f64 <= tunables::STABLE_FRACTION * b.len() as f64;
+            if ins + del > 0 {
+                progress(&format!(
+                    "relaxation pass {} (population control {c} of at most {cap}: +{ins} -{del})",
+                    c + 1
+                ));
+                relax_pass(b, dom, size, params, params.iterations, report)?;
+            }
+            if report.stable {
+                break;
+            }
+        }
+        // the population is settled: let its shape settle too, where it is still restless
+        if !report.converged {
+            progress("final relaxation pass");
+            let steps = tunables::FINAL_PASS * params.iterations;
+            relax_pass(b, dom, size, params, steps, report)?;
         }
     }
     report.bubbles = b.len();
     report.seconds_relax = t.elapsed().as_secs_f64();
+    Ok(())
+}
+
+/// One relaxation of at most `iterations` steps, counted in the report.
+fn relax_pass<const D: usize, G: PackingDomain<D>>(
+    b: &mut Bubbles<D>,
+    dom: &G,
+    size: &SizeField,
+    params: &PackingParams,
+    iterations: usize,
+    report: &mut PackingReport,
+) -> Result<()> {
+    let (steps, v) = relax(b, dom, size, params, iterations)?;
+    report.steps += steps;
+    report.passes += 1;
+    report.final_velocity = v;
+    report.converged = v < params.tolerance;
     Ok(())
 }

@@ -13,6 +13,7 @@ pub(super) struct Neighbours<const D: usize> {
     start: Vec<u32>,
     list: Vec<u32>,
     anchor: Vec<[f64; D]>,
+    anchor_radius: Vec<f64>,
 }
 
 impl<const D: usize> Neighbours<D> {
@@ -77,6 +78,7 @@ impl<const D: usize> Neighbours<D> {
             start: count,
             list,
             anchor: b.pos.clone(),
+            anchor_radius: b.radius.clone(),
         }
     }
 
@@ -93,11 +95,18 @@ impl<const D: usize> Neighbours<D> {
         }
     }
 
+    /// A pair left out was farther than RANGE (r_i + r_j)(1 + SKIN) at the build; it can come
+    /// within the force's range RANGE (r_i' + r_j') only when the two moves plus RANGE times
+    /// the two radii's growth use up the skin RANGE SKIN (r_i + r_j). So a bubble counts its
+    /// move plus RANGE times its growth against REBUILD_AFTER of its own share of the skin:
+    /// radii change as bubbles move through a graded field, and a test on the move alone
+    /// would rely on the grading to keep the lists complete.
     fn stale(&self, b: &Bubbles<D>) -> bool {
         (0..b.len()).into_par_iter().with_min_len(PAR_MIN).any(|i| {
-            let d2 = crate::geometry::dist2(b.pos[i], self.anchor[i]);
-            let lim = REBUILD_AFTER * SKIN * RANGE * b.radius[i];
-            d2 > lim * lim
+            let moved = crate::geometry::dist2(b.pos[i], self.anchor[i]).sqrt();
+            let r0 = self.anchor_radius[i];
+            let grown = (b.radius[i] - r0).max(0.0);
+            moved + RANGE * grown > REBUILD_AFTER * SKIN * RANGE * r0
         })
     }
 }

@@ -10,7 +10,8 @@ use super::tunables;
 pub struct PackingParams {
     /// c / (2 sqrt(m k0)).
     pub damping_ratio: f64,
-    /// Add/delete passes.
+    /// Population controls (add/delete passes): at most this many, fewer once a control finds
+    /// the population stable.
     pub population_controls: usize,
     /// RK4 steps per relaxation pass (a pass stops earlier once the bubbles are at rest).
     pub iterations: usize,
@@ -88,6 +89,17 @@ pub struct PackingReport {
     pub deleted: usize,
     /// RK4 steps taken in all passes.
     pub steps: usize,
+    /// Relaxation passes run (one more than the controls that changed something).
+    pub passes: usize,
+    /// Population controls run (at most `population_controls`).
+    pub controls: usize,
+    /// True when the last control found the population stable (no insertion or deletion worth
+    /// making), false when the cap stopped the loop first.
+    pub stable: bool,
+    /// Bubbles the last control inserted.
+    pub last_inserted: usize,
+    /// Bubbles the last control deleted.
+    pub last_deleted: usize,
     /// Largest |v| / r at the end of the last pass.
     pub final_velocity: f64,
     /// True when the last pass came to rest (under the tolerance) within its iterations.

@@ -4,14 +4,15 @@
 
 use super::integrate::{force_on, norm, Rk4, State};
 use super::neighbours::Neighbours;
-use super::tunables::PAR_MIN;
+use super::tunables::{H_REFRESH, PAR_MIN};
 use super::{Bubbles, PackingDomain, PackingParams};
 use crate::size::SizeField;
 use crate::Result;
 use rayon::prelude::*;
 
-/// A bubble after a step: position, velocity, radius, and whether it is still restless.
-type Moved<const D: usize> = ([f64; D], [f64; D], f64, bool);
+/// A bubble after a step: position, velocity, radius, whether it is still restless, and
+/// whether its radius was looked up afresh.
+type Moved<const D: usize> = ([f64; D], [f64; D], f64, bool, bool);
 
 /// Relaxes the bubbles for at most `iterations` RK4 steps of eq. 1 (m = k0 = 1), stopping when
 /// every bubble is at rest. Returns (steps, final max |v| / r).
@@ -34,6 +35,9 @@ pub fn relax<const D: usize, G: PackingDomain<D>>(
     let mut awake = vec![true; n];
     // every bubble's position, for the stages' forces; equal to `b.pos` between steps
     let mut xs = b.pos.clone();
+    // where each radius was last looked up: h is looked up again only when a bubble has moved
+    // H_REFRESH radii from there, as the size field costs more than the dynamics
+    let mut h_at = b.pos.clone();
     let mut vmax = f64::INFINITY;
     let mut steps = 0;
     for _ in 0..iterations {
@@ -46,8 +50,8 @@ pub fn relax<const D: usize, G: PackingDomain<D>>(
         let (moved, f0) = rk4.step(&b.pos, &b.vel, &idx, &mut xs, |i, x| {
             force_on(i, x, b, &nb, dom)
         });
-        let settled = settle(b, dom, size, tol, &idx, &moved, &f0);
-        vmax = commit(b, &mut xs, &mut awake, &idx, settled)?;
+        let settled = settle(b, dom, size, tol, (&h_at, H_REFRESH), &idx, &moved, &f0);
+        vmax = commit(b, &mut xs, &mut h_at, &mut awake, &idx, settled)?;
         steps += 1;
         if params.trace {
             eprintln!(
@@ -89,12 +93,15 @@ fn integrated<const D: usize>(b: &Bubbles<D>, nb: &Neighbours<D>, awake: &[bool]
 /// The integrated bubbles after their step: where their constraints admit them (a bubble
 /// stopped by the boundary loses the velocity that pushed it out), their radius h/2 there, and
 /// whether they are still restless (|v| or the step's initial |f| at least the tolerance, in
-/// radii).
+/// radii). A radius is looked up again only for a bubble `refresh` radii or more from where it
+/// last was (`h_at`).
+#[allow(clippy::too_many_arguments)]
 fn settle<const D: usize, G: PackingDomain<D>>(
     b: &Bubbles<D>,
     dom: &G,
     size: &SizeField,
     tol: f64,
+    (h_at, refresh): (&[[f64; D]], f64),
     idx: &[u32],
     moved: &[State<D>],
     f0: &[f64],
@@ -109,9 +116,15 @@ fn settle<const D: usize, G: PackingDomain<D>>(
             if admitted != nx {
                 v = [0.0; D];
             }
-            let r = 0.5 * size.h_checked_near(&admitted, 2.0 * b.radius[i])?;
+            let lim = refresh * b.radius[i];
+            let fresh = crate::geometry::dist2(admitted, h_at[i]) >= lim * lim;
+            let r = if fresh {
+                0.5 * size.h_checked_near(&admitted, 2.0 * b.radius[i])?
+            } else {
+                b.radius[i]
+            };
             let restless = norm(v) / r >= tol || f0[t] / r >= tol;
-            Ok((admitted, v, r, restless))
+            Ok((admitted, v, r, restless, fresh))
         })
         .collect()
 }
@@ -121,6 +134,7 @@ fn settle<const D: usize, G: PackingDomain<D>>(
 fn commit<const D: usize>(
     b: &mut Bubbles<D>,
     xs: &mut [[f64; D]],
+    h_at: &mut [[f64; D]],
     awake: &mut [bool],
     idx: &[u32],
     settled: Vec<Result<Moved<D>>>,
@@ -128,8 +142,11 @@ fn commit<const D: usize>(
     let mut worst: f64 = 0.0;
     awake.fill(false);
     for (t, res) in settled.into_iter().enumerate() {
-        let (x, v, r, restless) = res?;
+        let (x, v, r, restless, fresh) = res?;
         let i = idx[t] as usize;
+        if fresh {
+            h_at[i] = x;
+        }
         b.pos[i] = x;
         xs[i] = x;
         b.vel[i] = v;

@@ -4,8 +4,9 @@
 //! follows h, thinned greedily from the smallest h so that the start is near the target density.
 
 use super::tunables::{
-    ACUTE, BOUNDARY_CLEARANCE, EDGE_CLEARANCE, EDGE_STEP, ESTIMATE_SLACK, LATTICE_CELL, LEAF_REACH,
-    LEAF_VARIATION, MAX_DEPTH, MAX_LEAVES, MIN_EDGE_STEP, PIN_EDGE, PIN_PAIR, THINNING,
+    ACUTE, BOUNDARY_CLEARANCE, EDGE_CLEARANCE, EDGE_STEP, ESTIMATE_SLACK, GRADED_OVERSAMPLE,
+    HALF_DIAGONAL, LATTICE_CELL, LEAF_MAX_SIDE, LEAF_REACH, LEAF_VARIATION, MAX_DEPTH, MAX_LEAVES,
+    MIN_EDGE_STEP, PIN_EDGE, PIN_PAIR, THINNING, UNIFORM_LEAF,
 };
 use super::{Bubbles, Constraint, PackingDomain, PackingParams};
 use crate::geometry::kdtree::KdTree;
@@ -141,18 +142,32 @@ fn edge_points(
     Ok(out)
 }
 
-/// A leaf of the seeding quadtree and its lattice spacing.
+/// A leaf of the seeding quadtree: its square, its lattice spacing (h at its centre), the
+/// largest h sampled on it, and whether h is uniform over it (a lattice of h at rest) or graded
+/// (a finer lattice of candidates, thinned to the local h).
 struct Leaf {
     origin: [f64; 2],
     side: f64,
     spacing: f64,
+    hmax: f64,
+    uniform: bool,
 }
 
 /// The leaves of a quadtree over the box, split until h varies by less than [`LEAF_VARIATION`]
-/// over a leaf (or the leaf is smaller than h), so that a lattice of one spacing fits each leaf.
-fn quadtree_leaves(domain: &Domain2, size: &SizeField) -> Result<Vec<Leaf>> {
+/// over a leaf (or the leaf is smaller than h), so that a lattice of one spacing fits each leaf,
+/// and while a leaf is wider than [`LEAF_MAX_SIDE`] h. Besides a 3 x 3 grid of samples, each
+/// leaf sees the sizes `samples` (the boundary bubbles: position, h) that lie in it: a grid of
+/// a large leaf had missed the small h all along a hole, and seeded it as uniform.
+fn quadtree_leaves(
+    domain: &Domain2,
+    size: &SizeField,
+    samples: &[([f64; 2], f64)],
+) -> Result<Vec<Leaf>> {
     let (lo, hi) = domain.bounding_box();
     let side = (hi[0] - lo[0]).max(hi[1] - lo[1]);
+    let spots: Vec<[f64; 2]> = samples.iter().map(|s| s.0).collect();
+    let tree = KdTree::new(&spots);
+
     let mut stack = vec![(lo, side, 0u32)];
     let mut leaves = Vec::new();
     while let Some((o, s, depth)) = stack.pop() {
@@ -163,6 +178,7 @@ fn quadtree_leaves(domain: &Domain2, size: &SizeField) -> Result<Vec<Leaf>> {
         // h is sampled only inside the domain: outside it a background mesh has no value
         let mut hmin = f64::INFINITY;
         let mut hmax: f64 = 0.0;
+        let mut graded_unknown = false;
         for k in 0..9 {
             let p = [
                 o[0] + s * 0.5 * (k % 3) as f64,
@@ -183,6 +199,14 @@ fn quadtree_leaves(domain: &Domain2, size: &SizeField) -> Result<Vec<Leaf>> {
             hmin = hmin.min(h);
             hmax = hmax.max(h);
         }
+        let c = [o[0] + 0.5 * s, o[1] + 0.5 * s];
+        tree.within(&c, HALF_DIAGONAL * s, |j, _| {
+            let (q, h) = samples[j as usize];
+            if q[0] >= o[0] && q[0] <= o[0] + s && q[1] >= o[1] && q[1] <= o[1] + s {
+                hmin = hmin.min(h);
+                hmax = hmax.max(h);
+            }
+        });
         if !hmin.is_finite() {
             // no sample inside: the leaf misses the domain unless the boundary passes near
             let c = [o[0] + 0.5 * s, o[1] + 0.5 * s];
@@ -192,8 +216,11 @@ fn quadtree_leaves(domain: &Domain2, size: &SizeField) -> Result<Vec<Leaf>> {
             }
             hmin = size.h_checked(&q)?;
             hmax = hmin;
+            // one sample says nothing of how h varies over the leaf
+            graded_unknown = true;
         }
-        if s > hmin && hmax > LEAF_VARIATION * hmin && depth < MAX_DEPTH {
+        let graded = s > hmin && hmax > LEAF_VARIATION * hmin;
+        if (graded || s > LEAF_MAX_SIDE * hmin) && depth < MAX_DEPTH {
             let t = 0.5 * s;
             for k in (0..4).rev() {
                 stack.push((
@@ -210,10 +237,14 @@ fn quadtree_leaves(domain: &Domain2, size: &SizeField) -> Result<Vec<Leaf>> {
                 hmin
             };
             let spacing = if hc > 0.0 && hc.is_finite() { hc } else { hmin };
+            let uniform = !graded_unknown && hmax <= hmin * (1.0 + UNIFORM_LEAF);
             leaves.push(Leaf {
                 origin: o,
                 side: s,
-                spacing,
+                // a graded leaf's candidates must resolve its smallest h
+                spacing: if uniform { spacing } else { hmin.min(spacing) },
+                hmax: hmax.max(spacing),
+                uniform,
             });
         }
         if leaves.len() > MAX_LEAVES {
@@ -231,9 +262,16 @@ pub fn seed(domain: &Domain2, size: &SizeField, params: &PackingParams) -> Resul
     for v in &domain.vertices {
         b.push(*v, 0.5 * size.h_checked(v)?, Constraint::Fixed);
     }
-    let leaves = quadtree_leaves(domain, size)?;
-    check_estimate(&leaves, params)?;
+    // the estimate comes before the edges are laid, which an absurd h would make endless
+    let corners: Vec<([f64; 2], f64)> = (0..b.len())
+        .map(|i| (b.pos[i], 2.0 * b.radius[i]))
+        .collect();
+    check_estimate(&quadtree_leaves(domain, size, &corners)?, params)?;
     edge_bubbles(domain, size, params, &mut b)?;
+    let boundary: Vec<([f64; 2], f64)> = (0..b.len())
+        .map(|i| (b.pos[i], 2.0 * b.radius[i]))
+        .collect();
+    let leaves = quadtree_leaves(domain, size, &boundary)?;
     let cand = lattice_points(domain, size, &leaves)?;
     interior_bubbles(domain, &cand, &mut b);
     Ok(b)
@@ -291,19 +329,30 @@ fn edge_bubbles(
     Ok(())
 }
 
-/// The points of the leaves' hexagonal lattices inside the domain, with h there. Every lattice
-/// is anchored to the bounding box's corner, so that leaves of one spacing make one lattice.
-fn lattice_points(
-    domain: &Domain2,
-    size: &SizeField,
-    leaves: &[Leaf],
-) -> Result<Vec<([f64; 2], f64)>> {
+/// A candidate interior bubble: position, h there, whether it comes from a graded leaf's
+/// finer lattice, and whether it may lie near the boundary (its leaf does).
+type Candidate = ([f64; 2], f64, bool, bool);
+
+/// The candidates inside the domain, with h there: the points of each uniform leaf's hexagonal
+/// lattice of spacing h, and of each graded leaf's lattice of spacing h / [`GRADED_OVERSAMPLE`],
+/// which the thinning reduces to the local h. Every lattice is anchored to the bounding box's
+/// corner, so that leaves of one spacing make one lattice.
+fn lattice_points(domain: &Domain2, size: &SizeField, leaves: &[Leaf]) -> Result<Vec<Candidate>> {
     let (blo, _) = domain.bounding_box();
     let row = 0.5 * 3f64.sqrt();
-    let cand_per_leaf: Vec<Vec<([f64; 2], f64)>> = leaves
+    let cand_per_leaf: Vec<Vec<Candidate>> = leaves
         .par_iter()
         .map(|l| {
-            let s = l.spacing;
+            let s = if l.uniform {
+                l.spacing
+            } else {
+                l.spacing / GRADED_OVERSAMPLE
+            };
+            // a leaf whose square lies inside, farther from the boundary than the clearance,
+            // needs neither the inside test nor the clearance test per point
+            let c = [l.origin[0] + 0.5 * l.side, l.origin[1] + 0.5 * l.side];
+            let reach = HALF_DIAGONAL * l.side + 2.0 * BOUNDARY_CLEARANCE * l.hmax;
+            let clear = domain.contains(c) && domain.boundary_distance(c, reach) >= reach;
             let dy = s * row;
             let j0 = ((l.origin[1] - blo[1]) / dy).ceil() as i64;
             let j1 = ((l.origin[1] + l.side - blo[1]) / dy).ceil() as i64;
@@ -315,24 +364,28 @@ fn lattice_points(
                 let i1 = ((l.origin[0] + l.side - blo[0]) / s - shift).ceil() as i64;
                 for i in i0..i1 {
                     let p = [blo[0] + (i as f64 + shift) * s, y];
-                    if domain.contains(p) {
-                        out.push((p, size.h(&p)));
+                    if clear || domain.contains(p) {
+                        out.push((p, size.h(&p), !l.uniform, !clear));
                     }
                 }
             }
             out
         })
         .collect();
-    let cand: Vec<([f64; 2], f64)> = cand_per_leaf.into_iter().flatten().collect();
-    if let Some((p, _)) = cand.iter().find(|(_, h)| !(*h > 0.0 && h.is_finite())) {
+    let cand: Vec<Candidate> = cand_per_leaf.into_iter().flatten().collect();
+    if let Some((p, ..)) = cand.iter().find(|(_, h, ..)| !(*h > 0.0 && h.is_finite())) {
         size.h_checked(p)?;
     }
     Ok(cand)
 }
 
-/// The interior bubbles from the lattice points `cand`: clear of the boundary bubbles already
-/// in `b` and of the segments, then thinned greedily from the smallest h.
-fn interior_bubbles(domain: &Domain2, cand: &[([f64; 2], f64)], b: &mut Bubbles<2>) {
+/// The interior bubbles from the candidates `cand`: clear of the boundary bubbles already in
+/// `b` and of the segments, then thinned greedily from the smallest h (lattice points before
+/// finer candidates of the same h, so that a uniform region keeps its lattice): a kept point
+/// drops the others closer than [`THINNING`] times their mean h. On a graded leaf's fine
+/// candidates this sweeps from the small sizes outward, each new point nestled at the thinning
+/// distance from those before it, as an advancing front would place it.
+fn interior_bubbles(domain: &Domain2, cand: &[Candidate], b: &mut Bubbles<2>) {
     let pts: Vec<[f64; 2]> = cand.iter().map(|c| c.0).collect();
     let tree = KdTree::new(&pts);
     let mut alive = vec![true; cand.len()];
@@ -347,26 +400,26 @@ fn interior_bubbles(domain: &Domain2, cand: &[([f64; 2], f64)], b: &mut Bubbles<
     }
     let near_boundary: Vec<bool> = cand
         .par_iter()
-        .map(|&(p, h)| {
+        .map(|&(p, h, _, near)| {
             let clearance = BOUNDARY_CLEARANCE * h;
-            domain.boundary_distance(p, clearance) < clearance
+            near && domain.boundary_distance(p, clearance) < clearance
         })
         .collect();
     for (a, nb) in alive.iter_mut().zip(near_boundary) {
         *a &= !nb;
     }
-    let mut order: Vec<u32> = (0..cand.len() as u32).collect();
+    let mut order: Vec<u32> = (0..cand.len() as u32)
+        .filter(|&i| alive[i as usize])
+        .collect();
     order.sort_by(|&i, &j| {
-        cand[i as usize]
-            .1
-            .total_cmp(&cand[j as usize].1)
-            .then(i.cmp(&j))
+        let (ci, cj) = (&cand[i as usize], &cand[j as usize]);
+        ci.1.total_cmp(&cj.1).then(ci.2.cmp(&cj.2)).then(i.cmp(&j))
     });
     for &i in &order {
         if !alive[i as usize] {
             continue;
         }
-        let (p, h) = cand[i as usize];
+        let (p, h, ..) = cand[i as usize];
         b.push(p, 0.5 * h, Constraint::Interior);
         tree.within(&p, 2.0 * THINNING * h, |j, d2| {
             let r = THINNING * 0.5 * (h + cand[j as usize].1);

@@ -12,13 +12,33 @@
 /// measured here.
 pub const DAMPING_RATIO: f64 = 0.7;
 
-/// Population controls (add/delete passes) between relaxations: the paper's schedule of its
-/// Fig. 8, 2 controls of 30 steps; on a prototype of this packer that schedule from a lattice
-/// start gave mean q 0.994 on the square and 0.979 on the graded L-shape.
-pub const POPULATION_CONTROLS: usize = 2;
+/// The most population controls (add/delete passes) between relaxations; the loop stops
+/// earlier once a control finds the population stable ([`STABLE_FRACTION`]). Was the paper's
+/// fixed schedule of its Fig. 8, 2 controls of 30 steps, which stopped long before a graded
+/// population settled (the plate at s = 0.2: 70 % of edges in [0.7, 1.4] h, mean q 0.894).
+/// Measured with the graded seeding: stable after 4-5 controls on the plate (s = 0.2, 0.3),
+/// 2 on graded_1e4, 1 on the uniform square, 2-4 on the referee L-shape; from the old seeding
+/// the plate took 8. 10 leaves room for harder fields without letting an oscillating
+/// population run long.
+pub const POPULATION_CONTROLS: usize = 10;
+
+/// A population control that inserts and deletes at most this fraction of the bubbles finds
+/// the population stable, and ends the loop: 0.1 %, so that a population of 1000 may still
+/// trade one bubble. On graded_1e4 (4.8k bubbles) the last controls insert 4-20 each and a
+/// stricter rule only spends controls; not varied further.
+pub const STABLE_FRACTION: f64 = 0.001;
+
+/// After the loop, one more pass of this many times `iterations` steps settles the bubbles
+/// still restless (skipped when the last pass came to rest). The uniform square's worst q
+/// grows with the steps of its boundary rows (0.733 after 10, 0.795 after 45, 0.803 after 60,
+/// 0.824 after 90); it is stable after its first pass of 30, so 2 gives it the old 90 steps.
+/// Elsewhere the bubbles asleep make it cheap.
+pub const FINAL_PASS: usize = 2;
 
 /// RK4 steps per relaxation pass (a pass stops earlier once the bubbles are at rest): the
-/// paper's 30 (its Fig. 8); on the prototype, from a good start, 30 were enough.
+/// paper's 30 (its Fig. 8). With the stability loop, 10 gave the same population and mean q
+/// within 0.002 on the plate and graded_1e4 but the square's worst q 0.733 against 0.801; 30
+/// kept.
 pub const ITERATIONS: usize = 30;
 
 /// Allowed neighbour counts [lower, upper] of a bubble in 2D: the paper's 5-8 (its section
@@ -57,6 +77,13 @@ pub const SKIN: f64 = 0.5;
 /// one half, a pair closing in from both sides uses at most the skin between them, so the
 /// lists stay complete; not measured yet.
 pub const REBUILD_AFTER: f64 = 0.5;
+
+/// A bubble's radius h/2 is looked up again once it has moved this many radii from where it
+/// was last looked up (0: at every step); with |grad h| <= 0.3 the radius is then within
+/// 0.15 H_REFRESH of h/2. Measured 0 / 0.05 / 0.1: the same populations and mean q within
+/// 0.001 on the plate and graded_1e4 (whose featured size field is a tenth of its profile);
+/// the times were within the machine's noise. 0.05 keeps radii within 1 %.
+pub const H_REFRESH: f64 = 0.05;
 
 /// Fewest bubbles per parallel task: below this, waking threads costs more than it saves.
 /// Chosen with the criterion bench (benches/mesh2d.rs); no figure recorded: not measured yet.
@@ -121,6 +148,13 @@ pub const EDGE_STEP: f64 = 0.25;
 /// larger than h, so that one lattice spacing fits each leaf; not measured yet.
 pub const LEAF_VARIATION: f64 = 1.1;
 
+/// A quadtree leaf is split while wider than this many h (its smallest), so that its grid of
+/// samples can see an interior dip of h (the boundary bubbles' sizes are seen directly). The
+/// plate's whole box had been one leaf: its 9 samples all at h = 0.08 missed the hole's
+/// 0.008, and 523 bubbles were seeded of the 1400 it needs. 4 is not varied; it costs the
+/// uniform square 3.9k leaves of one lattice.
+pub const LEAF_MAX_SIDE: f64 = 4.0;
+
 /// A leaf with no sample inside the domain is kept when the boundary passes within this many
 /// sides of its centre (a little over the half diagonal, 0.707); not measured yet.
 pub const LEAF_REACH: f64 = 0.75;
@@ -133,6 +167,23 @@ pub const LATTICE_CELL: f64 = 0.866;
 /// counts the leaves' whole squares, partly outside); not measured yet.
 pub const ESTIMATE_SLACK: f64 = 2.0;
 
+/// A quadtree leaf is uniform, and seeded with a lattice of h at rest, when h varies over it
+/// by at most this fraction; otherwise it is graded (fine candidates, thinned). 1 %: a
+/// lattice is at rest only where h is constant; a plateau (min(0.08, ...)) stays one lattice.
+/// Not varied.
+pub const UNIFORM_LEAF: f64 = 0.01;
+
+/// A graded leaf's candidates lie on a lattice of spacing h / this, which the thinning
+/// reduces to the local h. Measured with [`THINNING`] (bubbles seeded -> final, and mean
+/// edge length / h): at 0.85, 2 gave plate 1292 -> 1383 (1.073 h), graded_1e4 4305 -> 4488;
+/// 3 gave plate 1438 -> 1463 (1.041 h), graded_1e4 4819 -> 4839 (0.986 h), stable after 2
+/// controls: the finer candidates let the sweep nestle each bubble where it belongs.
+pub const GRADED_OVERSAMPLE: f64 = 3.0;
+
+/// Half the diagonal of a unit square, rounded up: a leaf's square lies within this many sides
+/// of its centre.
+pub const HALF_DIAGONAL: f64 = 0.7072;
+
 /// Lattice points closer than this to a corner or edge bubble, in their mean h, are dropped;
 /// not measured yet.
 pub const EDGE_CLEARANCE: f64 = 0.8;
@@ -141,11 +192,15 @@ pub const EDGE_CLEARANCE: f64 = 0.8;
 /// yet.
 pub const BOUNDARY_CLEARANCE: f64 = 0.5;
 
-/// Greedy thinning of the lattices from the smallest h: a kept point drops the others closer
-/// than this, in their mean h, so that the start is near the target density. On the
-/// prototype, a thinned lattice start was what made the paper's schedule enough (mean q 0.994
-/// on the square against 0.96 from a random start); the factor itself is not measured yet.
-pub const THINNING: f64 = 0.75;
+/// Greedy thinning of the candidates from the smallest h: a kept point drops the others
+/// closer than this, in their mean h, so that the start is near the target density (a uniform
+/// lattice of spacing h loses nothing). Measured with [`GRADED_OVERSAMPLE`] = 3, seeded ->
+/// final bubbles, mean edge / h, mean q: 0.8: plate 1558 -> 1566, 1.003 h, 0.970; graded_1e4
+/// 5505 -> 5505, 0.926 h, 0.967. 0.85: plate 1438 -> 1463, 1.041 h, 0.968; graded_1e4 4819 ->
+/// 4839, 0.986 h, 0.974, stable after 2 controls. 0.9: plate 1351 -> 1411, 1.061 h, 0.967;
+/// graded_1e4 4112 -> 4335, 1.040 h, 0.980, 10 controls (the cap). 0.85 starts nearest to
+/// edges of h and to a settled population.
+pub const THINNING: f64 = 0.85;
 
 // ---- guards against an absurd size field ---------------------------------------------------
 
