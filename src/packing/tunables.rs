@@ -32,7 +32,9 @@ pub const STABLE_FRACTION: f64 = 0.001;
 /// still restless (skipped when the last pass came to rest). The uniform square's worst q
 /// grows with the steps of its boundary rows (0.733 after 10, 0.795 after 45, 0.803 after 60,
 /// 0.824 after 90); it is stable after its first pass of 30, so 2 gives it the old 90 steps.
-/// Elsewhere the bubbles asleep make it cheap.
+/// Measured 0 / 1 / 2: square worst q 0.801 / 0.803 / 0.824, referee L-shape 0.712 / 0.706 /
+/// 0.772, graded_1e4 0.578 / 0.589 / 0.590 (mean q 0.9788 / 0.9794 / 0.9798), the plate the
+/// same; it costs graded_1e4 60 more of its 150 steps, the square only its restless rows.
 pub const FINAL_PASS: usize = 2;
 
 /// RK4 steps per relaxation pass (a pass stops earlier once the bubbles are at rest): the
