@@ -155,13 +155,15 @@ struct Leaf {
 
 /// The leaves of a quadtree over the box, split until h varies by less than [`LEAF_VARIATION`]
 /// over a leaf (or the leaf is smaller than h), so that a lattice of one spacing fits each leaf,
-/// and while a leaf is wider than [`LEAF_MAX_SIDE`] h. Besides a 3 x 3 grid of samples, each
+/// and while a leaf is wider than `max_side` h ([`LEAF_MAX_SIDE`] for seeding; unbounded for
+/// the estimate, which an absurd h must reach in few leaves). Besides a 3 x 3 grid of samples, each
 /// leaf sees the sizes `samples` (the boundary bubbles: position, h) that lie in it: a grid of
 /// a large leaf had missed the small h all along a hole, and seeded it as uniform.
 fn quadtree_leaves(
     domain: &Domain2,
     size: &SizeField,
     samples: &[([f64; 2], f64)],
+    max_side: f64,
 ) -> Result<Vec<Leaf>> {
     let (lo, hi) = domain.bounding_box();
     let side = (hi[0] - lo[0]).max(hi[1] - lo[1]);
@@ -220,7 +222,7 @@ fn quadtree_leaves(
             graded_unknown = true;
         }
         let graded = s > hmin && hmax > LEAF_VARIATION * hmin;
-        if (graded || s > LEAF_MAX_SIDE * hmin) && depth < MAX_DEPTH {
+        if (graded || s > max_side * hmin) && depth < MAX_DEPTH {
             let t = 0.5 * s;
             for k in (0..4).rev() {
                 stack.push((
@@ -266,12 +268,15 @@ pub fn seed(domain: &Domain2, size: &SizeField, params: &PackingParams) -> Resul
     let corners: Vec<([f64; 2], f64)> = (0..b.len())
         .map(|i| (b.pos[i], 2.0 * b.radius[i]))
         .collect();
-    check_estimate(&quadtree_leaves(domain, size, &corners)?, params)?;
+    check_estimate(
+        &quadtree_leaves(domain, size, &corners, f64::INFINITY)?,
+        params,
+    )?;
     edge_bubbles(domain, size, params, &mut b)?;
     let boundary: Vec<([f64; 2], f64)> = (0..b.len())
         .map(|i| (b.pos[i], 2.0 * b.radius[i]))
         .collect();
-    let leaves = quadtree_leaves(domain, size, &boundary)?;
+    let leaves = quadtree_leaves(domain, size, &boundary, LEAF_MAX_SIDE)?;
     let cand = lattice_points(domain, size, &leaves)?;
     interior_bubbles(domain, &cand, &mut b);
     Ok(b)
@@ -415,12 +420,13 @@ fn interior_bubbles(domain: &Domain2, cand: &[Candidate], b: &mut Bubbles<2>) {
         let (ci, cj) = (&cand[i as usize], &cand[j as usize]);
         ci.1.total_cmp(&cj.1).then(ci.2.cmp(&cj.2)).then(i.cmp(&j))
     });
+    let mut kept = Vec::new();
     for &i in &order {
         if !alive[i as usize] {
             continue;
         }
         let (p, h, ..) = cand[i as usize];
-        b.push(p, 0.5 * h, Constraint::Interior);
+        kept.push(i);
         tree.within(&p, 2.0 * THINNING * h, |j, d2| {
             let r = THINNING * 0.5 * (h + cand[j as usize].1);
             if j != i && d2 < r * r {
@@ -428,5 +434,12 @@ fn interior_bubbles(domain: &Domain2, cand: &[Candidate], b: &mut Bubbles<2>) {
             }
         });
         alive[i as usize] = false;
+    }
+    // in the candidates' order, leaf by leaf, so that neighbours are near in memory: in the
+    // thinning's order (by h) the bubbles of one level set of h lay side by side
+    kept.sort_unstable();
+    for i in kept {
+        let (p, h, ..) = cand[i as usize];
+        b.push(p, 0.5 * h, Constraint::Interior);
     }
 }

@@ -56,8 +56,14 @@ pub const NEIGHBOURS_3D: [usize; 2] = [10, 18];
 pub const TIME_STEP: f64 = 0.5;
 
 /// The restless tolerance: a bubble is at rest when |v| / r and |f| / r are both under it, and
-/// a pass is converged when every bubble is; not measured yet.
-pub const TOLERANCE: f64 = 1e-3;
+/// a pass is converged when every bubble is. A graded packing never comes to rest at 1e-3
+/// (its fastest bubble keeps 0.1 r per unit time), so the tolerance decides how many bubbles
+/// sleep. Measured 1e-3 / 3e-3 / 1e-2, bubble-steps integrated (the relaxation's work) and
+/// worst q: plate s = 0.2 285k / 242k / 151k, 0.682 / 0.679 / 0.669; graded_1e4 670k / 652k
+/// / 495k, 0.590 / 0.590 / 0.585; square 198k / 175k / 111k, 0.824 / 0.824 / 0.825; referee
+/// L-shape 61k / 58k / 46k, 0.772 / 0.704 / 0.779; mean q the same within 0.0003 and the
+/// same populations. 1e-2 does a half to three quarters of the work.
+pub const TOLERANCE: f64 = 1e-2;
 
 /// Seed of the one random generator: any value; the same one gives the same bytes.
 pub const SEED: u64 = 1;
