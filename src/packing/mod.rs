@@ -35,8 +35,9 @@ use crate::Result;
 /// the population is stable) or `population_controls` controls have run. A fixed number of
 /// controls had stopped long before a graded population settled; the report says how many ran,
 /// whether the population became stable, and what the last control did. A last pass of
-/// [`FINAL_PASS`](tunables::FINAL_PASS) times `iterations` steps then settles the bubbles that
-/// are still restless, unless the last pass came to rest.
+/// [`FINAL_PASS`](tunables::FINAL_PASS) times `iterations` steps then relaxes the stable
+/// control's few changes and settles the bubbles that are still restless, unless the last pass
+/// came to rest and nothing changed since.
 pub fn pack<const D: usize, G: PackingDomain<D>>(
     b: &mut Bubbles<D>,
     dom: &G,
@@ -67,15 +68,17 @@ pub fn pack<const D: usize, G: PackingDomain<D>>(
             report.last_inserted = ins;
             report.last_deleted = del;
             report.stable = (ins + del) as f64 <= tunables::STABLE_FRACTION * b.len() as f64;
+            if report.stable {
+                // the final pass relaxes the last few changes
+                report.converged &= ins + del == 0;
+                break;
+            }
             if ins + del > 0 {
                 progress(&format!(
                     "relaxation pass {} (population control {c} of at most {cap}: +{ins} -{del})",
                     c + 1
                 ));
                 relax_pass(b, dom, size, params, params.iterations, report)?;
-            }
-            if report.stable {
-                break;
             }
         }
         // the population is settled: let its shape settle too, where it is still restless
