@@ -69,39 +69,82 @@ pub fn constrained_delaunay_inside(
     pts: &[[f64; 2]],
     constraints: &[[u32; 2]],
 ) -> Result<Vec<[u32; 3]>> {
+    Ok(constrained_delaunay_inside_adjacent(pts, constraints)?.triangles)
+}
+
+/// Triangles with their neighbours: what local mesh operations (flips, smoothing) start from.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Adjacent {
+    /// Counter-clockwise triangles of point indices.
+    pub triangles: Vec<[u32; 3]>,
+    /// `neighbours[t][k]`: the triangle across the edge opposite corner k of triangle t, or
+    /// [`NO_TRIANGLE`] where that edge is on the boundary of the enclosed region.
+    pub neighbours: Vec<[u32; 3]>,
+}
+
+/// The neighbour of a triangle across an edge of the region's boundary.
+pub const NO_TRIANGLE: u32 = u32::MAX;
+
+/// [`constrained_delaunay_inside`] with each triangle's neighbours, read off spade's faces, so
+/// that callers need no edge map of their own (a hash set of directed edges had cost as much
+/// as the triangulation).
+pub fn constrained_delaunay_inside_adjacent(
+    pts: &[[f64; 2]],
+    constraints: &[[u32; 2]],
+) -> Result<Adjacent> {
     let cdt = build(pts, constraints)?;
     let nf = cdt.num_all_faces();
-    let mut inside: Vec<Option<bool>> = vec![None; nf];
-    let mut queue = std::collections::VecDeque::new();
+    // 0 unknown, 1 outside, 2 inside; a flood from the hull toggling at constraints
+    let mut side = vec![0u8; nf];
+    let mut queue = Vec::new();
     for f in cdt.inner_faces() {
         for e in f.adjacent_edges() {
-            if e.rev().face().is_outer() {
-                let v = cdt.is_constraint_edge(e.as_undirected().fix());
-                let slot = &mut inside[f.fix().index()];
-                if slot.is_none() {
-                    *slot = Some(v);
-                    queue.push_back(f);
-                }
+            if e.rev().face().is_outer() && side[f.fix().index()] == 0 {
+                let c = cdt.is_constraint_edge(e.as_undirected().fix());
+                side[f.fix().index()] = 1 + c as u8;
+                queue.push(f);
             }
         }
     }
-    while let Some(f) = queue.pop_front() {
-        let here = inside[f.fix().index()].unwrap_or(false);
+    // a stack, not a queue: any order gives the same parity, since every path from the hull
+    // to a face crosses the loops the same number of times modulo two
+    while let Some(f) = queue.pop() {
+        let here = side[f.fix().index()] == 2;
         for e in f.adjacent_edges() {
             if let Some(g) = e.rev().face().as_inner() {
-                let slot = &mut inside[g.fix().index()];
-                if slot.is_none() {
-                    *slot = Some(here ^ cdt.is_constraint_edge(e.as_undirected().fix()));
-                    queue.push_back(g);
+                let slot = &mut side[g.fix().index()];
+                if *slot == 0 {
+                    let inside = here ^ cdt.is_constraint_edge(e.as_undirected().fix());
+                    *slot = 1 + inside as u8;
+                    queue.push(g);
                 }
             }
         }
     }
-    Ok(cdt
-        .inner_faces()
-        .filter(|f| inside[f.fix().index()] == Some(true))
-        .map(|f| f.vertices().map(|v| v.data().index))
-        .collect())
+    let mut number = vec![NO_TRIANGLE; nf];
+    let mut triangles = Vec::new();
+    for f in cdt.inner_faces() {
+        if side[f.fix().index()] == 2 {
+            number[f.fix().index()] = triangles.len() as u32;
+            triangles.push(f.vertices().map(|v| v.data().index));
+        }
+    }
+    let mut neighbours = Vec::with_capacity(triangles.len());
+    for f in cdt.inner_faces() {
+        if side[f.fix().index()] == 2 {
+            // spade's edge k runs from corner k to corner k + 1: it is opposite corner k + 2
+            let e = f.adjacent_edges();
+            let across = |k: usize| match e[k].rev().face().as_inner() {
+                Some(g) => number[g.fix().index()],
+                None => NO_TRIANGLE,
+            };
+            neighbours.push([across(1), across(2), across(0)]);
+        }
+    }
+    Ok(Adjacent {
+        triangles,
+        neighbours,
+    })
 }
 
 /// The Delaunay triangulation of `pts` over their convex hull (like `triangle` on a .node
@@ -172,6 +215,35 @@ mod tests {
             })
             .sum();
         assert!((area - 8.0).abs() < 1e-12, "{area}");
+    }
+
+    #[test]
+    fn neighbours_share_the_edge_opposite_the_corner() {
+        // a square's corners, constrained as a loop, around 25 jittered interior points
+        let mut p = vec![[0.0, 0.0], [6.0, 0.0], [6.0, 6.0], [0.0, 6.0]];
+        for i in 0..25 {
+            let (x, y) = ((i % 5) as f64 + 1.0, (i / 5) as f64 + 1.0);
+            p.push([x + 0.1 * (i as f64).sin(), y + 0.1 * (i as f64 * 1.7).cos()]);
+        }
+        let adj =
+            constrained_delaunay_inside_adjacent(&p, &[[0, 1], [1, 2], [2, 3], [3, 0]]).unwrap();
+        let mut boundary = 0;
+        for (t, tri) in adj.triangles.iter().enumerate() {
+            for k in 0..3 {
+                let (a, b) = (tri[(k + 1) % 3], tri[(k + 2) % 3]);
+                match adj.neighbours[t][k] {
+                    NO_TRIANGLE => boundary += 1,
+                    u => {
+                        let o = adj.triangles[u as usize];
+                        let j = (0..3).find(|&j| adj.neighbours[u as usize][j] == t as u32);
+                        let j = j.expect("neighbours are mutual");
+                        assert_eq!((o[(j + 1) % 3], o[(j + 2) % 3]), (b, a));
+                    }
+                }
+            }
+        }
+        // Euler: 2n - 2 - (hull points) triangles, and the four sides on the boundary
+        assert_eq!((adj.triangles.len(), boundary), (2 * 29 - 2 - 4, 4));
     }
 
     #[test]

@@ -1,10 +1,11 @@
 //! The 2D mesher: bubbles on the corners and edges, then inside (packing::seed), relaxed with
 //! population control (packing::pack), joined by spade's constrained Delaunay triangulation
-//! with the boundary segments enforced (delaunay::d2), then density-weighted ODT smoothing.
+//! with the boundary segments enforced (delaunay::d2), then density-weighted ODT smoothing with
+//! local re-Delaunay flips and the quality stage (mesher::improve) on the one triangulation.
 
+use super::improve::Triangulation;
 use super::{drop_unused_nodes, MeshOutput};
 use crate::geometry::{self, Domain2};
-use crate::mesh::topology::NodeElements;
 use crate::packing::{self, Bubbles, PackingParams, PackingReport};
 use crate::size::SizeField;
 use crate::{delaunay, Error, Mesh2, Result};
@@ -46,15 +47,19 @@ pub fn mesh_2d(
     progress("triangulating");
     let t = Instant::now();
     packing::remove_coincident(&mut bubbles);
-    let mut mesh = triangulate_bubbles(domain, &bubbles)?;
+    let (mut tri, chains) = join(domain, &bubbles)?;
     if params.relax {
+        let mut kind = tri.kinds(&bubbles);
         for _ in 0..params.smoothing {
-            if !smooth_odt(domain, size, &mut bubbles, &mesh) {
+            let h = node_sizes(size, &tri.pos);
+            if !tri.odt_sweep(&kind, &h) {
                 break;
             }
-            mesh = triangulate_bubbles(domain, &bubbles)?;
+            tri.make_delaunay();
         }
+        tri.improve(&mut kind, domain);
     }
+    let mesh = to_mesh(domain, &tri, &chains)?;
     Ok(MeshOutput {
         mesh,
         packing: report,
@@ -62,8 +67,22 @@ pub fn mesh_2d(
     })
 }
 
+/// The size at each node, in parallel (a background field's look-up is the costly part).
+fn node_sizes(size: &SizeField, pos: &[[f64; 2]]) -> Vec<f64> {
+    use rayon::prelude::*;
+    pos.par_iter().map(|p| size.h(p)).collect()
+}
+
 /// Joins bubble centres by the constrained Delaunay triangulation of the domain.
 pub fn triangulate_bubbles(domain: &Domain2, bubbles: &Bubbles<2>) -> Result<Mesh2> {
+    let (tri, chains) = join(domain, bubbles)?;
+    to_mesh(domain, &tri, &chains)
+}
+
+/// The constrained Delaunay triangulation of the bubble centres with every boundary segment's
+/// chain of bubbles enforced, the triangles inside the domain with their neighbours, and the
+/// chains.
+fn join(domain: &Domain2, bubbles: &Bubbles<2>) -> Result<(Triangulation, Vec<Vec<u32>>)> {
     let chains = packing::segment_chains(domain, bubbles);
     let mut constraints = Vec::new();
     for c in &chains {
@@ -71,43 +90,42 @@ pub fn triangulate_bubbles(domain: &Domain2, bubbles: &Bubbles<2>) -> Result<Mes
             constraints.push([w[0], w[1]]);
         }
     }
-    let pts = &bubbles.pos;
-    let tris = delaunay::d2::constrained_delaunay_inside(pts, &constraints)?;
-    let mut elements = Vec::with_capacity(tris.len() * 3);
-    let mut directed = std::collections::HashSet::new();
-    for t in tris {
-        let [a, b, c] = t.map(|v| pts[v as usize]);
-        let t = if geometry::predicates::orient2d(a, b, c) > 0.0 {
-            t
-        } else {
-            [t[0], t[2], t[1]]
-        };
-        for k in 0..3 {
-            directed.insert((t[k], t[(k + 1) % 3]));
+    let adj = delaunay::d2::constrained_delaunay_inside_adjacent(&bubbles.pos, &constraints)?;
+    Ok((Triangulation::new(bubbles.pos.clone(), adj), chains))
+}
+
+/// The mesh of a triangulation: each chain edge a boundary edge directed as its triangle runs,
+/// with its segment's marker.
+fn to_mesh(domain: &Domain2, tri: &Triangulation, chains: &[Vec<u32>]) -> Result<Mesh2> {
+    let mut elements = Vec::with_capacity(tri.tri.len() * 3);
+    for t in &tri.tri {
+        let [a, b, c] = t.map(|v| tri.pos[v as usize]);
+        if geometry::predicates::orient2d(a, b, c) <= 0.0 {
+            return Err(Error::internal(format!(
+                "triangle {}-{}-{} is not counter-clockwise",
+                t[0], t[1], t[2]
+            )));
         }
-        elements.extend_from_slice(&t);
+        elements.extend_from_slice(t);
     }
+    let stars = tri.stars();
     let mut boundary = Vec::new();
     let mut boundary_markers = Vec::new();
     for (k, c) in chains.iter().enumerate() {
         for w in c.windows(2) {
-            let (p, q) = if directed.contains(&(w[0], w[1])) {
-                (w[0], w[1])
-            } else {
-                (w[1], w[0])
-            };
-            if !directed.contains(&(p, q)) {
+            let Some((p, q)) = tri.boundary_edge(stars.of(w[0] as usize), w[0], w[1]) else {
                 return Err(Error::internal(format!(
-                    "boundary edge {p}-{q} of segment {k} is in no triangle"
+                    "boundary edge {}-{} of segment {k} is in no triangle",
+                    w[0], w[1]
                 )));
-            }
+            };
             boundary.extend([p, q]);
             boundary_markers.push(domain.segments[k].marker);
         }
     }
-    let n_el = elements.len() / 3;
+    let n_el = tri.tri.len();
     let mut mesh = Mesh2 {
-        nodes: pts.clone(),
+        nodes: tri.pos.clone(),
         elements,
         element_tags: vec![1; n_el],
         boundary,
@@ -115,74 +133,4 @@ pub fn triangulate_bubbles(domain: &Domain2, bubbles: &Bubbles<2>) -> Result<Mes
     };
     drop_unused_nodes(&mut mesh);
     Ok(mesh)
-}
-
-/// One sweep of density-weighted optimal Delaunay smoothing (Chen and Xu's ODT): each interior
-/// bubble moves to the mean of the circumcentres of its triangles, weighted by area / h^2, when
-/// the move keeps its star valid and inside. It evens out what relaxation leaves near corners
-/// and seams. Returns false when no bubble moved. Needs the mesh's nodes to be the bubbles.
-fn smooth_odt(domain: &Domain2, size: &SizeField, bubbles: &mut Bubbles<2>, mesh: &Mesh2) -> bool {
-    use rayon::prelude::*;
-    if mesh.nodes.len() != bubbles.len() {
-        return false;
-    }
-    let n = bubbles.len();
-    let stars = NodeElements::new(mesh);
-    let pos = &bubbles.pos;
-    let moved: Vec<Option<[f64; 2]>> = (0..n)
-        .into_par_iter()
-        .map(|i| {
-            if bubbles.constraint[i] != packing::Constraint::Interior {
-                return None;
-            }
-            let tris = stars.of(i);
-            let (mut sx, mut sy, mut sw) = (0.0, 0.0, 0.0);
-            for &e in tris {
-                let t = mesh.element(e as usize);
-                let [a, b, c] = [t[0], t[1], t[2]].map(|v| pos[v as usize]);
-                let (bx, by, cx, cy) = (b[0] - a[0], b[1] - a[1], c[0] - a[0], c[1] - a[1]);
-                let d = 2.0 * (bx * cy - by * cx);
-                if d <= 0.0 {
-                    return None;
-                }
-                let (b2, c2) = (bx * bx + by * by, cx * cx + cy * cy);
-                let cc = [
-                    a[0] + (cy * b2 - by * c2) / d,
-                    a[1] + (bx * c2 - cx * b2) / d,
-                ];
-                let g = [(a[0] + b[0] + c[0]) / 3.0, (a[1] + b[1] + c[1]) / 3.0];
-                let h = size.h(&g);
-                let w = 0.5 * d / (h * h);
-                sx += w * cc[0];
-                sy += w * cc[1];
-                sw += w;
-            }
-            let x = [sx / sw, sy / sw];
-            if !x[0].is_finite() || !x[1].is_finite() || !domain.contains(x) {
-                return None;
-            }
-            // the star must stay valid: every triangle keeps its orientation
-            for &e in tris {
-                let t = mesh.element(e as usize);
-                let p: Vec<[f64; 2]> = t
-                    .iter()
-                    .map(|&v| if v as usize == i { x } else { pos[v as usize] })
-                    .collect();
-                if geometry::predicates::orient2d(p[0], p[1], p[2]) <= 0.0 {
-                    return None;
-                }
-            }
-            Some(x)
-        })
-        .collect();
-    let mut any = false;
-    for (i, m) in moved.into_iter().enumerate() {
-        if let Some(x) = m {
-            if bubbles.pos[i] != x {
-                bubbles.pos[i] = x;
-                any = true;
-            }
-        }
-    }
-    any
 }

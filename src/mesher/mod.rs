@@ -4,6 +4,7 @@
 //! the 3D one (surface bubbles per facet, octree seeding, conforming tetrahedralization) joins it.
 
 mod d2;
+mod improve;
 
 pub use d2::{mesh_2d, triangulate_bubbles};
 
