@@ -1,6 +1,6 @@
 //! The 2D mesher against the properties that matter: the area, every boundary segment covered
-//! by mesh edges with its marker, no inverted or duplicate triangle, the constrained Delaunay
-//! property, determinism, and exact errors for bad input.
+//! by mesh edges with its marker, no inverted or duplicate triangle, determinism, and exact
+//! errors for bad input (the quality stage flips for q, so the final mesh is not Delaunay).
 
 use bubblemesh::app::problem::Problem;
 use bubblemesh::geometry::predicates::orient2d;
@@ -121,32 +121,6 @@ fn area_boundary_orientation_and_delaunay() {
                 (covered - len).abs() < 1e-9 * len,
                 "segment {a:?}-{b:?} covered {covered} of {len}"
             );
-        }
-        // constrained Delaunay: across every interior edge the opposite vertex is not strictly
-        // inside the circumcircle (no interior edge is a constraint in these domains)
-        let mut opposite: HashMap<(u32, u32), Vec<u32>> = HashMap::new();
-        for t in m.elements() {
-            for k in 0..3 {
-                let (a, b, c) = (t[k], t[(k + 1) % 3], t[(k + 2) % 3]);
-                opposite.entry((a.min(b), a.max(b))).or_default().push(c);
-            }
-        }
-        for ((a, b), opp) in &opposite {
-            if opp.len() == 2 {
-                let [pa, pb, pc, pd] = [*a, *b, opp[0], opp[1]].map(|v| m.nodes[v as usize]);
-                let (pa, pb) = if orient2d(pa, pb, pc) > 0.0 {
-                    (pa, pb)
-                } else {
-                    (pb, pa)
-                };
-                let inc = robust::incircle(
-                    robust::Coord { x: pa[0], y: pa[1] },
-                    robust::Coord { x: pb[0], y: pb[1] },
-                    robust::Coord { x: pc[0], y: pc[1] },
-                    robust::Coord { x: pd[0], y: pd[1] },
-                );
-                assert!(inc <= 0.0, "edge {a}-{b} is not locally Delaunay");
-            }
         }
         for v in &m.nodes {
             assert!(

@@ -134,3 +134,144 @@ fn to_mesh(domain: &Domain2, tri: &Triangulation, chains: &[Vec<u32>]) -> Result
     drop_unused_nodes(&mut mesh);
     Ok(mesh)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::improve::tri_q;
+    use super::*;
+    use crate::packing::PackingParams;
+    use crate::size::Expr;
+
+    fn worst(t: &Triangulation) -> f64 {
+        t.tri
+            .iter()
+            .map(|c| {
+                tri_q(
+                    t.pos[c[0] as usize],
+                    t.pos[c[1] as usize],
+                    t.pos[c[2] as usize],
+                )
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// An L-shape graded towards its re-entrant corner, a plate with an octagonal hole under a
+    /// steep field around it, and a 25 degree wedge: corners, size transitions, fixed bubbles.
+    fn cases() -> Vec<(Domain2, SizeField)> {
+        let l = vec![vec![
+            [0.0, 0.0],
+            [1.0, 0.0],
+            [1.0, 0.5],
+            [0.5, 0.5],
+            [0.5, 1.0],
+            [0.0, 1.0],
+        ]];
+        let hole: Vec<[f64; 2]> = (0..8)
+            .rev()
+            .map(|k| {
+                let a = k as f64 * std::f64::consts::PI / 4.0;
+                [1.0 + 0.25 * a.cos(), 0.5 + 0.25 * a.sin()]
+            })
+            .collect();
+        let plate = vec![vec![[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [0.0, 1.0]], hole];
+        let t = (25f64).to_radians();
+        let wedge = vec![vec![[0.0, 0.0], [1.0, 0.0], [t.cos(), t.sin()]]];
+        let markers = |l: &Vec<Vec<[f64; 2]>>| l.iter().map(|x| vec![1; x.len()]).collect();
+        let expr = |s: &str| SizeField::expr(Expr::parse(s).unwrap());
+        let params = PackingParams::default();
+        let graded = |l: &Vec<Vec<[f64; 2]>>, f: SizeField| {
+            let d = Domain2::from_loops(l.clone(), markers(l)).unwrap();
+            let (lo, hi) = d.bounding_box();
+            let f = f.graded_2d(lo, hi, params.grading).unwrap();
+            (d, f)
+        };
+        vec![
+            graded(
+                &l,
+                expr("min(0.05, 0.006 + 0.15*sqrt((x-0.5)^2 + (y-0.5)^2))"),
+            ),
+            graded(
+                &plate,
+                expr("min(0.08, 0.01 + 0.25*abs(sqrt((x-1)^2 + (y-0.5)^2) - 0.25))"),
+            ),
+            graded(&wedge, SizeField::uniform(0.05).unwrap()),
+        ]
+    }
+
+    /// The stage on the smoothed triangulation, as `mesh_2d` runs it: the worst q never falls
+    /// (and rises where it can), every triangle stays positive, the neighbours stay mutual,
+    /// every boundary segment stays covered by edges with its marker, the area stays.
+    #[test]
+    fn the_quality_stage_keeps_conformity_and_never_lowers_the_worst_q() {
+        let params = PackingParams::default();
+        for (k, (d, size)) in cases().into_iter().enumerate() {
+            let mut b = packing::seed(&d, &size, &params).unwrap();
+            let mut report = PackingReport::default();
+            packing::pack(&mut b, &d, &size, &params, &mut report, &mut |_| {}).unwrap();
+            packing::remove_coincident(&mut b);
+            let (mut tri, chains) = join(&d, &b).unwrap();
+            // spade's triangulation is constrained Delaunay: Lawson finds nothing to flip
+            assert_eq!(tri.clone().make_delaunay(), 0, "case {k}");
+            let mut kind = tri.kinds(&b);
+            for _ in 0..params.smoothing {
+                tri.odt_sweep(&kind, &node_sizes(&size, &tri.pos));
+                tri.make_delaunay();
+            }
+            let before = worst(&tri);
+            let mut again = tri.clone();
+            let mut kind2 = kind.clone();
+            tri.improve(&mut kind, &d);
+            let after = worst(&tri);
+            assert!(after >= before, "case {k}: worst q {before} -> {after}");
+            // the L-shape and the plate reach 0.8 (0.59 and 0.26 before the stage existed)
+            if k < 2 {
+                assert!(after > 0.8, "case {k}: worst q {after}");
+            }
+            for (t, n) in tri.nbr.iter().enumerate() {
+                for (j, &u) in n.iter().enumerate() {
+                    if u != crate::delaunay::d2::NO_TRIANGLE {
+                        let (a, c) = (tri.tri[t][(j + 1) % 3], tri.tri[t][(j + 2) % 3]);
+                        let o = tri.tri[u as usize];
+                        let i = (0..3)
+                            .find(|&i| tri.nbr[u as usize][i] == t as u32)
+                            .unwrap();
+                        assert_eq!((o[(i + 1) % 3], o[(i + 2) % 3]), (c, a), "case {k}");
+                    }
+                }
+            }
+            let m = to_mesh(&d, &tri, &chains).unwrap();
+            m.sanity_check().unwrap();
+            assert!(
+                ((m.measure() - d.area()) / d.area()).abs() < 1e-9,
+                "case {k}"
+            );
+            // each boundary edge lies on the segment of its marker's chain, corners to corners
+            let mut covered = vec![0.0; d.segments.len()];
+            let mut e = 0;
+            for (s, c) in chains.iter().enumerate() {
+                let seg = &d.segments[s];
+                let len = crate::geometry::dist2(seg.a, seg.b).sqrt();
+                for _ in c.windows(2) {
+                    let (p, q) = (
+                        m.nodes[m.boundary[2 * e] as usize],
+                        m.nodes[m.boundary[2 * e + 1] as usize],
+                    );
+                    for x in [p, q] {
+                        let off = geometry::predicates::orient2d(seg.a, seg.b, x).abs() / len;
+                        assert!(off < 1e-12 * len, "case {k}: node {x:?} off segment {s}");
+                    }
+                    assert_eq!(m.boundary_markers[e], seg.marker);
+                    covered[s] += crate::geometry::dist2(p, q).sqrt();
+                    e += 1;
+                }
+                assert!(
+                    (covered[s] - len).abs() < 1e-9 * len,
+                    "case {k}: segment {s}"
+                );
+            }
+            // deterministic
+            again.improve(&mut kind2, &d);
+            assert_eq!((again.pos, again.tri), (tri.pos.clone(), tri.tri.clone()));
+        }
+    }
+}

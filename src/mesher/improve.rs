@@ -293,36 +293,45 @@ impl Triangulation {
         self.vt.truncate(n_pos);
     }
 
-    /// Tries splitting the longest interior edge of bad triangle t, placing the new node and
-    /// its neighbours for the best worst q, with flips; keeps the result only if the smallest
+    /// Tries, on the interior edge opposite corner k of bad triangle t, a flip (even one that
+    /// lowers q, since moving a node after it may pay) or a split at the midpoint, then places
+    /// the nodes around for the best worst q, with flips; keeps the result only if the smallest
     /// q of everything it changed rose. Returns whether it kept it.
-    fn try_split(&mut self, t: usize, kind: &mut Vec<Kind>, domain: &Domain2) -> bool {
-        let c = self.tri[t];
-        let len2 = |k: usize| {
-            let (p, q) = (self.p(c[(k + 1) % 3]), self.p(c[(k + 2) % 3]));
-            (q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2)
-        };
-        let Some(k) = (0..3)
-            .filter(|&k| self.nbr[t][k] != NONE)
-            .max_by(|&x, &y| len2(x).total_cmp(&len2(y)).then(y.cmp(&x)))
-        else {
-            return false;
-        };
+    fn try_edge(
+        &mut self,
+        t: usize,
+        k: usize,
+        split: bool,
+        kind: &mut Vec<Kind>,
+        domain: &Domain2,
+    ) -> bool {
         let Some(q) = self.quad(t, k) else {
             return false;
         };
         let (n_tri, n_pos) = (self.tri.len(), self.pos.len());
         self.journal = Some(Vec::new());
-        let m = self.split(q);
-        kind.push(Kind::Free);
-        let star = self.star(m);
-        self.optimise_node(&star, m as usize, Kind::Free, domain);
-        self.quality_flips(self.edges_of(&self.star(m)));
+        let keys: Vec<u32> = if split {
+            let m = self.split(q);
+            kind.push(Kind::Free);
+            vec![m]
+        } else if self.flip(q) {
+            vec![q.v[0], q.v[3]]
+        } else {
+            self.journal = None;
+            return false;
+        };
+        for &v in &keys {
+            let star = self.star(v);
+            self.optimise_node(&star, v as usize, kind[v as usize], domain);
+        }
         let mut around: Vec<u32> = Vec::new();
-        for e in self.star(m) {
-            for v in self.tri[e as usize] {
-                if !around.contains(&v) {
-                    around.push(v);
+        for &m in &keys {
+            self.quality_flips(self.edges_of(&self.star(m)));
+            for e in self.star(m) {
+                for v in self.tri[e as usize] {
+                    if !around.contains(&v) {
+                        around.push(v);
+                    }
                 }
             }
         }
@@ -330,7 +339,9 @@ impl Triangulation {
             let star = self.star(v);
             self.optimise_node(&star, v as usize, kind[v as usize], domain);
         }
-        self.quality_flips(self.edges_of(&self.star(m)));
+        for &m in &keys {
+            self.quality_flips(self.edges_of(&self.star(m)));
+        }
         let journal = self.journal.take().unwrap_or_default();
         // what changed: the journal's triangles, the new ones, the stars of moved nodes
         let mut changed: Vec<u32> = (n_tri as u32..self.tri.len() as u32).collect();
@@ -550,15 +561,16 @@ impl Triangulation {
             None => {
                 try_at(self, [cx / cn, cy / cn], &mut best, &mut x);
                 let mut step = 0.25 * shortest;
+                const S: f64 = std::f64::consts::FRAC_1_SQRT_2;
                 const DIRS: [[f64; 2]; 8] = [
                     [1.0, 0.0],
                     [-1.0, 0.0],
                     [0.0, 1.0],
                     [0.0, -1.0],
-                    [0.7071067811865476, 0.7071067811865476],
-                    [-0.7071067811865476, 0.7071067811865476],
-                    [0.7071067811865476, -0.7071067811865476],
-                    [-0.7071067811865476, -0.7071067811865476],
+                    [S, S],
+                    [-S, S],
+                    [S, -S],
+                    [-S, -S],
                 ];
                 for _ in 0..60 {
                     let here = x;
@@ -619,9 +631,25 @@ impl Triangulation {
         // what flips and moves could not mend: a node more, where it raises the worst q
         let mut splits = 0;
         for t in self.bad_triangles() {
-            let [a, b, c] = self.tri[t as usize].map(|v| self.p(v));
-            if tri_q(a, b, c) < Q_SPLIT && self.try_split(t as usize, kind, domain) {
-                splits += 1;
+            let t = t as usize;
+            let c = self.tri[t];
+            if tri_q(self.p(c[0]), self.p(c[1]), self.p(c[2])) >= Q_SPLIT {
+                continue;
+            }
+            // the interior edges, longest first: a flip of each, then a split of each
+            let len2 = |k: usize| {
+                let (p, q) = (self.p(c[(k + 1) % 3]), self.p(c[(k + 2) % 3]));
+                (q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2)
+            };
+            let mut edges: Vec<usize> = (0..3).filter(|&k| self.nbr[t][k] != NONE).collect();
+            edges.sort_by(|&x, &y| len2(y).total_cmp(&len2(x)).then(x.cmp(&y)));
+            'ops: for split in [false, true] {
+                for &k in &edges {
+                    if self.try_edge(t, k, split, kind, domain) {
+                        splits += 1;
+                        break 'ops;
+                    }
+                }
             }
         }
         let (f2, m2) = match splits {
