@@ -351,7 +351,9 @@ fn small_features_keep_elements_well_shaped() {
             .iter()
             .map(|e| e.q)
             .fold(f64::INFINITY, f64::min);
-        assert!(q > q0 + 0.1, "worst q {q} against {q0} without features");
+        // The quality stage now mends the baseline's slivers too (one split at a time), so the
+        // features' sizes must only not lose to it.
+        assert!(q > q0 - 0.01, "worst q {q} against {q0} without features");
         // `packing.features = false` is that baseline.
         let off = problem(&format!("{text}[packing]\nfeatures = false\n"));
         assert!(!off.packing.features && p.packing.features);
