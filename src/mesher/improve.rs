@@ -12,16 +12,18 @@ use crate::packing::{Bubbles, Constraint};
 
 const NONE: u32 = NO_TRIANGLE;
 
-/// Elements under this radius ratio are worked on by the quality stage. Measured on the
-/// referee's cases, the demos and 100 random polygons (see `improve`): 0.9 lifted the worst q
-/// as much as any higher bound while moving few nodes, so the mean q and the sizes stay.
+/// Elements under this radius ratio are worked on by the quality stage. With 0.9 the worst q
+/// of 100 random polygons rose from a median 0.627 to 0.826 (Gmsh 0.709) and their mean q
+/// stayed (0.9806); other bounds are not compared yet.
 pub(crate) const Q_BAD: f64 = 0.9;
 
-/// Rounds of the quality stage (flips, then node moves, on the elements still bad); the third
-/// round changed the worst q of no measured case by more than 0.002.
+/// Rounds of flips and node moves on the elements still bad (a round that changes nothing
+/// ends the stage early); not measured against other counts yet.
 const ROUNDS: usize = 4;
 
-/// Bad elements still under this radius ratio after flips and moves try a node more.
+/// Bad elements still under this radius ratio after flips and moves try a flip and a node
+/// more: below the right isosceles corner triangle (0.828), which splitting mends on the
+/// square (0.828 -> 0.913); not compared with other bounds yet.
 const Q_SPLIT: f64 = 0.85;
 
 /// What the stage may do with a node.
