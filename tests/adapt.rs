@@ -151,6 +151,7 @@ fn adapt_exact(target: f64, max_steps: usize, sizes: SizeParams) -> (AdaptReport
 fn mesh_and_measure(
     d: &Domain2,
     size: &SizeField,
+    packing: &PackingParams,
     p: &Problem2,
     ex: &Arc<dyn ExactSolution>,
 ) -> (
@@ -159,9 +160,7 @@ fn mesh_and_measure(
     bubblemesh::estimate::ErrorEstimate,
     exact::ExactError,
 ) {
-    let mesh = bubblemesh::mesh_2d(d, size, &lshape_packing(), |_| {})
-        .unwrap()
-        .mesh;
+    let mesh = bubblemesh::mesh_2d(d, size, packing, |_| {}).unwrap().mesh;
     mesh.sanity_check().unwrap();
     let sol = solve(&mesh, p).unwrap();
     let est = estimate(&mesh, &p.material, &sol, Recovery::Spr).unwrap();
@@ -169,12 +168,18 @@ fn mesh_and_measure(
     (mesh, sol, est, e)
 }
 
-fn uniform_exact(hs: &[f64]) -> Vec<(f64, f64, f64)> {
+/// With `improve` false, the quality stage is left out (`PackingParams::improve`).
+fn uniform_exact(hs: &[f64], improve: bool) -> Vec<(f64, f64, f64)> {
     let (ex, p) = exact_lshape();
     let d = lshape_domain();
+    let packing = PackingParams {
+        improve,
+        ..lshape_packing()
+    };
     hs.iter()
         .map(|&h| {
-            let (_, sol, est, e) = mesh_and_measure(&d, &SizeField::uniform(h).unwrap(), &p, &ex);
+            let (_, sol, est, e) =
+                mesh_and_measure(&d, &SizeField::uniform(h).unwrap(), &packing, &p, &ex);
             println!(
                 "  uniform h {h} dofs {} eta {:.4} exact {:.4}",
                 sol.dofs,
@@ -234,7 +239,10 @@ fn singular_lshape_adapted_meshes_converge_at_the_optimal_rate() {
     assert!((eta_rate + 0.5).abs() < 0.12, "adapted eta rate {eta_rate}");
     assert!(run_rate < -0.4, "last steps of the loop: rate {run_rate}");
     // Uniform bubble meshes on the same problem: the singular rate λ/2.
-    let uni = uniform_exact(&[10.0, 5.0, 2.5, 1.25]);
+    // The quality stage's splits are local refinement at the singular corner, made at some h
+    // and not at others (exact error 0.20, 0.13, 0.10, 0.076: a rate of -0.21 over these h);
+    // the uniform reference is the bubbles' own triangulation.
+    let uni = uniform_exact(&[10.0, 5.0, 2.5, 1.25], false);
     let uni_rate = slope(&uni[1..].iter().map(|p| (p.0, p.2)).collect::<Vec<_>>());
     println!("uniform: exact-error rate {uni_rate:.3}");
     assert!(
@@ -248,7 +256,7 @@ fn singular_lshape_reaches_five_percent_with_a_third_of_the_uniform_dofs() {
     let (report, steps) = adapt_exact(0.05, 8, SizeParams::default());
     assert!(report.converged);
     let adapted = steps.last().unwrap().dofs;
-    let uni = uniform_exact(&[10.0, 7.0, 5.0, 3.5, 2.5, 1.75, 1.25]);
+    let uni = uniform_exact(&[10.0, 7.0, 5.0, 3.5, 2.5, 1.75, 1.25], true);
     let needed = dofs_at(&uni.iter().map(|p| (p.0, p.1)).collect::<Vec<_>>(), 0.05);
     println!(
         "eta = 5 %: adapted {adapted} dofs in {} steps, uniform {needed:.0} dofs (extrapolated), ratio {:.3}",
@@ -433,7 +441,7 @@ fn alternatives_for_the_record() {
     for target in [0.05, 0.02] {
         let mut size = SizeField::uniform(10.0).unwrap();
         for step in 0..9 {
-            let (mesh, sol, est, e) = mesh_and_measure(&d, &size, &p, &ex);
+            let (mesh, sol, est, e) = mesh_and_measure(&d, &size, &lshape_packing(), &p, &ex);
             println!(
                 "  area-weighted target {target} step {step} dofs {} eta {:.4} exact {:.4}",
                 sol.dofs,

@@ -66,6 +66,7 @@ struct RawPacking {
     tolerance: Option<f64>,
     max_bubbles: Option<usize>,
     smoothing: Option<usize>,
+    improve: Option<bool>,
     features: Option<bool>,
 }
 
@@ -381,6 +382,7 @@ fn packing_params(p: Option<RawPacking>, grading: f64) -> Result<PackingParams> 
         packing.seed = p.seed.unwrap_or(packing.seed);
         packing.max_bubbles = p.max_bubbles.unwrap_or(packing.max_bubbles);
         packing.smoothing = p.smoothing.unwrap_or(packing.smoothing);
+        packing.improve = p.improve.unwrap_or(packing.improve);
         packing.features = p.features.unwrap_or(packing.features);
         for (key, given, bounds) in [
             ("neighbors_2d", p.neighbors_2d, &mut packing.neighbors),

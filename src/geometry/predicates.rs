@@ -13,6 +13,13 @@ pub fn orient2d(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {
     )
 }
 
+/// > 0 when d lies inside the circle through the counter-clockwise a, b, c, with the exact sign.
+#[inline]
+pub fn incircle(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> f64 {
+    let p = |p: [f64; 2]| Coord { x: p[0], y: p[1] };
+    robust::incircle(p(a), p(b), p(c), p(d))
+}
+
 /// True when c lies in the closed bounding box of the segment a-b (used once collinear).
 fn in_box(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> bool {
     c[0] >= a[0].min(b[0])

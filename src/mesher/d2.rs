@@ -57,7 +57,9 @@ pub fn mesh_2d(
             }
             tri.make_delaunay();
         }
-        tri.improve(&mut kind, domain);
+        if params.improve {
+            tri.improve(&mut kind, domain);
+        }
     }
     let mesh = to_mesh(domain, &tri, &chains)?;
     Ok(MeshOutput {

@@ -6,7 +6,7 @@
 //! stays conforming; every move keeps every triangle positively oriented (exact predicate).
 
 use crate::delaunay::d2::{Adjacent, NO_TRIANGLE};
-use crate::geometry::predicates::orient2d;
+use crate::geometry::predicates::{incircle, orient2d};
 use crate::geometry::Domain2;
 use crate::packing::{Bubbles, Constraint};
 
@@ -101,12 +101,6 @@ pub(crate) fn tri_q(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {
         return if area2 < 0.0 { -1.0 } else { 0.0 };
     }
     4.0 * area2 * area2 / ((la + lb + lc) * la * lb * lc)
-}
-
-/// > 0 when d lies inside the circle through the counter-clockwise a, b, c (exact).
-fn incircle(a: [f64; 2], b: [f64; 2], c: [f64; 2], d: [f64; 2]) -> f64 {
-    let p = |p: [f64; 2]| robust::Coord { x: p[0], y: p[1] };
-    robust::incircle(p(a), p(b), p(c), p(d))
 }
 
 /// The flip of the edge opposite corner k of triangle t, as corners: t = (a, b, c), its

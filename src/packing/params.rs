@@ -39,6 +39,10 @@ pub struct PackingParams {
     /// Sweeps of density-weighted ODT smoothing after packing (0 = none); 2 by default, measured:
     /// on the graded L-shape they raise the worst q from 0.59 to 0.78 for two re-triangulations.
     pub smoothing: usize,
+    /// Run the final quality stage (flips, node moves and splits at bad triangles, after the
+    /// smoothing; `mesher::improve`); on by default. Off, the mesh is the packed and smoothed
+    /// bubbles' Delaunay triangulation, with no node the packing did not place.
+    pub improve: bool,
     /// Print a line per relaxation step and per population control on stderr (not a problem
     /// file's key: the binary sets it, once, from its environment).
     pub trace: bool,
@@ -71,6 +75,7 @@ impl Default for PackingParams {
             features: true,
             grading: crate::size::DEFAULT_GRADING,
             smoothing: tunables::SMOOTHING,
+            improve: true,
             trace: false,
         }
     }
