@@ -183,8 +183,9 @@ mod tests {
         let params = PackingParams::default();
         let graded = |l: &Vec<Vec<[f64; 2]>>, f: SizeField| {
             let d = Domain2::from_loops(l.clone(), markers(l)).unwrap();
-            let (lo, hi) = d.bounding_box();
-            let f = f.graded_2d(lo, hi, params.grading).unwrap();
+            let f = f
+                .graded_2d(&d, params.grading, params.max_bubbles.saturating_mul(4))
+                .unwrap();
             (d, f)
         };
         vec![
