@@ -2,17 +2,25 @@
 //! bubbles are at rest (eq. 3, f_i = 0) or the step budget is spent, integrating only the
 //! bubbles that are still restless and their neighbours.
 
+use super::force::RANGE;
 use super::integrate::{force_on, norm, Rk4, State};
 use super::neighbours::Neighbours;
-use super::tunables::{H_REFRESH, PAR_MIN};
-use super::{Bubbles, PackingDomain, PackingParams};
+use super::tunables::{H_REFRESH, PAR_MIN, SKIN};
+use super::{Bubbles, Constraint, PackingDomain, PackingParams};
 use crate::size::SizeField;
 use crate::Result;
 use rayon::prelude::*;
 
-/// A bubble after a step: position, velocity, radius, whether it is still restless, and
-/// whether its radius was looked up afresh.
-type Moved<const D: usize> = ([f64; D], [f64; D], f64, bool, bool);
+/// The clearance kept is this fraction of the boundary distance, a margin for the rounding of
+/// the two tests (distance and ray parity) against each other.
+const CLEAR_SHRINK: f64 = 0.999;
+
+/// The boundary distance is looked for up to this many radii (farther counts as that far).
+const CLEAR_REACH: f64 = 8.0;
+
+/// A bubble after a step: position, velocity, radius, whether it is still restless, whether
+/// its radius was looked up afresh, and its new boundary clearance when one was measured.
+type Moved<const D: usize> = ([f64; D], [f64; D], f64, bool, bool, Option<f64>);
 
 /// Relaxes the bubbles for at most `iterations` RK4 steps of eq. 1 (m = k0 = 1), stopping when
 /// every bubble is at rest. Returns (steps, final max |v| / r).
@@ -38,10 +46,15 @@ pub fn relax<const D: usize, G: PackingDomain<D>>(
     // where each radius was last looked up: h is looked up again only when a bubble has moved
     // H_REFRESH radii from there, as the size field costs more than the dynamics
     let mut h_at = b.pos.clone();
+    // a point known inside and its distance to the boundary: an interior bubble that stays
+    // closer to it than that is inside without the domain's test (negative: not known)
+    let mut clear_at = b.pos.clone();
+    let mut clear = vec![-1.0f64; n];
     let mut vmax = f64::INFINITY;
     let mut steps = 0;
+    let mut rebuilds = 0;
     for _ in 0..iterations {
-        nb.refresh(b);
+        rebuilds += nb.refresh(b) as usize;
         let idx = integrated(b, &nb, &awake);
         if idx.is_empty() {
             vmax = 0.0;
@@ -50,8 +63,26 @@ pub fn relax<const D: usize, G: PackingDomain<D>>(
         let (moved, f0) = rk4.step(&b.pos, &b.vel, &idx, &mut xs, |i, x| {
             force_on(i, x, b, &nb, dom)
         });
-        let settled = settle(b, dom, size, tol, (&h_at, H_REFRESH), &idx, &moved, &f0);
-        vmax = commit(b, &mut xs, &mut h_at, &mut awake, &idx, settled)?;
+        let settled = settle(
+            b,
+            dom,
+            size,
+            tol,
+            (&h_at, H_REFRESH),
+            (&clear_at, &clear),
+            &idx,
+            &moved,
+            &f0,
+        );
+        vmax = commit(
+            b,
+            &mut xs,
+            &mut h_at,
+            (&mut clear_at, &mut clear),
+            &mut awake,
+            &idx,
+            settled,
+        )?;
         steps += 1;
         if params.trace {
             eprintln!(
@@ -64,6 +95,9 @@ pub fn relax<const D: usize, G: PackingDomain<D>>(
             break;
         }
     }
+    if params.trace {
+        eprintln!("relaxation pass: {steps} steps, {rebuilds} neighbour list rebuilds");
+    }
     Ok((steps, vmax))
 }
 
@@ -73,20 +107,29 @@ fn at_rest(vmax: f64, tol: f64, awake: &[bool]) -> bool {
     vmax < tol && !awake.iter().any(|a| *a)
 }
 
-/// The bubbles to integrate: the awake ones and their neighbours, less those that never move.
+/// The bubbles to integrate: the awake ones and their neighbours within the Verlet lists'
+/// reach, RANGE (1 + SKIN) r0, at their present positions, less those that never move. The
+/// distance test, not the list, decides, so that the result does not depend on when the lists
+/// were rebuilt. Waking only the neighbours within the force's range (RANGE r0) integrated
+/// 12 % fewer bubble-steps on graded_1e5 but made the slit of tests/mesh2d.rs chaotic: its
+/// worst q 0.62, 0.27, 0.24 at 1, 1.1, 1.25 times the force's range against 0.71 at the
+/// lists' reach (0.70 before).
 fn integrated<const D: usize>(b: &Bubbles<D>, nb: &Neighbours<D>, awake: &[bool]) -> Vec<u32> {
-    let n = b.len();
-    let mut compute = vec![false; n];
-    for i in 0..n {
-        if awake[i] {
-            compute[i] = true;
-            for &j in nb.of(i) {
-                compute[j as usize] = true;
-            }
-        }
-    }
-    (0..n as u32)
-        .filter(|&i| compute[i as usize] && !b.constraint[i as usize].is_held())
+    let compute: Vec<bool> = (0..b.len())
+        .into_par_iter()
+        .with_min_len(PAR_MIN)
+        .map(|i| {
+            !b.constraint[i].is_held()
+                && (awake[i]
+                    || nb.of(i).iter().any(|&j| {
+                        let j = j as usize;
+                        let reach = RANGE * (1.0 + SKIN) * (b.radius[i] + b.radius[j]);
+                        awake[j] && crate::geometry::dist2(b.pos[i], b.pos[j]) < reach * reach
+                    }))
+        })
+        .collect();
+    (0..b.len() as u32)
+        .filter(|&i| compute[i as usize])
         .collect()
 }
 
@@ -94,7 +137,9 @@ fn integrated<const D: usize>(b: &Bubbles<D>, nb: &Neighbours<D>, awake: &[bool]
 /// stopped by the boundary loses the velocity that pushed it out), their radius h/2 there, and
 /// whether they are still restless (|v| or the step's initial |f| at least the tolerance, in
 /// radii). A radius is looked up again only for a bubble `refresh` radii or more from where it
-/// last was (`h_at`).
+/// last was (`h_at`). An interior bubble that stays closer to `clear_at` than its clearance
+/// (a boundary distance measured there) is inside without the domain's ray-parity test, which
+/// had taken 9 % of graded_1e5's time; the result is the same.
 #[allow(clippy::too_many_arguments)]
 fn settle<const D: usize, G: PackingDomain<D>>(
     b: &Bubbles<D>,
@@ -102,6 +147,7 @@ fn settle<const D: usize, G: PackingDomain<D>>(
     size: &SizeField,
     tol: f64,
     (h_at, refresh): (&[[f64; D]], f64),
+    (clear_at, clear): (&[[f64; D]], &[f64]),
     idx: &[u32],
     moved: &[State<D>],
     f0: &[f64],
@@ -112,10 +158,27 @@ fn settle<const D: usize, G: PackingDomain<D>>(
         .map(|t| {
             let i = idx[t] as usize;
             let (nx, mut v) = moved[t];
-            let admitted = dom.admit(b.constraint[i], nx, b.pos[i], b.radius[i]);
+            let interior = matches!(b.constraint[i], Constraint::Interior);
+            let inside = interior
+                && clear[i] > 0.0
+                && crate::geometry::dist2(nx, clear_at[i]) < clear[i] * clear[i];
+            let admitted = if inside {
+                nx
+            } else {
+                dom.admit(b.constraint[i], nx, b.pos[i], b.radius[i])
+            };
             if admitted != nx {
                 v = [0.0; D];
             }
+            // a new clearance where the bubble is now, when it is inside and has left half the
+            // old one (or had none)
+            let clearance = (interior
+                && !inside
+                && admitted == nx
+                && (clear[i] < 0.0
+                    || crate::geometry::dist2(nx, clear_at[i])
+                        >= (0.5 * clear[i]).max(b.radius[i]).powi(2)))
+            .then(|| CLEAR_SHRINK * dom.boundary_distance(nx, CLEAR_REACH * b.radius[i]));
             let lim = refresh * b.radius[i];
             let fresh = crate::geometry::dist2(admitted, h_at[i]) >= lim * lim;
             let r = if fresh {
@@ -124,7 +187,7 @@ fn settle<const D: usize, G: PackingDomain<D>>(
                 b.radius[i]
             };
             let restless = norm(v) / r >= tol || f0[t] / r >= tol;
-            Ok((admitted, v, r, restless, fresh))
+            Ok((admitted, v, r, restless, fresh, clearance))
         })
         .collect()
 }
@@ -135,6 +198,7 @@ fn commit<const D: usize>(
     b: &mut Bubbles<D>,
     xs: &mut [[f64; D]],
     h_at: &mut [[f64; D]],
+    (clear_at, clear): (&mut [[f64; D]], &mut [f64]),
     awake: &mut [bool],
     idx: &[u32],
     settled: Vec<Result<Moved<D>>>,
@@ -142,8 +206,12 @@ fn commit<const D: usize>(
     let mut worst: f64 = 0.0;
     awake.fill(false);
     for (t, res) in settled.into_iter().enumerate() {
-        let (x, v, r, restless, fresh) = res?;
+        let (x, v, r, restless, fresh, clearance) = res?;
         let i = idx[t] as usize;
+        if let Some(c) = clearance {
+            clear_at[i] = x;
+            clear[i] = c;
+        }
         if fresh {
             h_at[i] = x;
         }

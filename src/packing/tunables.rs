@@ -78,13 +78,10 @@ pub const SMOOTHING: usize = 2;
 // ---- relaxation ----------------------------------------------------------------------------
 
 /// Verlet skin: the neighbour lists hold the pairs closer than RANGE r0 (1 + SKIN). Raised
-/// from 0.1, where rebuilding the lists dominated: 369k triangles 6.0 s -> 3.9 s.
+/// from 0.1, where rebuilding the lists dominated: 369k triangles 6.0 s -> 3.9 s. With the
+/// two-largest rebuild rule (neighbours.rs), graded_1e5 relax, medians of 3 (2 threads):
+/// 0.5 1.96 s, 0.4 2.27 s, 0.3 2.06 s (0.3: 14 rebuilds against 7, shorter lists); kept.
 pub const SKIN: f64 = 0.5;
-
-/// The lists are rebuilt once a bubble has moved this fraction of its skin (SKIN RANGE r): at
-/// one half, a pair closing in from both sides uses at most the skin between them, so the
-/// lists stay complete; not measured yet.
-pub const REBUILD_AFTER: f64 = 0.5;
 
 /// A bubble's radius h/2 is looked up again once it has moved this many radii from where it
 /// was last looked up (0: at every step); with |grad h| <= 0.3 the radius is then within
