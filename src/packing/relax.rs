@@ -109,8 +109,8 @@ fn at_rest(vmax: f64, tol: f64, awake: &[bool]) -> bool {
 
 /// The bubbles to integrate: the awake ones and their neighbours within the Verlet lists'
 /// reach, RANGE (1 + SKIN) r0, at their present positions, less those that never move. The
-/// distance test, not the list, decides, so that the result does not depend on when the lists
-/// were rebuilt. Waking only the neighbours within the force's range (RANGE r0) integrated
+/// distance test, not list membership, decides, so that the laxer rebuild rule (a list may be
+/// older, and hold pairs that have since parted) does not integrate more bubbles. Waking only the neighbours within the force's range (RANGE r0) integrated
 /// 12 % fewer bubble-steps on graded_1e5 but made the slit of tests/mesh2d.rs chaotic: its
 /// worst q 0.62, 0.27, 0.24 at 1, 1.1, 1.25 times the force's range against 0.71 at the
 /// lists' reach (0.70 before).

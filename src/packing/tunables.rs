@@ -79,8 +79,9 @@ pub const SMOOTHING: usize = 2;
 
 /// Verlet skin: the neighbour lists hold the pairs closer than RANGE r0 (1 + SKIN). Raised
 /// from 0.1, where rebuilding the lists dominated: 369k triangles 6.0 s -> 3.9 s. With the
-/// two-largest rebuild rule (neighbours.rs), graded_1e5 relax, medians of 3 (2 threads):
-/// 0.5 1.96 s, 0.4 2.27 s, 0.3 2.06 s (0.3: 14 rebuilds against 7, shorter lists); kept.
+/// two-largest rebuild rule (neighbours.rs; waking by the force's range, an experiment),
+/// graded_1e5 relax, medians of 3 (2 threads, a loaded machine): 0.5 1.96 s, 0.4 2.27 s, 0.3
+/// 2.06 s (0.3: 14 rebuilds against 7, shorter lists); kept.
 pub const SKIN: f64 = 0.5;
 
 /// A bubble's radius h/2 is looked up again once it has moved this many radii from where it
