@@ -79,3 +79,23 @@ fn the_stage_gives_the_same_bytes_on_any_thread_count() {
     }
     assert_eq!(outs[0], outs[1]);
 }
+
+/// `packing.improve = false` leaves the stage out: no node beyond the packed bubbles, and a
+/// worst q the stage then lifts.
+#[test]
+fn improve_false_keeps_the_bubbles_own_triangulation() {
+    let on = Problem::parse(&plate(), Path::new("on.toml")).unwrap();
+    let off_text = format!("{}[packing]\nimprove = false\n", plate());
+    let off = Problem::parse(&off_text, Path::new("off.toml")).unwrap();
+    assert!(on.packing.improve && !off.packing.improve);
+    let run = |p: &Problem| bubblemesh::mesh_2d(p.domain2(), &p.size, &p.packing, |_| {}).unwrap();
+    let (a, b) = (run(&on), run(&off));
+    assert!(
+        b.mesh.nodes.len() <= b.packing.bubbles,
+        "{} nodes",
+        b.mesh.nodes.len()
+    );
+    let worst = |m: &bubblemesh::Mesh2| element_qs(m).into_iter().fold(f64::INFINITY, f64::min);
+    let (qa, qb) = (worst(&a.mesh), worst(&b.mesh));
+    assert!(qa > qb, "with the stage {qa}, without {qb}");
+}
