@@ -219,10 +219,7 @@ impl Triangulation {
             return false;
         }
         let (t, u) = (q.t, q.u);
-        let n_ca = self.nbr[t][(q.k + 1) % 3];
-        let n_ab = self.nbr[t][(q.k + 2) % 3];
-        let n_bd = self.nbr[u][(q.j + 1) % 3];
-        let n_dc = self.nbr[u][(q.j + 2) % 3];
+        let [n_ca, n_ab, n_bd, n_dc] = self.quad_neighbours(q);
         self.save_tri(t);
         self.save_tri(u);
         self.tri[t] = [a, b, d];
@@ -237,6 +234,17 @@ impl Triangulation {
         true
     }
 
+    /// The triangles across the quad's four outer edges c-a, a-b (of t) and b-d, d-c (of u).
+    fn quad_neighbours(&self, q: Quad) -> [u32; 4] {
+        let (t, u) = (q.t, q.u);
+        [
+            self.nbr[t][(q.k + 1) % 3],
+            self.nbr[t][(q.k + 2) % 3],
+            self.nbr[u][(q.j + 1) % 3],
+            self.nbr[u][(q.j + 2) % 3],
+        ]
+    }
+
     /// Splits the interior edge b-c of the quad at its midpoint m: t = (a, b, m), u = (d, c, m)
     /// and two new triangles (a, m, c), (d, m, b). Returns m.
     fn split(&mut self, q: Quad) -> u32 {
@@ -248,10 +256,7 @@ impl Triangulation {
         self.vt.push(q.t as u32);
         let (t, u) = (q.t, q.u);
         let (t2, u2) = (self.tri.len(), self.tri.len() + 1);
-        let n_ca = self.nbr[t][(q.k + 1) % 3];
-        let n_ab = self.nbr[t][(q.k + 2) % 3];
-        let n_bd = self.nbr[u][(q.j + 1) % 3];
-        let n_dc = self.nbr[u][(q.j + 2) % 3];
+        let [n_ca, n_ab, n_bd, n_dc] = self.quad_neighbours(q);
         self.save_tri(t);
         self.save_tri(u);
         let w = |x: usize| x as u32;
