@@ -18,23 +18,31 @@ pub struct NodeElements {
 impl NodeElements {
     /// Builds the node → elements map of a mesh.
     pub fn new<const D: usize>(mesh: &Mesh<D>) -> Self {
-        let n = mesh.nodes.len();
+        Self::from_elements(mesh.nodes.len(), &mesh.elements, D + 1)
+    }
+
+    /// The node → elements map of `n` nodes and the elements listed flat in `elements`,
+    /// `per_element` nodes each (a mesher's working triangulation as well as a [`Mesh`]).
+    pub fn from_elements(n: usize, elements: &[u32], per_element: usize) -> Self {
         let mut offsets = vec![0usize; n + 1];
-        for &v in &mesh.elements {
+        for &v in elements {
             offsets[v as usize + 1] += 1;
         }
         for i in 0..n {
             offsets[i + 1] += offsets[i];
         }
         let mut fill = offsets.clone();
-        let mut elements = vec![0u32; mesh.elements.len()];
-        for (e, t) in mesh.elements().enumerate() {
+        let mut list = vec![0u32; elements.len()];
+        for (e, t) in elements.chunks_exact(per_element).enumerate() {
             for &v in t {
-                elements[fill[v as usize]] = e as u32;
+                list[fill[v as usize]] = e as u32;
                 fill[v as usize] += 1;
             }
         }
-        NodeElements { offsets, elements }
+        NodeElements {
+            offsets,
+            elements: list,
+        }
     }
 
     /// The elements around node `v`.

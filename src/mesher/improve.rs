@@ -8,6 +8,7 @@
 use crate::delaunay::d2::{Adjacent, NO_TRIANGLE};
 use crate::geometry::predicates::{incircle, orient2d};
 use crate::geometry::Domain2;
+use crate::mesh::topology::NodeElements;
 use crate::packing::{Bubbles, Constraint};
 
 const NONE: u32 = NO_TRIANGLE;
@@ -55,39 +56,6 @@ enum Undo {
     Tri(u32, [u32; 3], [u32; 3]),
     Pos(u32, [f64; 2]),
     Vt(u32, u32),
-}
-
-/// The triangles around each node, as one flat list.
-pub(crate) struct Stars {
-    start: Vec<u32>,
-    list: Vec<u32>,
-}
-
-impl Stars {
-    fn new(n: usize, tri: &[[u32; 3]]) -> Self {
-        let mut start = vec![0u32; n + 1];
-        for t in tri {
-            for &v in t {
-                start[v as usize + 1] += 1;
-            }
-        }
-        for i in 0..n {
-            start[i + 1] += start[i];
-        }
-        let mut fill = start.clone();
-        let mut list = vec![0u32; start[n] as usize];
-        for (e, t) in tri.iter().enumerate() {
-            for &v in t {
-                list[fill[v as usize] as usize] = e as u32;
-                fill[v as usize] += 1;
-            }
-        }
-        Stars { start, list }
-    }
-
-    pub fn of(&self, v: usize) -> &[u32] {
-        &self.list[self.start[v] as usize..self.start[v + 1] as usize]
-    }
 }
 
 /// q = 2 r_in / r_circ = 16 A^2 / (perimeter la lb lc), the referee's formula; negative for an
@@ -477,7 +445,7 @@ impl Triangulation {
     /// stays valid. `h` is the size at each node (a triangle takes the mean of its three).
     /// Returns whether a node moved.
     pub fn odt_sweep(&mut self, kind: &[Kind], h: &[f64]) -> bool {
-        let stars = Stars::new(self.pos.len(), &self.tri);
+        let stars = self.stars();
         let mut any = false;
         for i in 0..self.pos.len() {
             if kind[i] != Kind::Free {
@@ -673,7 +641,7 @@ impl Triangulation {
             }
             flips += self.quality_flips(self.edges_of(&bad));
             let bad = self.bad_triangles();
-            let stars = Stars::new(self.pos.len(), &self.tri);
+            let stars = self.stars();
             let mut seen = vec![false; self.pos.len()];
             let mut moved_round = 0;
             for &t in &bad {
@@ -765,7 +733,7 @@ impl Triangulation {
     }
 
     /// The triangles around each node.
-    pub fn stars(&self) -> Stars {
-        Stars::new(self.pos.len(), &self.tri)
+    pub fn stars(&self) -> NodeElements {
+        NodeElements::from_elements(self.pos.len(), self.tri.as_flattened(), 3)
     }
 }
