@@ -3,6 +3,7 @@
 //! Delaunay triangulation of a point set. 3D domains are described by their planar faces.
 
 mod domain;
+mod domain3;
 pub mod kdtree;
 mod polygon;
 pub mod predicates;
@@ -10,5 +11,6 @@ mod segtree;
 mod triangulation;
 
 pub use domain::{Domain2, Segment};
+pub use domain3::{Domain3, Facet3, FeatureEdge, PlaneFrame};
 pub use polygon::{bbox, closest_on_segment, dist2, point_in_loop, signed_area};
 pub use triangulation::{delaunay_triangles, indexed, IndexedPoint};
