@@ -214,11 +214,7 @@ impl Domain3 {
     /// True when `p` lies inside the domain (even-odd count of the facets a fixed ray from
     /// `p` crosses; its direction is irrational, so it meets no edge of an axis-aligned part).
     pub fn contains(&self, p: [f64; 3]) -> bool {
-        const DIR: [f64; 3] = [
-            0.577_215_664_901_532_9,
-            0.318_309_886_183_790_7,
-            0.751_872_4,
-        ];
+        const DIR: [f64; 3] = [0.577_215_664_901_532_9, 0.318_309_1, 0.751_872_4];
         let mut inside = false;
         for f in 0..self.facets.len() {
             let fr = self.facet_frame(f);
