@@ -1,12 +1,15 @@
 //! The mesher stage: from a domain and a size field to a conforming mesh. It runs the packer
 //! (seed, relax, population control: the paper's Fig. 2), joins the bubble centres by the
 //! constrained Delaunay step of the dimension, smooths, and cleans up. `d2` is the 2D pipeline;
-//! the 3D one (surface bubbles per facet, octree seeding, conforming tetrahedralization) joins it.
+//! the 3D one starts with `surface3` (the surface bubbles, facet by facet) and goes on with
+//! octree seeding and the conforming tetrahedralization.
 
 mod d2;
 mod improve;
+mod surface3;
 
 pub use d2::{mesh_2d, triangulate_bubbles};
+pub use surface3::{pack_surface, SurfaceMesh, SurfaceReport};
 
 use crate::mesh::Mesh;
 use crate::packing::PackingReport;

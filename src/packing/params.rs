@@ -33,6 +33,11 @@ pub struct PackingParams {
     /// Cap h by the geometry's small features, graded (`size::features`; `packing.features`,
     /// on by default): a short edge, a narrow gap or a small hole gets elements of its size.
     pub features: bool,
+    /// Seed bubbles along the boundary segments (true by default). False when every boundary
+    /// point is already a polygon vertex, as on a 3D facet whose outline is subdivided at its
+    /// curve bubbles: the corners are then the only boundary bubbles, all fixed (not a problem
+    /// file's key).
+    pub edge_bubbles: bool,
     /// The limit on |grad h| of the sizes that the geometry's small features impose
     /// (`size.grading`).
     pub grading: f64,
@@ -73,6 +78,7 @@ impl Default for PackingParams {
             relax: true,
             max_bubbles: tunables::MAX_BUBBLES,
             features: true,
+            edge_bubbles: true,
             grading: crate::size::DEFAULT_GRADING,
             smoothing: tunables::SMOOTHING,
             improve: true,

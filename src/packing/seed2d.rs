@@ -272,7 +272,9 @@ pub fn seed(domain: &Domain2, size: &SizeField, params: &PackingParams) -> Resul
         &quadtree_leaves(domain, size, &corners, f64::INFINITY)?,
         params,
     )?;
-    edge_bubbles(domain, size, params, &mut b)?;
+    if params.edge_bubbles {
+        edge_bubbles(domain, size, params, &mut b)?;
+    }
     let boundary: Vec<([f64; 2], f64)> = (0..b.len())
         .map(|i| (b.pos[i], 2.0 * b.radius[i]))
         .collect();

@@ -34,6 +34,8 @@ enum Kind {
     Background3(Background<3>),
     /// A 2D field capped by the geometry's small features.
     Featured(Box<SizeField>, std::sync::Arc<Features>),
+    /// A field of space read in a plane: a 2D point is the 3D point `frame.to_space(p)`.
+    OnPlane(std::sync::Arc<SizeField>, crate::geometry::PlaneFrame),
 }
 
 impl SizeField {
@@ -82,6 +84,21 @@ impl SizeField {
         }
     }
 
+    /// The field `base` of space read in the plane of `frame`: h at a 2D point `p` is h at
+    /// `frame.to_space(p)`, so that a 3D facet is packed by the 2D packer in its own plane.
+    /// Uniform stays uniform.
+    pub fn on_plane(
+        base: std::sync::Arc<SizeField>,
+        frame: crate::geometry::PlaneFrame,
+    ) -> SizeField {
+        let origin = base.origin.clone();
+        let kind = match base.as_uniform() {
+            Some(h) => Kind::Uniform(h),
+            None => Kind::OnPlane(base, frame),
+        };
+        SizeField { kind, origin }
+    }
+
     /// The uniform value, when the field is uniform.
     pub fn as_uniform(&self) -> Option<f64> {
         match self.kind {
@@ -112,6 +129,13 @@ impl SizeField {
             }
             Kind::Background2(b) => b.eval_slice(p, hint),
             Kind::Background3(b) => b.eval_slice(p, hint),
+            Kind::OnPlane(base, frame) => {
+                if D == 2 {
+                    base.h_near(&frame.to_space([p[0], p[1]]), hint)
+                } else {
+                    base.h_near(p, hint)
+                }
+            }
             Kind::Featured(base, f) => {
                 let h = base.h_near(p, hint);
                 if D == 2 {
@@ -188,7 +212,9 @@ impl SizeField {
                     origin: self.origin,
                 })
             }
-            Kind::Graded(_) | Kind::Background3(_) | Kind::Featured(..) => Ok(self),
+            Kind::Graded(_) | Kind::Background3(_) | Kind::Featured(..) | Kind::OnPlane(..) => {
+                Ok(self)
+            }
         }
     }
 }
