@@ -253,7 +253,7 @@ fn extruded_l_with_a_through_hole() {
     let (m, r) = pack(&d, &size);
     check(&d, &size, &m, &r);
     // the hole's walls are facets of their own, covered like the others
-    assert!(m.markers.iter().any(|&k| k == 23));
+    assert!(m.markers.contains(&23));
 }
 
 #[test]
