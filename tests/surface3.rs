@@ -27,7 +27,11 @@ fn norm(a: [f64; 3]) -> f64 {
 }
 
 fn pack(d: &Domain3, size: &SizeField) -> (SurfaceMesh, SurfaceReport) {
-    pack_surface(d, size, &PackingParams::default(), &mut |_| {}).unwrap()
+    try_pack(d, size).unwrap()
+}
+
+fn try_pack(d: &Domain3, size: &SizeField) -> bubblemesh::Result<(SurfaceMesh, SurfaceReport)> {
+    pack_surface(d, size, &PackingParams::default(), &mut |_| {})
 }
 
 /// A facet's area: its loops' Newell vector areas along its normal (holes run the other way).
@@ -311,10 +315,22 @@ fn same_surface_on_one_and_two_threads() {
 fn a_bad_size_names_the_vertex() {
     let d = Domain3::cuboid([0.0; 3], [1.0; 3]).unwrap();
     let size = SizeField::expr(Expr::parse("x - 0.5").unwrap());
-    let err = pack_surface(&d, &size, &PackingParams::default(), &mut |_| {}).unwrap_err();
+    let err = try_pack(&d, &size).unwrap_err();
     assert!(err.is_input());
     assert_eq!(
         err.to_string(),
         "vertex 0: size.expr: h = -0.5 at (0, 0, 0); sizes must be positive and finite"
     );
+}
+
+#[test]
+fn a_facet_edge_that_is_no_feature_edge_is_named() {
+    let mut d = Domain3::cuboid([0.0; 3], [1.0; 3]).unwrap();
+    let gone = d.edges.remove(0);
+    let err = try_pack(&d, &SizeField::uniform(0.25).unwrap()).unwrap_err();
+    assert!(err.is_input());
+    let f = gone.facets[0];
+    let msg = err.to_string();
+    assert!(msg.starts_with(&format!("facet {f}: its edge ")), "{msg}");
+    assert!(msg.ends_with("is no feature edge of the domain"), "{msg}");
 }

@@ -99,30 +99,30 @@ pub fn pack_surface(
     }
 
     // every facet's loops through its corners and curve bubbles, as bubble indices
-    let loops: Vec<Vec<Vec<u32>>> = domain
-        .facets
-        .iter()
-        .map(|facet| {
-            facet
-                .loops
-                .iter()
-                .map(|l| {
-                    let mut out = Vec::new();
-                    for i in 0..l.len() {
-                        let (p, q) = (l[i], l[(i + 1) % l.len()]);
-                        out.push(p);
-                        let r = curve[edge_of[&[p.min(q), p.max(q)]]].clone();
-                        if p < q {
-                            out.extend(r);
-                        } else {
-                            out.extend(r.rev());
-                        }
-                    }
-                    out
-                })
-                .collect()
-        })
-        .collect();
+    let mut loops: Vec<Vec<Vec<u32>>> = Vec::with_capacity(domain.facets.len());
+    for (f, facet) in domain.facets.iter().enumerate() {
+        let mut facet_loops = Vec::with_capacity(facet.loops.len());
+        for l in &facet.loops {
+            let mut out = Vec::new();
+            for i in 0..l.len() {
+                let (p, q) = (l[i], l[(i + 1) % l.len()]);
+                out.push(p);
+                let Some(&e) = edge_of.get(&[p.min(q), p.max(q)]) else {
+                    return Err(Error::input(format!(
+                        "facet {f}: its edge {p}-{q} is no feature edge of the domain"
+                    )));
+                };
+                let r = curve[e].clone();
+                if p < q {
+                    out.extend(r);
+                } else {
+                    out.extend(r.rev());
+                }
+            }
+            facet_loops.push(out);
+        }
+        loops.push(facet_loops);
+    }
 
     progress(&format!("surface: packing {} facets", domain.facets.len()));
     let base = Arc::new(size.clone());
@@ -234,8 +234,10 @@ fn pack_facet(
 
 /// The points between `a` and `b` at equal steps of the integral of 1/h along the segment
 /// (trapezoids of a fraction [`EDGE_STEP`] of the local h): n = max(1, round(∫ ds / h))
-/// intervals. This 1D placement is exact, so no dynamics follow; measured on a box whose h
-/// grows tenfold along its edges (tests/surface3.rs) the curve edges stay in [0.8, 1.2] h.
+/// intervals. This 1D placement is exact, so no dynamics follow. Measured where h varies along
+/// the edges, each interval against h at its middle: 0.95-1.09 on the unit cube with
+/// h = 0.02 + 0.18 x + 0.02 (y + z), 0.995-1.075 with h = 0.01 + 0.3 x^2 (|grad h| up to 0.6),
+/// 0.93-1.00 on lblock's graded L; the facets' packing needs no more from its outline.
 fn curve_points(
     a: [f64; 3],
     b: [f64; 3],
