@@ -244,6 +244,24 @@ mod tests {
     }
 
     #[test]
+    fn a_field_read_on_a_plane_is_the_field_at_the_lifted_point() {
+        let frame = crate::geometry::PlaneFrame {
+            origin: [0.1, 0.2, 0.3],
+            u: [0.6, 0.8, 0.0],
+            v: [0.0, 0.0, 1.0],
+            normal: [0.8, -0.6, 0.0],
+        };
+        let base = SizeField::expr(Expr::parse("0.05 + 0.1*x + 0.2*y*z").unwrap());
+        let on = SizeField::on_plane(std::sync::Arc::new(base.clone()), frame);
+        for q in [[0.0, 0.0], [0.5, -0.25], [1.5, 2.0]] {
+            assert_eq!(on.h(&q), base.h(&frame.to_space(q)));
+        }
+        let flat =
+            SizeField::on_plane(std::sync::Arc::new(SizeField::uniform(0.3).unwrap()), frame);
+        assert_eq!(flat.as_uniform(), Some(0.3));
+    }
+
+    #[test]
     fn gentle_expression_kept_steep_one_graded() {
         let sq = vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
         let d = crate::geometry::Domain2::from_loops(vec![sq], vec![vec![1; 4]]).unwrap();
