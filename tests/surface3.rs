@@ -3,6 +3,7 @@
 //! triangulation that covers every facet exactly, with edges near h, the same on 1 and 2
 //! threads.
 
+use bubblemesh::delaunay::d3::{conforming_tetrahedralization, ConformingOptions};
 use bubblemesh::geometry::Domain3;
 use bubblemesh::mesher::{pack_surface, SurfaceMesh, SurfaceReport};
 use bubblemesh::packing::{Constraint, PackingParams};
@@ -154,6 +155,16 @@ fn check(d: &Domain3, size: &SizeField, m: &SurfaceMesh, r: &SurfaceReport) -> f
     band
 }
 
+/// The surface is recovered by the 3D kernel as it is: every triangle a face of the conforming
+/// tetrahedralization of the surface bubbles, no Steiner point.
+fn recovered_as_given(m: &SurfaceMesh) {
+    let opts = ConformingOptions::default();
+    let c = conforming_tetrahedralization(&m.bubbles.pos, &m.triangles, &m.markers, &opts).unwrap();
+    assert!(c.complete);
+    assert_eq!(c.steiner_points, 0);
+    assert_eq!(c.boundary.len(), m.triangles.len());
+}
+
 /// The L-shape [0,1]^2 minus [0.5,1]^2 with the square hole [0.15,0.35]^2, extruded by 0.5,
 /// facets built by hand (bottom and top with a hole loop).
 fn holed_l() -> Domain3 {
@@ -236,6 +247,7 @@ fn unit_box_at_two_sizes() {
         let size = SizeField::uniform(h).unwrap();
         let (m, r) = pack(&d, &size);
         check(&d, &size, &m, &r);
+        recovered_as_given(&m);
         // 12 edges of 1/h intervals
         assert_eq!(r.curve, 12 * ((1.0 / h).round() as usize - 1));
         // six faces of a hexagonal lattice's 1 / (sqrt(3)/2 h^2) bubbles per unit area each,
@@ -256,6 +268,7 @@ fn extruded_l_with_a_through_hole() {
     let size = SizeField::uniform(0.05).unwrap();
     let (m, r) = pack(&d, &size);
     check(&d, &size, &m, &r);
+    recovered_as_given(&m);
     // the hole's walls are facets of their own, covered like the others
     assert!(m.markers.contains(&23));
 }
