@@ -5,7 +5,8 @@
 //!
 //! The files follow the data: [`Bubbles`] and their [`Constraint`]s (bubbles.rs), the Verlet
 //! lists (neighbours.rs), the force and the RK4 step (force.rs, integrate.rs), the relaxation
-//! (relax.rs), population control (population.rs), the 2D seeding (seed2d.rs), and every
+//! (relax.rs), population control (population.rs), the 2D seeding (seed2d.rs), the 3D interior
+//! seeding and packing with the surface held (seed3d.rs), and every
 //! tuned number with the measurement behind it ([`tunables`]).
 
 mod bubbles;
@@ -17,14 +18,19 @@ mod population;
 mod relax;
 mod rng;
 pub mod seed2d;
+pub mod seed3d;
 pub mod tunables;
 
 pub use bubbles::{remove_coincident, Bubbles, Constraint, PackingDomain};
+pub use neighbours::Triangulate;
 pub use params::{PackingParams, PackingReport};
-pub use population::population_control;
-pub use relax::relax;
+pub use population::{population_control, population_control_with};
+pub use relax::{relax, relax_with};
 pub use rng::SplitMix64;
 pub use seed2d::{seed, segment_chains};
+pub use seed3d::{
+    pack_interior, pack_interior_with, seed_interior, seed_interior_with, Seed3Options,
+};
 
 use crate::size::SizeField;
 use crate::Result;
@@ -46,16 +52,31 @@ pub fn pack<const D: usize, G: PackingDomain<D>>(
     report: &mut PackingReport,
     progress: &mut dyn FnMut(&str),
 ) -> Result<()> {
+    pack_with(b, dom, size, params, None, report, progress)
+}
+
+/// [`pack`] with the force acting between the neighbours of the caller's triangulation `tri`
+/// and population control inserting at its empty circumspheres (3D), or the range rule of
+/// eq. 2 without one (2D).
+pub fn pack_with<const D: usize, G: PackingDomain<D>>(
+    b: &mut Bubbles<D>,
+    dom: &G,
+    size: &SizeField,
+    params: &PackingParams,
+    tri: Option<&Triangulate<'_, D>>,
+    report: &mut PackingReport,
+    progress: &mut dyn FnMut(&str),
+) -> Result<()> {
     let t = std::time::Instant::now();
     report.seeded = b.len();
     if params.relax {
         let mut rng = SplitMix64::new(params.seed);
         let cap = params.population_controls;
         progress("relaxation pass 1");
-        relax_pass(b, dom, size, params, params.iterations, report)?;
+        relax_pass(b, dom, size, params, params.iterations, tri, report)?;
         for c in 1..=cap {
             let tp = std::time::Instant::now();
-            let (ins, del) = population_control(b, dom, size, params, &mut rng)?;
+            let (ins, del) = population_control_with(b, dom, size, params, &mut rng, tri)?;
             if params.trace {
                 eprintln!(
                     "population control {c}: +{ins} -{del} in {:.3}s",
@@ -78,14 +99,14 @@ pub fn pack<const D: usize, G: PackingDomain<D>>(
                     "relaxation pass {} (population control {c} of at most {cap}: +{ins} -{del})",
                     c + 1
                 ));
-                relax_pass(b, dom, size, params, params.iterations, report)?;
+                relax_pass(b, dom, size, params, params.iterations, tri, report)?;
             }
         }
         // the population is settled: let its shape settle too, where it is still restless
         if !report.converged {
             progress("final relaxation pass");
             let steps = tunables::FINAL_PASS * params.iterations;
-            relax_pass(b, dom, size, params, steps, report)?;
+            relax_pass(b, dom, size, params, steps, tri, report)?;
         }
     }
     report.bubbles = b.len();
@@ -100,9 +121,10 @@ fn relax_pass<const D: usize, G: PackingDomain<D>>(
     size: &SizeField,
     params: &PackingParams,
     iterations: usize,
+    tri: Option<&Triangulate<'_, D>>,
     report: &mut PackingReport,
 ) -> Result<()> {
-    let (steps, v) = relax(b, dom, size, params, iterations)?;
+    let (steps, v) = relax_with(b, dom, size, params, iterations, tri)?;
     report.steps += steps;
     report.passes += 1;
     report.final_velocity = v;

@@ -2,7 +2,7 @@
 //! plus a skin, rebuilt only when a bubble has moved far enough to change them.
 
 use super::force::RANGE;
-use super::tunables::{PAR_MIN, SKIN};
+use super::tunables::{DELAUNAY_SKIN, PAR_MIN, SKIN};
 use super::Bubbles;
 use crate::geometry::kdtree::KdTree;
 use rayon::prelude::*;
@@ -24,6 +24,32 @@ pub(super) struct Neighbours<const D: usize> {
     list: Vec<u32>,
     anchor: Vec<[f64; D]>,
     anchor_radius: Vec<f64>,
+}
+
+/// The caller's Delaunay triangulation of a point set, as flat simplices of `D + 1` indices
+/// (packing comes before delaunay in the module chain, so the mesher passes it in), and how
+/// the packer uses it: the force acts between its neighbours only, whose lists are rebuilt once
+/// two bubbles' moves sum to `skin` radii, and population control inserts a bubble at the
+/// centre of every empty circumsphere of radius over `empty_sphere` h.
+#[derive(Clone, Copy)]
+pub struct Triangulate<'a, const D: usize> {
+    /// The triangulation: points in, flat simplices out.
+    pub triangulate: &'a (dyn Fn(&[[f64; D]]) -> Vec<u32> + Sync),
+    /// [`DELAUNAY_SKIN`] by default.
+    pub skin: f64,
+    /// [`EMPTY_SPHERE`](super::tunables::EMPTY_SPHERE) by default.
+    pub empty_sphere: f64,
+}
+
+impl<'a, const D: usize> Triangulate<'a, D> {
+    /// The triangulation `f` with the tuned skin and empty-sphere rule.
+    pub fn new(f: &'a (dyn Fn(&[[f64; D]]) -> Vec<u32> + Sync)) -> Self {
+        Triangulate {
+            triangulate: f,
+            skin: DELAUNAY_SKIN,
+            empty_sphere: super::tunables::EMPTY_SPHERE,
+        }
+    }
 }
 
 impl<const D: usize> Neighbours<D> {
@@ -92,19 +118,80 @@ impl<const D: usize> Neighbours<D> {
         }
     }
 
+    /// The lists of the edges of the caller's triangulation of the bubbles where they are now,
+    /// or of the range rule without one.
+    pub(super) fn build_with(b: &Bubbles<D>, tri: Option<&Triangulate<'_, D>>) -> Self {
+        let Some(tri) = tri else {
+            return Neighbours::build(b);
+        };
+        let simplices = (tri.triangulate)(&b.pos);
+        let n = b.len();
+        let mut rows: Vec<Vec<u32>> = vec![Vec::new(); n];
+        for s in simplices.chunks_exact(D + 1) {
+            for a in 0..=D {
+                for c in a + 1..=D {
+                    let (i, j) = (s[a] as usize, s[c] as usize);
+                    if i < n && j < n && i != j {
+                        rows[i].push(j as u32);
+                        rows[j].push(i as u32);
+                    }
+                }
+            }
+        }
+        let mut start = Vec::with_capacity(n + 1);
+        let mut list = Vec::new();
+        start.push(0u32);
+        for mut r in rows {
+            r.sort_unstable();
+            r.dedup();
+            list.extend_from_slice(&r);
+            start.push(list.len() as u32);
+        }
+        Neighbours {
+            start,
+            list,
+            anchor: b.pos.clone(),
+            anchor_radius: b.radius.clone(),
+        }
+    }
+
     /// The neighbours of bubble `i`, in increasing order.
     pub(super) fn of(&self, i: usize) -> &[u32] {
         &self.list[self.start[i] as usize..self.start[i + 1] as usize]
     }
 
     /// Rebuilds the lists when some bubble has moved so far since the last build that a pair
-    /// within the force's range might be missing; true when it did.
-    pub(super) fn refresh(&mut self, b: &Bubbles<D>) -> bool {
-        let s = self.stale(b);
+    /// within the force's range might be missing; true when it did. Lists from the caller's
+    /// triangulation are rebuilt once two bubbles' moves sum to more than [`DELAUNAY_SKIN`]
+    /// times their radii (`tri.skin`), as a Delaunay neighbourhood changes with any move and
+    /// the skin only bounds how stale it may be.
+    pub(super) fn refresh_with(
+        &mut self,
+        b: &Bubbles<D>,
+        tri: Option<&Triangulate<'_, D>>,
+    ) -> bool {
+        let s = match tri {
+            None => self.stale(b),
+            Some(t) => self.moved_beyond(b, t.skin),
+        };
         if s {
-            *self = Neighbours::build(b);
+            *self = Neighbours::build_with(b, tri);
         }
         s
+    }
+
+    /// True when the two largest moves since the build, less `skin` times each bubble's
+    /// radius, sum to more than 0.
+    fn moved_beyond(&self, b: &Bubbles<D>, skin: f64) -> bool {
+        let (e1, e2) = (0..b.len())
+            .into_par_iter()
+            .with_min_len(PAR_MIN)
+            .map(|i| {
+                let moved = crate::geometry::dist2(b.pos[i], self.anchor[i]).sqrt();
+                (moved - skin * self.anchor_radius[i], f64::NEG_INFINITY)
+            })
+            .reduce(|| (f64::NEG_INFINITY, f64::NEG_INFINITY), top_two);
+        e1 + e2 > 0.0
     }
 
     /// A pair left out was farther than RANGE (r_i + r_j)(1 + SKIN) at the build; it can come

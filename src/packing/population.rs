@@ -3,6 +3,7 @@
 //! where one has too few neighbours or, in 2D, an angular gap wider than a lattice leaves.
 
 use super::force::RANGE;
+use super::neighbours::Triangulate;
 use super::tunables::{
     ANGULAR_GAP_DEGREES, COUNT_MARGIN, COUNT_REACH, INSERT_CLEARANCE, INSERT_SPACING, OFF_BOUNDARY,
     OVERLAP, PAR_MIN,
@@ -28,11 +29,34 @@ pub fn population_control<const D: usize, G: PackingDomain<D>>(
     params: &PackingParams,
     rng: &mut SplitMix64,
 ) -> Result<(usize, usize)> {
+    population_control_with(b, dom, size, params, rng, None)
+}
+
+/// [`population_control`] that, given the caller's triangulation `tri` (3D), also inserts a
+/// bubble at the centre of every empty circumsphere wider than `tri.empty_sphere` h there: the
+/// vacancies of a 3D packing, which the neighbour count misses as the 2D angular gaps are.
+pub fn population_control_with<const D: usize, G: PackingDomain<D>>(
+    b: &mut Bubbles<D>,
+    dom: &G,
+    size: &SizeField,
+    params: &PackingParams,
+    rng: &mut SplitMix64,
+    tri: Option<&Triangulate<'_, D>>,
+) -> Result<(usize, usize)> {
     let [lower, upper] = params.neighbour_bounds(D);
     let near = near_lists(b);
     let keep = deletions(b, dom, &near, upper);
     let deleted = keep.iter().filter(|k| !**k).count();
-    let cand = candidates(b, &near, &keep, lower, rng);
+    let mut cand = candidates(b, &near, &keep, lower, rng);
+    if let Some(tri) = tri {
+        cand.extend(empty_spheres(
+            b,
+            &(tri.triangulate)(&b.pos),
+            &keep,
+            size,
+            tri.empty_sphere,
+        )?);
+    }
     b.retain(&keep);
     let added = accepted(b, dom, size, cand)?;
     let inserted = added.len();
@@ -141,6 +165,79 @@ fn candidates<const D: usize>(
     cand
 }
 
+/// The centres of the simplices of kept bubbles whose circumradius exceeds `wide` times h at the centre (a Delaunay simplex's circumsphere holds no bubble).
+fn empty_spheres<const D: usize>(
+    b: &Bubbles<D>,
+    simplices: &[u32],
+    keep: &[bool],
+    size: &SizeField,
+    wide: f64,
+) -> Result<Vec<[f64; D]>> {
+    let mut out = Vec::new();
+    for s in simplices.chunks_exact(D + 1) {
+        if s.iter()
+            .any(|&v| v as usize >= b.len() || !keep[v as usize])
+        {
+            continue;
+        }
+        let Some((c, r)) = circumsphere(s.iter().map(|&v| b.pos[v as usize])) else {
+            continue;
+        };
+        let h = size.h_checked(&c)?;
+        if r > wide * h {
+            out.push(c);
+        }
+    }
+    Ok(out)
+}
+
+/// The circumcentre and circumradius of a simplex of `D + 1` points, or None when it is flat:
+/// 2 (p_k - p_0) . c = |p_k|^2 - |p_0|^2, solved by elimination with partial pivoting.
+fn circumsphere<const D: usize>(
+    mut pts: impl Iterator<Item = [f64; D]>,
+) -> Option<([f64; D], f64)> {
+    let p0 = pts.next()?;
+    let mut a = [[0.0; D]; D];
+    let mut rhs = [0.0; D];
+    for k in 0..D {
+        let p = pts.next()?;
+        for m in 0..D {
+            a[k][m] = p[m] - p0[m];
+            rhs[k] += 0.5 * (p[m] - p0[m]) * (p[m] - p0[m]);
+        }
+    }
+    let scale = a.iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
+    for col in 0..D {
+        let piv = (col..D).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))?;
+        if !(a[piv][col].abs() > 1e-12 * scale) {
+            return None;
+        }
+        a.swap(col, piv);
+        rhs.swap(col, piv);
+        for row in col + 1..D {
+            let f = a[row][col] / a[col][col];
+            for m in col..D {
+                a[row][m] -= f * a[col][m];
+            }
+            rhs[row] -= f * rhs[col];
+        }
+    }
+    let mut x = [0.0; D];
+    for row in (0..D).rev() {
+        let mut v = rhs[row];
+        for m in row + 1..D {
+            v -= a[row][m] * x[m];
+        }
+        x[row] = v / a[row][row];
+    }
+    let r = x.iter().map(|v| v * v).sum::<f64>().sqrt();
+    let mut c = p0;
+    for m in 0..D {
+        c[m] += x[m];
+    }
+    Some((c, r))
+}
+
 /// The candidates that are inside, at least [`INSERT_CLEARANCE`] radii from the boundary and
 /// [`INSERT_SPACING`] r0 from every bubble and from each other, in order, with their radii.
 fn accepted<const D: usize, G: PackingDomain<D>>(
@@ -247,6 +344,26 @@ fn widest_angle(mut ang: Vec<f64>) -> (f64, f64) {
 mod tests {
     use super::*;
     use std::f64::consts::PI;
+
+    #[test]
+    fn circumsphere_of_a_corner_tet() {
+        let pts = [
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, 0.0, 1.0],
+        ];
+        let (c, r) = circumsphere(pts.into_iter()).unwrap();
+        assert!(c.iter().all(|x| (x - 0.5).abs() < 1e-12));
+        assert!((r - 0.75f64.sqrt()).abs() < 1e-12);
+        let flat = [
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [1.0, 1.0, 0.0],
+        ];
+        assert!(circumsphere(flat.into_iter()).is_none());
+    }
 
     #[test]
     fn widest_angle_wraps_around() {

@@ -4,7 +4,7 @@
 
 use super::force::RANGE;
 use super::integrate::{force_on, norm, Rk4, State};
-use super::neighbours::Neighbours;
+use super::neighbours::{Neighbours, Triangulate};
 use super::tunables::{H_REFRESH, PAR_MIN, SKIN};
 use super::{Bubbles, Constraint, PackingDomain, PackingParams};
 use crate::size::SizeField;
@@ -36,10 +36,24 @@ pub fn relax<const D: usize, G: PackingDomain<D>>(
     params: &PackingParams,
     iterations: usize,
 ) -> Result<(usize, f64)> {
+    relax_with(b, dom, size, params, iterations, None)
+}
+
+/// [`relax`] with the force acting between the neighbours of the caller's triangulation `tri`
+/// (3D: between every pair in range a packing collapses, see
+/// [`DELAUNAY_SKIN`](super::tunables::DELAUNAY_SKIN)), or in range without one.
+pub fn relax_with<const D: usize, G: PackingDomain<D>>(
+    b: &mut Bubbles<D>,
+    dom: &G,
+    size: &SizeField,
+    params: &PackingParams,
+    iterations: usize,
+    tri: Option<&Triangulate<'_, D>>,
+) -> Result<(usize, f64)> {
     let n = b.len();
     let rk4 = Rk4::new(params.damping_ratio, params.time_step);
     let tol = params.tolerance;
-    let mut nb = Neighbours::build(b);
+    let mut nb = Neighbours::build_with(b, tri);
     let mut awake = vec![true; n];
     // every bubble's position, for the stages' forces; equal to `b.pos` between steps
     let mut xs = b.pos.clone();
@@ -54,7 +68,7 @@ pub fn relax<const D: usize, G: PackingDomain<D>>(
     let mut steps = 0;
     let mut rebuilds = 0;
     for _ in 0..iterations {
-        rebuilds += nb.refresh(b) as usize;
+        rebuilds += nb.refresh_with(b, tri) as usize;
         let idx = integrated(b, &nb, &awake);
         if idx.is_empty() {
             vmax = 0.0;

@@ -218,3 +218,37 @@ pub const MAX_LEAVES: usize = 20_000_000;
 
 /// Shortest step along an edge, as a fraction of the edge.
 pub const MIN_EDGE_STEP: f64 = 1e-9;
+
+// ---- 3D interior packing -------------------------------------------------------------------
+
+/// With the caller's triangulation giving the neighbours (3D), the lists are rebuilt once two
+/// bubbles' moves since the last build sum to more than this many radii; not measured yet.
+pub const DELAUNAY_SKIN: f64 = 0.2;
+
+/// In 3D with the caller's triangulation, population control inserts a bubble at the centre of
+/// every empty circumsphere wider (in radius) than this many h: the prototype's 0.85; not
+/// measured here yet.
+pub const EMPTY_SPHERE: f64 = 0.85;
+
+/// The octree's target leaf side per local h: its vertices' cubic lattice at this spacing has
+/// about the density of a relaxed packing; not measured yet.
+pub const OCTREE_SPACING: f64 = 0.9;
+
+/// An octree leaf is split while wider than this many target sides (h its smallest over the
+/// leaf): leaves end between 1/OCTREE_SPLIT and 2/OCTREE_SPLIT of the target; not measured
+/// yet.
+pub const OCTREE_SPLIT: f64 = 1.414;
+
+/// Seed the octree leaves' centres too (with the vertices a BCC lattice); not measured yet.
+pub const OCTREE_CENTRES: bool = false;
+
+/// Interior candidates closer than this many h to the boundary are dropped; not measured yet.
+pub const INTERIOR_CLEARANCE: f64 = 0.5;
+
+/// Interior candidates closer than this many times (their h / 2 plus a surface bubble's
+/// radius) to the surface bubble are dropped; not measured yet.
+pub const SURFACE_CLEARANCE: f64 = 0.7;
+
+/// Greedy thinning of the octree's candidates from the smallest h: a kept one drops the others
+/// closer than this many mean h (the crowded vertices at level changes); not measured yet.
+pub const OCTREE_THINNING: f64 = 0.6;
