@@ -9,8 +9,8 @@ use bubblemesh::delaunay::d3::tetrahedralize;
 use bubblemesh::geometry::{Domain2, Domain3};
 use bubblemesh::mesh::quality::{element_angles, element_q};
 use bubblemesh::packing::{
-    pack, pack_interior_with, seed, Bubbles, Constraint, PackingParams, PackingReport,
-    Seed3Options, Triangulate,
+    pack, pack_interior, pack_interior_with, seed, seed_interior, tunables::PACKING_CELL_3D,
+    Bubbles, Constraint, PackingParams, PackingReport, Seed3Options, Triangulate,
 };
 use bubblemesh::size::{Expr, SizeField};
 use std::collections::BTreeSet;
@@ -104,9 +104,8 @@ fn cube_surface(d: &Domain3, size: &SizeField) -> Bubbles<3> {
             let g = lerp(c[3], c[2], u);
             lerp(e, g, v)
         };
-        let mut face: Vec<[f64; 3]> = Vec::new();
-        if size.as_uniform().is_some() {
-            face = square.iter().map(|q| at(q[0], q[1])).collect();
+        let face: Vec<[f64; 3]> = if size.as_uniform().is_some() {
+            square.iter().map(|q| at(q[0], q[1])).collect()
         } else {
             let fine = 150;
             let mut cand: Vec<([f64; 3], f64)> = Vec::new();
@@ -127,8 +126,8 @@ fn cube_surface(d: &Domain3, size: &SizeField) -> Bubbles<3> {
                     kept.push((p, h));
                 }
             }
-            face = kept.into_iter().map(|k| k.0).collect();
-        }
+            kept.into_iter().map(|k| k.0).collect()
+        };
         for p in face {
             b.push(p, 0.5 * size.h(&p), Constraint::Face(f as u32));
         }
@@ -284,8 +283,17 @@ fn measure() {
     let tri = (mode == "delaunay").then_some(&tri);
     let mut report = PackingReport::default();
     let t = std::time::Instant::now();
-    let b = pack_interior_with(&d, &surface, &size, &params, &opt, tri, &mut report, &mut |_| {})
-        .unwrap();
+    let b = pack_interior_with(
+        &d,
+        &surface,
+        &size,
+        &params,
+        &opt,
+        tri,
+        &mut report,
+        &mut |_| {},
+    )
+    .unwrap();
     let secs = t.elapsed().as_secs_f64();
     let fg = figures(&d, &b, surface.len(), &size);
     let (dm, dmean) = mode_of(&fg.degree);
@@ -321,4 +329,155 @@ fn measure() {
         report.stable,
         secs
     );
+}
+
+/// The mesher's call: the surface held, the interior packed with Delaunay neighbours.
+fn packed(size: &SizeField, params: &PackingParams) -> (Domain3, Bubbles<3>, Bubbles<3>) {
+    let d = cube();
+    let surface = cube_surface(&d, size);
+    let f: &(dyn Fn(&[[f64; 3]]) -> Vec<u32> + Sync) = &triangulate;
+    let tri = Triangulate::new(f);
+    let mut report = PackingReport::default();
+    let b = pack_interior(
+        &d,
+        &surface,
+        size,
+        params,
+        Some(&tri),
+        &mut report,
+        &mut |_| {},
+    )
+    .unwrap();
+    (d, surface, b)
+}
+
+/// The surface comes back first and unchanged, constraints and all.
+fn assert_surface_held(surface: &Bubbles<3>, b: &Bubbles<3>) {
+    assert!(b.len() > surface.len());
+    assert_eq!(&b.pos[..surface.len()], &surface.pos[..]);
+    assert_eq!(&b.constraint[..surface.len()], &surface.constraint[..]);
+    assert!(b.constraint[surface.len()..]
+        .iter()
+        .all(|c| *c == Constraint::Interior));
+}
+
+/// Measured on the uniform cube (defaults, Delaunay neighbours): h = 0.1: 1707 bubbles, mean q
+/// 0.900 (interior tets 0.930), 98.4 % of edges in [0.7, 1.4] h, every interior bubble with
+/// 10-18 Delaunay neighbours and 10-18 within 1.5 r0 (mode 14), nearest pair 0.71 r0, nearest
+/// to the boundary 0.55 h; h = 0.07: 4677 bubbles, q 0.914, 98.5 %, nearest 0.73 r0, 0.56 h.
+#[test]
+fn uniform_cube_interior_is_inside_counted_and_uncollapsed() {
+    for h in [0.1, 0.07] {
+        let size = SizeField::uniform(h).unwrap();
+        let (d, surface, b) = packed(&size, &PackingParams::default());
+        assert_surface_held(&surface, &b);
+        for i in surface.len()..b.len() {
+            assert!(d.contains(b.pos[i]), "h = {h}: bubble {i} outside");
+            let c = d.boundary_distance(b.pos[i], h);
+            assert!(c >= 0.3 * h, "h = {h}: bubble {i} {c} from the boundary");
+        }
+        let fg = figures(&d, &b, surface.len(), &size);
+        let want = d.volume() / (h.powi(3) * PACKING_CELL_3D);
+        let ratio = b.len() as f64 / want;
+        assert!(
+            (0.85..=1.15).contains(&ratio),
+            "h = {h}: {} bubbles, {want:.0} expected",
+            b.len()
+        );
+        assert!(
+            within(&fg.degree, 10, 18) >= 0.98,
+            "h = {h}: {:?}",
+            fg.degree
+        );
+        assert!(
+            within(&fg.range_count, 10, 18) >= 0.97,
+            "h = {h}: {:?}",
+            fg.range_count
+        );
+        assert!(
+            fg.nearest >= 0.55,
+            "h = {h}: collapsed, nearest pair {} r0",
+            fg.nearest
+        );
+        assert!(
+            fg.mean_q >= 0.89 && fg.mean_q_interior >= 0.92,
+            "h = {h}: {fg:?}"
+        );
+        assert!(fg.band >= 0.95, "h = {h}: {} of edges in band", fg.band);
+    }
+}
+
+/// `--no-relax` is the seeding itself, the paper's Fig. 8 baseline: octree points inside, at
+/// least the clearances from the boundary and from every surface bubble. The seed is a BCC
+/// lattice, good inside (interior tets 0.933) but poor against the surface; relaxation mends
+/// the boundary layer (measured h = 0.1: mean q 0.875 seeded against 0.900 relaxed, 0.891
+/// against 0.914 at h = 0.07).
+#[test]
+fn no_relax_gives_the_seeded_bubbles() {
+    let h = 0.1;
+    let size = SizeField::uniform(h).unwrap();
+    let plain = PackingParams {
+        relax: false,
+        ..PackingParams::default()
+    };
+    let (d, surface, b) = packed(&size, &plain);
+    let seeded = seed_interior(&d, &surface, &size, &plain).unwrap();
+    assert_eq!(b.pos, seeded.pos);
+    assert_surface_held(&surface, &b);
+    let opt = Seed3Options::default();
+    for i in surface.len()..b.len() {
+        let p = b.pos[i];
+        assert!(d.contains(p));
+        assert!(d.boundary_distance(p, h) >= opt.clearance * h);
+        for j in 0..surface.len() {
+            let reach = opt.surface_clearance * (0.5 * h + surface.radius[j]);
+            assert!(
+                dist(p, surface.pos[j]) >= reach,
+                "{p:?} near surface bubble {j}"
+            );
+        }
+    }
+    let (_, _, relaxed) = packed(&size, &PackingParams::default());
+    let q0 = figures(&d, &b, surface.len(), &size).mean_q;
+    let q1 = figures(&d, &relaxed, surface.len(), &size).mean_q;
+    assert!(q1 > q0 + 0.01, "relaxed {q1} against seeded {q0}");
+}
+
+/// A graded field (h = 0.04 + 0.1 x) around a greedy, unrelaxed surface; measured: 4889
+/// bubbles, mean q 0.901 (interior 0.919), 98.9 % of edges in band, nearest pair 0.65 r0,
+/// nearest to the boundary 0.35 h.
+#[test]
+fn graded_cube_interior_follows_h() {
+    let size = field("0.04 + 0.1*x");
+    let (d, surface, b) = packed(&size, &PackingParams::default());
+    assert_surface_held(&surface, &b);
+    for i in surface.len()..b.len() {
+        assert!(d.contains(b.pos[i]));
+        assert!(d.boundary_distance(b.pos[i], 1.0) >= 0.25 * 2.0 * b.radius[i]);
+    }
+    let fg = figures(&d, &b, surface.len(), &size);
+    assert!(
+        fg.nearest >= 0.5,
+        "collapsed: nearest pair {} r0",
+        fg.nearest
+    );
+    assert!(fg.mean_q >= 0.88 && fg.band >= 0.95, "{fg:?}");
+    assert!(within(&fg.degree, 10, 18) >= 0.97, "{:?}", fg.degree);
+}
+
+#[test]
+fn same_bubbles_with_one_and_two_threads() {
+    let size = SizeField::uniform(0.1).unwrap();
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| packed(&size, &PackingParams::default()).2)
+    };
+    let (a, b) = (run(1), run(2));
+    let bits =
+        |x: &Bubbles<3>| -> Vec<u64> { x.pos.iter().flatten().map(|v| v.to_bits()).collect() };
+    assert_eq!(bits(&a), bits(&b));
+    assert_eq!(a.radius, b.radius);
 }

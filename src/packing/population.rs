@@ -51,6 +51,7 @@ pub fn population_control_with<const D: usize, G: PackingDomain<D>>(
     if let Some(tri) = tri {
         cand.extend(empty_spheres(
             b,
+            dom,
             &(tri.triangulate)(&b.pos),
             &keep,
             size,
@@ -165,9 +166,11 @@ fn candidates<const D: usize>(
     cand
 }
 
-/// The centres of the simplices of kept bubbles whose circumradius exceeds `wide` times h at the centre (a Delaunay simplex's circumsphere holds no bubble).
-fn empty_spheres<const D: usize>(
+/// The centres inside the domain of the simplices of kept bubbles whose circumradius exceeds
+/// `wide` times h at the centre (a Delaunay simplex's circumsphere holds no bubble).
+fn empty_spheres<const D: usize, G: PackingDomain<D>>(
     b: &Bubbles<D>,
+    dom: &G,
     simplices: &[u32],
     keep: &[bool],
     size: &SizeField,
@@ -183,6 +186,10 @@ fn empty_spheres<const D: usize>(
         let Some((c, r)) = circumsphere(s.iter().map(|&v| b.pos[v as usize])) else {
             continue;
         };
+        // a flat simplex on the hull has its centre far outside, where h may not be defined
+        if !dom.contains(c) {
+            continue;
+        }
         let h = size.h_checked(&c)?;
         if r > wide * h {
             out.push(c);

@@ -299,8 +299,9 @@ impl Octree {
         std::array::from_fn(|k| self.origin[k] + ix[k] as f64 * s)
     }
 
-    /// The smallest h the cell must follow: at its centre and corners inside the domain and at
-    /// the surface bubbles within its reach; None when it does not meet the domain.
+    /// The h the cell must follow: at its centre when inside, else the smallest at its corners
+    /// inside and at the surface bubbles within its reach; None when it does not meet the
+    /// domain.
     fn cell_h(
         &self,
         domain: &Domain3,
@@ -318,14 +319,15 @@ impl Octree {
         if !meets {
             return Ok(None);
         }
-        let mut h = f64::INFINITY;
-        let mut samples = vec![mid];
-        for k in 0..8u32 {
-            samples.push(std::array::from_fn(|d| {
-                o[d] + if k >> d & 1 == 1 { s } else { 0.0 }
-            }));
+        // h at the centre: the leaves' sides then straddle the target (from 1/OCTREE_SPLIT to
+        // 2/OCTREE_SPLIT of it) where h is graded; the smallest h over the cell had made
+        // every graded leaf smaller than its h asks
+        if domain.contains(mid) {
+            return Ok(Some(size.h_checked(&mid)?));
         }
-        for p in samples {
+        let mut h = f64::INFINITY;
+        for k in 0..8u32 {
+            let p = std::array::from_fn(|d| o[d] + if k >> d & 1 == 1 { s } else { 0.0 });
             if domain.contains(p) {
                 h = h.min(size.h_checked(&p)?);
             }

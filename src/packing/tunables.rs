@@ -232,7 +232,7 @@ pub const EMPTY_SPHERE: f64 = 0.85;
 
 /// The octree's target leaf side per local h: its vertices' cubic lattice at this spacing has
 /// about the density of a relaxed packing; not measured yet.
-pub const OCTREE_SPACING: f64 = 0.9;
+pub const OCTREE_SPACING: f64 = 1.1;
 
 /// An octree leaf is split while wider than this many target sides (h its smallest over the
 /// leaf): leaves end between 1/OCTREE_SPLIT and 2/OCTREE_SPLIT of the target; not measured
@@ -240,7 +240,7 @@ pub const OCTREE_SPACING: f64 = 0.9;
 pub const OCTREE_SPLIT: f64 = 1.414;
 
 /// Seed the octree leaves' centres too (with the vertices a BCC lattice); not measured yet.
-pub const OCTREE_CENTRES: bool = false;
+pub const OCTREE_CENTRES: bool = true;
 
 /// Interior candidates closer than this many h to the boundary are dropped; not measured yet.
 pub const INTERIOR_CLEARANCE: f64 = 0.5;
@@ -252,3 +252,10 @@ pub const SURFACE_CLEARANCE: f64 = 0.7;
 /// Greedy thinning of the octree's candidates from the smallest h: a kept one drops the others
 /// closer than this many mean h (the crowded vertices at level changes); not measured yet.
 pub const OCTREE_THINNING: f64 = 0.6;
+
+/// The volume per bubble of a relaxed 3D packing, in h^3, surface bubbles included (for an
+/// estimate of the count before packing): the unit cube's packings have 1707 bubbles at
+/// h = 0.1 (0.586 h^3 each, the surface layer counting for more at coarse h) and 4677 at
+/// h = 0.07 (0.733); 0.61 is within 5 % of both. Between FCC's 0.707 and BCC's 0.770 at a
+/// nearest distance h less the boundary layer.
+pub const PACKING_CELL_3D: f64 = 0.61;
