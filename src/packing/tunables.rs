@@ -220,42 +220,76 @@ pub const MAX_LEAVES: usize = 20_000_000;
 pub const MIN_EDGE_STEP: f64 = 1e-9;
 
 // ---- 3D interior packing -------------------------------------------------------------------
+//
+// Measured on the unit cube around a held surface (corners, edges by 1/h, faces packed by the
+// 2D packer; tests/packing3d.rs, `measure`), every bubble tetrahedralized by delaunay::d3:
+// mean q (3 r_in / r_circ), of the interior tets, smallest dihedral, edges in [0.7, 1.4] h, RK4
+// steps. The neighbour rule, with the BCC seed below, h = 0.1 / 0.07 / graded 0.04 + 0.1 x
+// (empty spheres at 0.85 h):
+//   no relaxation (`--no-relax`): q 0.875 / 0.891 / 0.861, band 0.95 / 0.94 / 0.90;
+//   force on every pair within 1.5 r0 (eq. 2 as written): q 0.885 / 0.902 / 0.605 (the
+//     graded packing collapses: nearest pair 0.016 r0, 1697 tets under 10 degrees, 42 s);
+//   force between Delaunay neighbours only: q 0.900 / 0.914 / 0.901, interior 0.930 / 0.933 /
+//     0.919, band 0.984 / 0.985 / 0.989, 84 / 94 / 363 steps, 0.2 / 0.6 / 4.6 s.
+// The Delaunay rule is the default of the mesher (it passes `packing::Triangulate`).
 
-/// With the caller's triangulation giving the neighbours (3D), the lists are rebuilt once two
-/// bubbles' moves since the last build sum to more than this many radii; not measured yet.
+/// With the caller's triangulation giving the neighbours, the lists are rebuilt once two
+/// bubbles' moves since the last build sum to more than this many radii. Measured 0.1 / 0.2 /
+/// 0.5: h = 0.1 q 0.8997 / 0.8998 / 0.9008 in 82 / 84 / 117 steps; h = 0.07 0.9142 / 0.9144 /
+/// 0.9139 in 91 / 94 / 141 steps, smallest dihedral 2.3 / 2.3 / 0.5 degrees.
 pub const DELAUNAY_SKIN: f64 = 0.2;
 
-/// In 3D with the caller's triangulation, population control inserts a bubble at the centre of
-/// every empty circumsphere wider (in radius) than this many h: the prototype's 0.85; not
-/// measured here yet.
-pub const EMPTY_SPHERE: f64 = 0.85;
+/// With the caller's triangulation, population control inserts a bubble at the centre of every
+/// empty circumsphere of radius over this many h (the prototype's 0.85). Measured 0.75 / 0.8 /
+/// 0.85 / 1.0: h = 0.1 q 0.9008 / 0.9000 / 0.8998 / 0.8992 in 120 / 76 / 84 / 55 steps; h =
+/// 0.07 0.9166 / 0.9164 / 0.9144 / 0.9108 in 144 / 111 / 94 / 49 steps, tets under 5 degrees
+/// 4 / 4 / 7 / 17; graded 0.8 / 0.85: 0.9019 / 0.9012. With [`OCTREE_SPACING`] 1.05 and 0.75
+/// the cube reaches 0.909 / 0.918 / 0.924 at h = 0.1 / 0.07 / 0.05, against 0.900 / 0.916 /
+/// 0.922 here, but never stable (10 controls) in 3-4 times the steps and seconds (25.5 s
+/// against 7.1 s at h = 0.05).
+pub const EMPTY_SPHERE: f64 = 0.8;
 
-/// The octree's target leaf side per local h: its vertices' cubic lattice at this spacing has
-/// about the density of a relaxed packing; not measured yet.
+/// The octree's target leaf side per local h. With [`OCTREE_CENTRES`] (BCC, nearest pair
+/// sqrt(3)/2 of the side): 1.0 / 1.05 / 1.1 / 1.155 / 1.25 gave h = 0.1 q 0.905 / 0.907 /
+/// 0.900 / 0.895 / 0.898 in 185 / 171 / 84 / 120 / 119 steps, h = 0.07 0.913 / 0.917 / 0.914 /
+/// 0.909 / -, in 261 / 322 / 94 / 140 steps (1.0 and 1.05 seed too many and spend controls
+/// deleting them, 1026 and 316 at h = 0.07). Vertices only, 0.8 / 0.85 / 0.9 / 0.95 / 1.0: h =
+/// 0.1 q 0.905 / 0.904 / 0.899 / 0.901 / 0.902 (262 / 204 / 120 / 210 / 210 steps), h = 0.07
+/// at 0.8 / 0.9: 0.913 / 0.908 (284 / 158 steps). BCC at 1.1 settles fastest at the best q.
 pub const OCTREE_SPACING: f64 = 1.1;
 
-/// An octree leaf is split while wider than this many target sides (h its smallest over the
-/// leaf): leaves end between 1/OCTREE_SPLIT and 2/OCTREE_SPLIT of the target; not measured
-/// yet.
+/// An octree leaf is split while wider than this many target sides (h at its centre): leaves
+/// end between 1/OCTREE_SPLIT and 2/OCTREE_SPLIT of the target where h is graded, exactly at
+/// it where h is uniform. Graded cube 1.414 / 1.7 / 1.9: seeded 6297 / 4395 / 3153, final
+/// 4889 / 4718 / 4567, q 0.901 / 0.897 / 0.896. (The smallest h over the leaf instead of the
+/// centre's had seeded 6860, twice too many before thinning.)
 pub const OCTREE_SPLIT: f64 = 1.414;
 
-/// Seed the octree leaves' centres too (with the vertices a BCC lattice); not measured yet.
+/// Seed the octree leaves' centres too: with the vertices a BCC lattice, whose Delaunay tets
+/// are Sommerville's (q 0.949): unrelaxed, the interior tets are at 0.933, against 0.694 for
+/// the vertices alone (a cubic lattice, cospherical). See [`OCTREE_SPACING`].
 pub const OCTREE_CENTRES: bool = true;
 
-/// Interior candidates closer than this many h to the boundary are dropped; not measured yet.
+/// Interior candidates closer than this many h to the boundary are dropped. On the cube
+/// 0.3 and 0.5 drop the same (the surface bubbles' clearance binds first); 0.7 gave q 0.900 /
+/// 0.903 at h = 0.1 / 0.07 against 0.900 / 0.914.
 pub const INTERIOR_CLEARANCE: f64 = 0.5;
 
 /// Interior candidates closer than this many times (their h / 2 plus a surface bubble's
-/// radius) to the surface bubble are dropped; not measured yet.
+/// radius) to the surface bubble are dropped. 0.5 / 0.7 / 0.9: h = 0.1 q 0.899 / 0.900 /
+/// 0.900, h = 0.07 0.914 / 0.914 / 0.903 (0.5 seeds 12 % more and takes the 10 controls).
 pub const SURFACE_CLEARANCE: f64 = 0.7;
 
 /// Greedy thinning of the octree's candidates from the smallest h: a kept one drops the others
-/// closer than this many mean h (the crowded vertices at level changes); not measured yet.
+/// closer than this many mean h (the crowded points of leaves smaller than their h, where h is
+/// graded; a uniform BCC lattice at 0.95 h loses none). Graded cube 0 / 0.6 / 0.75 / 0.8 /
+/// 0.85: seeded 6988 / 6297 / 5260 / 4458 / 4159, q 0.901 / 0.901 / 0.898 / 0.895 / 0.894 in
+/// 9.3 / 4.6 / 3.6 / 2.6 / 2.9 s.
 pub const OCTREE_THINNING: f64 = 0.6;
 
 /// The volume per bubble of a relaxed 3D packing, in h^3, surface bubbles included (for an
-/// estimate of the count before packing): the unit cube's packings have 1707 bubbles at
-/// h = 0.1 (0.586 h^3 each, the surface layer counting for more at coarse h) and 4677 at
-/// h = 0.07 (0.733); 0.61 is within 5 % of both. Between FCC's 0.707 and BCC's 0.770 at a
-/// nearest distance h less the boundary layer.
+/// estimate of the count before packing): the unit cube's packings have 1713 bubbles at
+/// h = 0.1 (0.584 h^3 each, the surface layer counting for more at coarse h) and 4745 at
+/// h = 0.07 (0.614); 0.61 is within 5 % of both. Denser than FCC's 0.707 or BCC's 0.770 at a
+/// nearest pair of h: relaxed pairs sit a little closer than r0.
 pub const PACKING_CELL_3D: f64 = 0.61;
