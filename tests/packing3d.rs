@@ -274,6 +274,7 @@ fn measure() {
     let mode = std::env::var("BM3_MODE").unwrap_or("delaunay".into());
     let params = PackingParams {
         relax: mode != "none",
+        trace: std::env::var("BM3_TRACE").is_ok(),
         ..PackingParams::default()
     };
     let f: &(dyn Fn(&[[f64; 3]]) -> Vec<u32> + Sync) = &triangulate;
