@@ -224,20 +224,25 @@ pub const MIN_EDGE_STEP: f64 = 1e-9;
 // Measured on the unit cube around a held surface (corners, edges by 1/h, faces packed by the
 // 2D packer; tests/packing3d.rs, `measure`), every bubble tetrahedralized by delaunay::d3:
 // mean q (3 r_in / r_circ), of the interior tets, smallest dihedral, edges in [0.7, 1.4] h, RK4
-// steps. The neighbour rule, with the BCC seed below, h = 0.1 / 0.07 / graded 0.04 + 0.1 x
-// (empty spheres at 0.85 h):
+// steps. The neighbour rule, with the defaults below, h = 0.1 / 0.07 / graded 0.04 + 0.1 x:
 //   no relaxation (`--no-relax`): q 0.875 / 0.891 / 0.861, band 0.95 / 0.94 / 0.90;
-//   force on every pair within 1.5 r0 (eq. 2 as written): q 0.885 / 0.902 / 0.605 (the
-//     graded packing collapses: nearest pair 0.016 r0, 1697 tets under 10 degrees, 42 s);
-//   force between Delaunay neighbours only: q 0.900 / 0.914 / 0.901, interior 0.930 / 0.933 /
-//     0.919, band 0.984 / 0.985 / 0.989, 84 / 94 / 363 steps, 0.2 / 0.6 / 4.6 s.
+//   force on every pair within 1.5 r0 (eq. 2 as written): q 0.885 / 0.902 / 0.586, tets under
+//     10 degrees 27 / 56 / 1445 (the graded packing collapses: nearest pair 0.03 r0);
+//   force between Delaunay neighbours only: q 0.900 / 0.917 / 0.901, interior 0.929 / 0.932 /
+//     0.919, band 0.986 / 0.993 / 0.988, tets under 10 degrees 1 / 10 / 8, 80 / 145 / 365
+//     steps, 0.4 / 1.1 / 3.9 s; every interior bubble but 0.2 % has 10-18 Delaunay
+//     neighbours (mode 14, mean 14.0) and 10-18 within 1.5 r0 (mode 14-16, mean 14.8-15.8).
 // The Delaunay rule is the default of the mesher (it passes `packing::Triangulate`).
 
 /// With the caller's triangulation giving the neighbours, the lists are rebuilt once two
-/// bubbles' moves since the last build sum to more than this many radii. Measured 0.1 / 0.2 /
-/// 0.5: h = 0.1 q 0.8997 / 0.8998 / 0.9008 in 82 / 84 / 117 steps; h = 0.07 0.9142 / 0.9144 /
-/// 0.9139 in 91 / 94 / 141 steps, smallest dihedral 2.3 / 2.3 / 0.5 degrees.
-pub const DELAUNAY_SKIN: f64 = 0.2;
+/// bubbles' moves since the last build sum to more than this many radii; the rebuilds (a
+/// tetrahedralization each) are most of the relaxation's time. Measured 0.2 / 0.5 / 0.7 (empty
+/// spheres at 0.8 h): h = 0.1 q 0.9000 / 0.9001 / 0.9018 in 0.31 / 0.23 / 0.19 s; h = 0.07
+/// 0.9164 / 0.9168 / 0.9164 in 1.28 / 0.81 / 0.96 s; h = 0.05 0.9223 / 0.9219 / 0.9214 in
+/// 4.9 / 2.5 / 2.5 s (43 rebuilds in 175 steps at 0.2); graded 0.9019 / 0.9013 / 0.8998 in
+/// 6.6 / 3.8 / 3.0 s. (Before, with spheres at 0.85 h, 0.1 / 0.2 / 0.5 had given the same q
+/// within 0.001.) 0.5: the same q as 0.2 in about half the time.
+pub const DELAUNAY_SKIN: f64 = 0.5;
 
 /// With the caller's triangulation, population control inserts a bubble at the centre of every
 /// empty circumsphere of radius over this many h (the prototype's 0.85). Measured 0.75 / 0.8 /
