@@ -66,6 +66,7 @@ pub fn mesh_2d(
         mesh,
         packing: report,
         seconds_triangulate: t.elapsed().as_secs_f64(),
+        report3: None,
     })
 }
 

@@ -4,9 +4,11 @@
 //! the 3D one (surface bubbles per facet, octree seeding, conforming tetrahedralization) joins it.
 
 mod d2;
+mod d3;
 mod improve;
 
 pub use d2::{mesh_2d, triangulate_bubbles};
+pub use d3::{mesh_3d, tetrahedralize_bubbles, SliverMethod, TetOptions, TetReport};
 
 use crate::mesh::Mesh;
 use crate::packing::PackingReport;
@@ -20,12 +22,35 @@ pub struct MeshOutput<const D: usize> {
     pub packing: PackingReport,
     /// Seconds spent in the Delaunay step (and the domain filter).
     pub seconds_triangulate: f64,
+    /// The 3D pipeline's phases and its tetrahedralization (None in 2D).
+    pub report3: Option<Report3>,
+}
+
+/// What the 3D pipeline reports beyond the packing.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Report3 {
+    /// Seconds packing the surface bubbles (feature edges and facets).
+    pub seconds_surface: f64,
+    /// Seconds seeding and relaxing the interior bubbles (the packing report's seed and relax
+    /// seconds are its parts, not added again).
+    pub seconds_interior: f64,
+    /// Surface bubbles (corners, edges, facets).
+    pub surface_bubbles: usize,
+    /// Surface triangles of the packed boundary.
+    pub surface_triangles: usize,
+    /// The tetrahedralization: Steiner points, slivers, flips, moves, its seconds.
+    pub tet: TetReport,
 }
 
 impl<const D: usize> MeshOutput<D> {
-    /// Seconds of computation in all: seeding, relaxation, triangulation.
+    /// Seconds of computation in all: seeding, relaxation, triangulation (in 3D: surface and
+    /// interior packing, tetrahedralization and clean-up).
     pub fn seconds(&self) -> f64 {
-        self.packing.seconds_seed + self.packing.seconds_relax + self.seconds_triangulate
+        let packing = match self.report3 {
+            Some(r) => r.seconds_surface + r.seconds_interior,
+            None => self.packing.seconds_seed + self.packing.seconds_relax,
+        };
+        packing + self.seconds_triangulate
     }
 }
 

@@ -29,6 +29,7 @@ mod cavity;
 mod check;
 pub mod insert;
 mod parallel;
+pub mod perturb;
 pub mod predicates;
 pub mod recover;
 pub mod sliver;

@@ -1,0 +1,230 @@
+//! Sliver removal by vertex perturbation: the vertices of tets with a small dihedral angle are
+//! moved by a fraction of the local size, each move kept only when the smallest dihedral angle
+//! of the vertex's star rises and no tet of it turns over (the exact `orient`). Boundary points
+//! slide in their facet's plane, edge points along their edge, corners never move; the topology
+//! is kept, so the boundary triangles stay faces of the mesh and every facet stays covered.
+
+use super::predicates::orient;
+use super::sliver::min_dihedral;
+use crate::packing::SplitMix64;
+
+/// Where a vertex may move.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Mobility {
+    /// Never moves (a corner, a Steiner point).
+    Fixed,
+    /// Along a line of unit direction `d` (a point on a feature edge).
+    Line([f64; 3]),
+    /// In the plane spanned by the orthonormal `u`, `v` (a point on a facet).
+    Plane([f64; 3], [f64; 3]),
+    /// Anywhere, as long as no tet turns over (an interior point).
+    Free,
+}
+
+/// Options of [`perturb_slivers`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct PerturbOptions {
+    /// Tets whose smallest dihedral angle is below this many degrees have their vertices moved.
+    pub threshold: f64,
+    /// The largest trial move, as a fraction of the vertex's size h.
+    pub step: f64,
+    /// Random trial moves per vertex and step length.
+    pub tries: usize,
+    /// At most this many sweeps over the tets below the threshold.
+    pub rounds: usize,
+    /// Seed of the trial moves.
+    pub seed: u64,
+}
+
+impl Default for PerturbOptions {
+    fn default() -> Self {
+        PerturbOptions {
+            threshold: tunables::THRESHOLD,
+            step: tunables::STEP,
+            tries: tunables::TRIES,
+            rounds: tunables::ROUNDS,
+            seed: 0x5EED_7E75,
+        }
+    }
+}
+
+/// The tuned constants of the perturbation, with the measurement that chose them.
+pub mod tunables {
+    /// Threshold of the tets whose vertices move, degrees. Measured on the jittered-BCC cube
+    /// (h = 0.1): see `mesher::d3`'s notes; a higher threshold raises the smallest angle at a
+    /// cost in time.
+    pub const THRESHOLD: f64 = 30.0;
+    /// Largest trial move over h: 0.05 as the calibration; the step is then halved twice.
+    pub const STEP: f64 = 0.05;
+    /// Trial moves per vertex and step.
+    pub const TRIES: usize = 12;
+    /// Sweeps.
+    pub const ROUNDS: usize = 8;
+}
+
+/// What the perturbation did.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PerturbReport {
+    /// Moves kept.
+    pub moves: usize,
+    /// Sweeps run.
+    pub rounds: usize,
+}
+
+/// The tets around each vertex, as a compressed list.
+struct Stars {
+    offsets: Vec<usize>,
+    tets: Vec<u32>,
+}
+
+impl Stars {
+    fn new(n: usize, tets: &[[u32; 4]]) -> Self {
+        let mut offsets = vec![0usize; n + 1];
+        for t in tets {
+            for &v in t {
+                offsets[v as usize + 1] += 1;
+            }
+        }
+        for i in 0..n {
+            offsets[i + 1] += offsets[i];
+        }
+        let mut fill = offsets.clone();
+        let mut list = vec![0u32; offsets[n]];
+        for (k, t) in tets.iter().enumerate() {
+            for &v in t {
+                list[fill[v as usize]] = k as u32;
+                fill[v as usize] += 1;
+            }
+        }
+        Stars {
+            offsets,
+            tets: list,
+        }
+    }
+
+    fn of(&self, v: u32) -> &[u32] {
+        &self.tets[self.offsets[v as usize]..self.offsets[v as usize + 1]]
+    }
+}
+
+/// The smallest dihedral angle of the tets `star` with vertex `v` at `at`, or None when one of
+/// them is not positive.
+fn star_quality(
+    points: &[[f64; 3]],
+    tets: &[[u32; 4]],
+    star: &[u32],
+    v: u32,
+    at: &[f64; 3],
+) -> Option<f64> {
+    let mut worst = 180.0f64;
+    for &t in star {
+        let w = tets[t as usize];
+        let p = w.map(|u| if u == v { at } else { &points[u as usize] });
+        if orient(p[0], p[1], p[2], p[3]) <= 0 {
+            return None;
+        }
+        worst = worst.min(min_dihedral(p));
+    }
+    Some(worst)
+}
+
+/// A random unit direction in the space `m` allows (None for a fixed point).
+fn direction(m: Mobility, rng: &mut SplitMix64) -> Option<[f64; 3]> {
+    let mut g = || 2.0 * rng.next_f64() - 1.0;
+    match m {
+        Mobility::Fixed => None,
+        Mobility::Line(d) => {
+            let s = if g() < 0.0 { -1.0 } else { 1.0 };
+            Some(d.map(|x| s * x))
+        }
+        Mobility::Plane(u, v) => loop {
+            let (a, b) = (g(), g());
+            let l = (a * a + b * b).sqrt();
+            if l > 1e-3 && l <= 1.0 {
+                return Some(std::array::from_fn(|k| (a * u[k] + b * v[k]) / l));
+            }
+        },
+        Mobility::Free => loop {
+            let d = [g(), g(), g()];
+            let l = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+            if l > 1e-3 && l <= 1.0 {
+                return Some(d.map(|x| x / l));
+            }
+        },
+    }
+}
+
+/// Moves the vertices of the tets whose smallest dihedral angle is below `opts.threshold` (the
+/// worst tets first), keeping a trial move of a vertex when it raises the smallest dihedral
+/// angle of its star and leaves every tet of it positive. `h[v]` scales the moves of vertex `v`.
+/// The tets are unchanged (same vertices, same order); sequential, so the result does not
+/// depend on the thread count.
+///
+/// # Runtime
+/// O(slivers x tries x star size) per sweep.
+pub fn perturb_slivers(
+    points: &mut [[f64; 3]],
+    tets: &[[u32; 4]],
+    mobility: &[Mobility],
+    h: &[f64],
+    opts: &PerturbOptions,
+) -> PerturbReport {
+    let stars = Stars::new(points.len(), tets);
+    let mut rng = SplitMix64::new(opts.seed);
+    let mut report = PerturbReport::default();
+    let angle = |points: &[[f64; 3]], t: &[u32; 4]| min_dihedral(t.map(|v| &points[v as usize]));
+    for _ in 0..opts.rounds {
+        report.rounds += 1;
+        let mut cands: Vec<(f64, u32)> = tets
+            .iter()
+            .enumerate()
+            .map(|(k, t)| (angle(points, t), k as u32))
+            .filter(|&(a, _)| a < opts.threshold)
+            .collect();
+        cands.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        let mut moved = 0;
+        for (_, k) in cands {
+            let t = tets[k as usize];
+            if angle(points, &t) >= opts.threshold {
+                continue;
+            }
+            for v in t {
+                if mobility[v as usize] == Mobility::Fixed {
+                    continue;
+                }
+                let star = stars.of(v);
+                let here = points[v as usize];
+                let Some(mut best) = star_quality(points, tets, star, v, &here) else {
+                    continue;
+                };
+                let mut best_at = None;
+                let mut step = opts.step * h[v as usize];
+                for _ in 0..3 {
+                    for _ in 0..opts.tries {
+                        let Some(d) = direction(mobility[v as usize], &mut rng) else {
+                            break;
+                        };
+                        let s = step * (0.25 + 0.75 * rng.next_f64());
+                        let at = std::array::from_fn(|i| here[i] + s * d[i]);
+                        if let Some(q) = star_quality(points, tets, star, v, &at) {
+                            if q > best + 1e-9 {
+                                best = q;
+                                best_at = Some(at);
+                            }
+                        }
+                    }
+                    step *= 0.5;
+                }
+                if let Some(at) = best_at {
+                    points[v as usize] = at;
+                    moved += 1;
+                }
+            }
+        }
+        report.moves += moved;
+        if moved == 0 {
+            break;
+        }
+    }
+    report
+}

@@ -1,0 +1,206 @@
+//! The 3D mesher's last stages (the paper's section 2, step 4 in 3D): the surface and interior
+//! bubble centres are joined by the kernel's conforming tetrahedralization with the packed
+//! surface triangulation as the boundary, the outside is dropped, and slivers are removed by
+//! the kernel's flips and then by vertex perturbation (facet points in their plane, edge points
+//! on their edge, corners fixed).
+
+use super::{drop_unused_nodes, MeshOutput, Report3};
+use crate::delaunay::d3::perturb::{perturb_slivers, Mobility, PerturbOptions};
+use crate::delaunay::d3::{self, ConformingOptions, SliverCounts};
+use crate::geometry::Domain3;
+use crate::packing::{Bubbles, Constraint, PackingParams};
+use crate::size::SizeField;
+use crate::{Error, Mesh, Result};
+use std::time::Instant;
+
+/// How slivers are removed after the boundary is recovered.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SliverMethod {
+    /// Not at all: the conforming Delaunay tetrahedralization as it is.
+    None,
+    /// The kernel's 2-3 flips and edge removals.
+    Flips,
+    /// Vertex perturbation alone.
+    Perturb,
+    /// Flips, then perturbation (the default, see [`TetOptions`]).
+    FlipsPerturb,
+}
+
+/// Options of [`tetrahedralize_bubbles`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct TetOptions {
+    /// The sliver removal.
+    pub method: SliverMethod,
+    /// Tets under this smallest dihedral angle (degrees) are the flips' candidates.
+    pub flip_angle: f64,
+    /// The perturbation's settings.
+    pub perturb: PerturbOptions,
+    /// At most this many Steiner points.
+    pub max_steiner: usize,
+}
+
+impl Default for TetOptions {
+    fn default() -> Self {
+        TetOptions {
+            method: SliverMethod::FlipsPerturb,
+            flip_angle: 20.0,
+            perturb: PerturbOptions::default(),
+            max_steiner: 1_000_000,
+        }
+    }
+}
+
+/// What the tetrahedralization did.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TetReport {
+    /// Steiner points added on the surface to recover it (0 for a good packing).
+    pub steiner_points: usize,
+    /// Small dihedral angles among the inside tets before sliver removal.
+    pub slivers_before: SliverCounts,
+    /// The same after.
+    pub slivers_after: SliverCounts,
+    /// Flips done.
+    pub flips: usize,
+    /// Vertex moves kept by the perturbation.
+    pub moves: usize,
+    /// Seconds of the tetrahedralization with recovery and the outside's removal.
+    pub seconds_tetrahedralize: f64,
+    /// Seconds of the sliver removal and the mesh's assembly.
+    pub seconds_cleanup: f64,
+}
+
+/// The conforming tetrahedralization of the bubble centres with `triangles` (outward, over
+/// bubble indices; one marker each) as the boundary, outside removed and slivers removed by
+/// `opts.method`. Nodes are the bubbles used (in order) then the Steiner points; elements are
+/// positive with tag 1; the boundary triangles are the surface's pieces with their markers.
+///
+/// # Errors
+/// The kernel's input errors (an open surface, a bad index); an internal error when the surface
+/// cannot be recovered within the Steiner budget.
+///
+/// # Runtime
+/// The kernel's O(n log n), plus O(slivers) per perturbation sweep.
+pub fn tetrahedralize_bubbles(
+    domain: &Domain3,
+    bubbles: &Bubbles<3>,
+    triangles: &[[u32; 3]],
+    markers: &[i32],
+    opts: &TetOptions,
+) -> Result<(Mesh<3>, TetReport)> {
+    let t0 = Instant::now();
+    let flips = matches!(
+        opts.method,
+        SliverMethod::Flips | SliverMethod::FlipsPerturb
+    );
+    let copts = ConformingOptions {
+        max_steiner: opts.max_steiner,
+        remove_slivers: flips,
+        sliver_angle: opts.flip_angle,
+        ..ConformingOptions::default()
+    };
+    let c = d3::conforming_tetrahedralization(&bubbles.pos, triangles, markers, &copts)?;
+    if !c.complete {
+        return Err(Error::internal(format!(
+            "3D boundary recovery: {} surface pieces missing after {} Steiner points",
+            c.missing_faces, c.steiner_points
+        )));
+    }
+    let seconds_tetrahedralize = t0.elapsed().as_secs_f64();
+    let t1 = Instant::now();
+    let mut points = c.points;
+    let mut moves = 0;
+    if matches!(
+        opts.method,
+        SliverMethod::Perturb | SliverMethod::FlipsPerturb
+    ) {
+        let mobility = mobilities(domain, bubbles, points.len());
+        let n = bubbles.len();
+        let mean_h = 2.0 * bubbles.radius.iter().sum::<f64>() / n.max(1) as f64;
+        let h: Vec<f64> = (0..points.len())
+            .map(|i| bubbles.radius.get(i).map_or(mean_h, |r| 2.0 * r))
+            .collect();
+        moves = perturb_slivers(&mut points, &c.tets, &mobility, &h, &opts.perturb).moves;
+    }
+    let slivers_after = d3::sliver_counts(&points, &c.tets);
+    let mut mesh = Mesh {
+        nodes: points,
+        elements: c.tets.iter().flatten().copied().collect(),
+        element_tags: vec![1; c.tets.len()],
+        boundary: c.boundary.iter().flatten().copied().collect(),
+        boundary_markers: c.boundary_markers,
+    };
+    drop_unused_nodes(&mut mesh);
+    let report = TetReport {
+        steiner_points: c.steiner_points,
+        slivers_before: c.slivers_before,
+        slivers_after,
+        flips: c.flips,
+        moves,
+        seconds_tetrahedralize,
+        seconds_cleanup: t1.elapsed().as_secs_f64(),
+    };
+    Ok((mesh, report))
+}
+
+/// What each point may do: bubbles by their constraint (a facet's plane, an edge's line, a
+/// corner fixed), Steiner points fixed (their facet is not recorded).
+fn mobilities(domain: &Domain3, bubbles: &Bubbles<3>, n: usize) -> Vec<Mobility> {
+    let edge_dir = |e: u32| {
+        let [a, b] = domain.edges[e as usize].ends;
+        let (p, q) = (domain.vertices[a as usize], domain.vertices[b as usize]);
+        let d = [q[0] - p[0], q[1] - p[1], q[2] - p[2]];
+        let l = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+        d.map(|x| x / l)
+    };
+    let frames: Vec<_> = (0..domain.facets.len())
+        .map(|f| domain.facet_frame(f))
+        .collect();
+    (0..n)
+        .map(|i| match bubbles.constraint.get(i) {
+            Some(Constraint::Interior) => Mobility::Free,
+            Some(Constraint::Face(f)) => {
+                let fr = &frames[*f as usize];
+                Mobility::Plane(fr.u, fr.v)
+            }
+            Some(Constraint::Edge(e)) => Mobility::Line(edge_dir(*e)),
+            _ => Mobility::Fixed,
+        })
+        .collect()
+}
+
+/// The 3D mesher: surface bubbles (corners, feature edges, facets), interior bubbles, relaxed,
+/// then [`tetrahedralize_bubbles`]. `progress` hears each phase by name.
+///
+/// # Errors
+/// Until the surface and interior packings are merged in, an `Unsupported` error.
+pub fn mesh_3d(
+    domain: &Domain3,
+    size: &SizeField,
+    params: &PackingParams,
+    mut progress: impl FnMut(&str),
+) -> Result<MeshOutput<3>> {
+    let _ = (domain, size, params);
+    progress("packing surface bubbles");
+    // The lead replaces this with: surface3::pack_surface, packing::seed3d and packing::pack,
+    // then the tetrahedralize_bubbles call below (see the report of this branch).
+    let packed: Result<(Bubbles<3>, Vec<[u32; 3]>, Vec<i32>, Report3)> =
+        Err(Error::Unsupported("3D packing: merging".into()));
+    let (bubbles, triangles, markers, mut report3) = packed?;
+    progress("tetrahedralizing");
+    let opts = TetOptions {
+        method: if params.relax {
+            SliverMethod::FlipsPerturb
+        } else {
+            SliverMethod::None
+        },
+        ..TetOptions::default()
+    };
+    let (mesh, tet) = tetrahedralize_bubbles(domain, &bubbles, &triangles, &markers, &opts)?;
+    report3.tet = tet;
+    Ok(MeshOutput {
+        mesh,
+        packing: Default::default(),
+        seconds_triangulate: tet.seconds_tetrahedralize + tet.seconds_cleanup,
+        report3: Some(report3),
+    })
+}
