@@ -5,6 +5,7 @@ use bubblemesh::app::problem::Problem;
 use bubblemesh::app::{self, write_meshes};
 use bubblemesh::estimate::Recovery;
 use bubblemesh::io::{self, AnyMesh, MeshData, MshVersion, WriteOptions};
+use bubblemesh::mesher::MeshOutput;
 use bubblemesh::{demos, Error, Result};
 use clap::{Args, Parser, Subcommand};
 use std::io::IsTerminal;
@@ -54,6 +55,10 @@ enum Cmd {
         /// Print the summary as one JSON object.
         #[arg(long)]
         json: bool,
+        /// Also mesh without relaxation and draw the tau and q histograms of both meshes
+        /// (the paper's Fig. 8) to this .svg file.
+        #[arg(long, value_name = "SVG")]
+        relax_histograms: Option<PathBuf>,
     },
     /// Quality report of a mesh (tau, q, angles; edge length / h with --size).
     Quality {
@@ -229,7 +234,24 @@ fn run(cli: Cli) -> Result<()> {
             no_relax,
             msh22,
             json,
-        } => mesh(&problem, &output, no_relax, msh22, json, &common, &progress),
+            relax_histograms,
+        } => {
+            if let Some(svg) = relax_histograms
+                .as_ref()
+                .filter(|s| io::extension(s) != "svg")
+            {
+                return Err(Error::input(format!(
+                    "--relax-histograms {}: must be an .svg file",
+                    svg.display()
+                )));
+            }
+            let p = read_problem(&problem, &common)?;
+            if let Some(svg) = relax_histograms {
+                let fig = app::relax_histograms(&p, |m| progress.say(m))?;
+                app::write_svg(&svg, &fig)?;
+            }
+            mesh(p, &output, no_relax, msh22, json, &common, &progress)
+        }
         Cmd::Quality { mesh, size, json } => {
             let rep = app::quality_of_file(&mesh, size.as_deref())?;
             if json {
@@ -269,7 +291,7 @@ fn run(cli: Cli) -> Result<()> {
 }
 
 fn mesh(
-    problem: &Path,
+    mut p: Problem,
     output: &[PathBuf],
     no_relax: bool,
     msh22: bool,
@@ -277,9 +299,8 @@ fn mesh(
     common: &Common,
     progress: &Progress,
 ) -> Result<()> {
-    let mut p = read_problem(problem, common)?;
     p.packing.relax = !no_relax;
-    let out = app::mesh_problem(&p, |m| progress.say(m))?;
+    let out = app::mesh_problem_any(&p, |m| progress.say(m))?;
     progress.done();
     let opts = WriteOptions {
         msh_version: if msh22 {
@@ -288,7 +309,20 @@ fn mesh(
             MshVersion::V41
         },
     };
-    write_meshes(output, &out.mesh, &MeshData::none(), opts)?;
+    match out {
+        app::AnyOutput::Two(out) => {
+            write_meshes(output, &out.mesh, &MeshData::none(), opts)?;
+            summary_2d(&out, no_relax, json, common);
+        }
+        app::AnyOutput::Three(out) => {
+            write_meshes(output, &out.mesh, &MeshData::none(), opts)?;
+            summary_3d(&out, json, common);
+        }
+    }
+    Ok(())
+}
+
+fn summary_2d(out: &MeshOutput<2>, no_relax: bool, json: bool, common: &Common) {
     let (n, e, s) = (out.mesh.nodes.len(), out.mesh.n_elements(), out.seconds());
     if json {
         outln!(
@@ -314,7 +348,52 @@ fn mesh(
             outln!("{}", population_summary(&out.packing));
         }
     }
-    Ok(())
+}
+
+/// The 3D summary: counts, seconds by phase, the Steiner points and the slivers before and
+/// after their removal.
+fn summary_3d(out: &MeshOutput<3>, json: bool, common: &Common) {
+    let (n, e, s) = (out.mesh.nodes.len(), out.mesh.n_elements(), out.seconds());
+    let r = out.report3.unwrap_or_default();
+    let (t, b, a) = (&r.tet, &r.tet.slivers_before, &r.tet.slivers_after);
+    if json {
+        outln!(
+            "{}",
+            serde_json::json!({"nodes": n, "elements": e, "seconds": s,
+                "seconds_surface": r.seconds_surface, "seconds_interior": r.seconds_interior,
+                "seconds_tetrahedralize": t.seconds_tetrahedralize,
+                "seconds_cleanup": t.seconds_cleanup, "surface_bubbles": r.surface_bubbles,
+                "surface_triangles": r.surface_triangles, "steiner_points": t.steiner_points,
+                "slivers_below_10": a.below_10, "slivers_below_20": a.below_20,
+                "min_dihedral": a.min_angle, "slivers_below_10_before": b.below_10,
+                "slivers_below_20_before": b.below_20, "min_dihedral_before": b.min_angle,
+                "flips": t.flips, "vertex_moves": t.moves,
+                "bubbles_inserted": out.packing.inserted, "bubbles_deleted": out.packing.deleted,
+                "steps": out.packing.steps, "population_stable": out.packing.stable})
+        );
+    } else if !common.quiet {
+        outln!(
+            "{n} nodes, {e} tetrahedra in {s:.3} s (surface {:.3}, interior {:.3}, \
+             tetrahedralize {:.3}, clean-up {:.3})",
+            r.seconds_surface,
+            r.seconds_interior,
+            t.seconds_tetrahedralize,
+            t.seconds_cleanup
+        );
+        outln!(
+            "{} Steiner points; smallest dihedral {:.1} degrees, {} under 10 and {} under 20 \
+             (before: {:.1}, {}, {}; {} flips, {} moves)",
+            t.steiner_points,
+            a.min_angle,
+            a.below_10,
+            a.below_20,
+            b.min_angle,
+            b.below_10,
+            b.below_20,
+            t.flips,
+            t.moves
+        );
+    }
 }
 
 /// One line on what population control did: how many controls ran, and whether the

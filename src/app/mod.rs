@@ -12,12 +12,13 @@ pub use adapt_dir::adapt_to_dir;
 use crate::adapt::adaptive::{adapt_2d, AdaptReport, AdaptSettings, Step};
 use crate::estimate::{self, ErrorEstimate, Recovery};
 use crate::fem::{self, Solution};
+use crate::geometry::Domain3;
 use crate::io::{self, MeshData, WriteOptions};
 use crate::mesh::quality::QualityReport;
 use crate::mesher::{self, MeshOutput};
 use crate::size::Expr;
 use crate::{adapt, report, Error, Mesh, Mesh2, Result};
-pub use problem::Problem;
+pub use problem::{Domain, Problem};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -26,6 +27,60 @@ use std::time::Instant;
 pub fn mesh_problem(problem: &Problem, progress: impl FnMut(&str)) -> Result<MeshOutput<2>> {
     mesher::mesh_2d(problem.domain2(), &problem.size, &problem.packing, progress)
         .map_err(|e| e.context(problem.path.display()))
+}
+
+/// A problem's mesh in its dimension.
+#[derive(Clone, Debug)]
+pub enum AnyOutput {
+    /// Triangles.
+    Two(MeshOutput<2>),
+    /// Tetrahedra.
+    Three(MeshOutput<3>),
+}
+
+/// Meshes the problem's domain whatever its dimension (the `mesh` command without the files).
+pub fn mesh_problem_any(problem: &Problem, progress: impl FnMut(&str)) -> Result<AnyOutput> {
+    match &problem.domain {
+        Domain::D2(_) => mesh_problem(problem, progress).map(AnyOutput::Two),
+    }
+}
+
+/// Meshes a 3D domain with the problem's size field and packing settings. Errors name the
+/// problem file.
+pub fn mesh_problem_3d(
+    problem: &Problem,
+    domain: &Domain3,
+    progress: impl FnMut(&str),
+) -> Result<MeshOutput<3>> {
+    mesher::mesh_3d(domain, &problem.size, &problem.packing, progress)
+        .map_err(|e| e.context(problem.path.display()))
+}
+
+/// The paper's Fig. 8 for a problem: meshed with and without relaxation, the tau and q
+/// histograms of both as one SVG document.
+pub fn relax_histograms(problem: &Problem, mut progress: impl FnMut(&str)) -> Result<String> {
+    let mut plain = problem.clone();
+    plain.packing.relax = false;
+    let mut relaxed = problem.clone();
+    relaxed.packing.relax = true;
+    let a = mesh_problem_any(&relaxed, &mut progress)?;
+    let b = mesh_problem_any(&plain, &mut progress)?;
+    match (a, b) {
+        (AnyOutput::Two(a), AnyOutput::Two(b)) => {
+            Ok(report::svg_relax_histograms(&a.mesh, &b.mesh))
+        }
+        (AnyOutput::Three(a), AnyOutput::Three(b)) => {
+            Ok(report::svg_relax_histograms(&a.mesh, &b.mesh))
+        }
+        _ => Err(Error::internal(
+            "relax_histograms: meshes of two dimensions",
+        )),
+    }
+}
+
+/// Writes an SVG document made by [`report`] to `path`.
+pub fn write_svg(path: &Path, svg: &str) -> Result<()> {
+    io::write_text(path, svg)
 }
 
 /// A solved mesh: the finite-element solution and its error estimate.

@@ -1,10 +1,13 @@
 //! Pictures for people: meshes coloured by an element scalar (q, the element error), the
 //! distribution of element errors over the adaptive steps, and the convergence of eta against
-//! the degrees of freedom. Every function returns a self-contained SVG document as a string.
+//! the degrees of freedom, and the tau and q histograms with and without relaxation (Fig. 8).
+//! Every function returns a self-contained SVG document as a string.
 
+mod histograms;
 mod mesh_svg;
 mod plots;
 
+pub use histograms::svg_relax_histograms;
 pub use mesh_svg::{svg_mesh_quality, svg_mesh_scalar, svg_mesh_with, MeshPicture};
 pub use plots::{svg_convergence, svg_error_distribution};
 

@@ -50,10 +50,11 @@ impl Default for PerturbOptions {
 
 /// The tuned constants of the perturbation, with the measurement that chose them.
 pub mod tunables {
-    /// Threshold of the tets whose vertices move, degrees. Measured on the jittered-BCC cube
-    /// (h = 0.1): see `mesher::d3`'s notes; a higher threshold raises the smallest angle at a
-    /// cost in time.
-    pub const THRESHOLD: f64 = 30.0;
+    /// Threshold of the tets whose vertices move, degrees. Measured after the kernel's flips on
+    /// the jittered-BCC unit cube (tests/common3d), h = 0.05, 96 000 tets: the smallest dihedral
+    /// angle reaches the threshold up to 38 (30: mean q 0.870, 0.44 s; 35: 0.874, 1.0 s;
+    /// 38: 0.880, 2.3 s; 42: 40.05 degrees, 0.890, 6.8 s). 38 is the knee.
+    pub const THRESHOLD: f64 = 38.0;
     /// Largest trial move over h: 0.05 as the calibration; the step is then halved twice.
     pub const STEP: f64 = 0.05;
     /// Trial moves per vertex and step.
