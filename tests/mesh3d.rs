@@ -258,3 +258,15 @@ fn every_format_writes_and_reads_back() {
     assert!(text.starts_with("<svg") && text.contains("each face shaded by q"));
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn relax_histograms_draw_both_meshes() {
+    let case = common3d::cube(6);
+    let (a, _) = mesh_of(&case, SliverMethod::FlipsPerturb);
+    let (b, _) = mesh_of(&case, SliverMethod::None);
+    let svg = bubblemesh::report::svg_relax_histograms(&a, &b);
+    assert!(svg.starts_with("<svg") && svg.ends_with("</svg>\n"));
+    assert!(svg.contains(&format!("relaxed, {} tetrahedra", a.n_elements())));
+    assert!(svg.contains(&format!("no relaxation, {} tetrahedra", b.n_elements())));
+    assert!(svg.contains("tau (edge-length ratio)") && svg.contains("q (radius ratio)"));
+}

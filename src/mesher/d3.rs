@@ -8,7 +8,7 @@ use super::{drop_unused_nodes, MeshOutput, Report3};
 use crate::delaunay::d3::perturb::{perturb_slivers, Mobility, PerturbOptions};
 use crate::delaunay::d3::{self, ConformingOptions, SliverCounts};
 use crate::geometry::Domain3;
-use crate::packing::{Bubbles, Constraint, PackingParams};
+use crate::packing::{Bubbles, Constraint, PackingParams, PackingReport};
 use crate::size::SizeField;
 use crate::{Error, Mesh, Result};
 use std::time::Instant;
@@ -168,24 +168,45 @@ fn mobilities(domain: &Domain3, bubbles: &Bubbles<3>, n: usize) -> Vec<Mobility>
         .collect()
 }
 
+/// The packed bubbles of a 3D domain: surface bubbles first (corners, edges, facets), then the
+/// interior ones, with the surface triangulation over them.
+struct Packed3 {
+    bubbles: Bubbles<3>,
+    triangles: Vec<[u32; 3]>,
+    markers: Vec<i32>,
+    /// The interior packing's report (relaxation steps, population control).
+    packing: PackingReport,
+    report: Report3,
+}
+
+/// The surface packing (feature edges, then each facet in its plane) and the interior packing
+/// with the surface bubbles held.
+fn pack_3d(
+    domain: &Domain3,
+    size: &SizeField,
+    params: &PackingParams,
+    progress: &mut impl FnMut(&str),
+) -> Result<Packed3> {
+    let _ = (domain, size, params);
+    progress("packing surface bubbles");
+    Err(Error::Unsupported("3D packing: merging".into()))
+}
+
 /// The 3D mesher: surface bubbles (corners, feature edges, facets), interior bubbles, relaxed,
-/// then [`tetrahedralize_bubbles`]. `progress` hears each phase by name.
+/// then [`tetrahedralize_bubbles`]; without relaxation (`params.relax` false) the initial
+/// bubbles' conforming Delaunay tetrahedralization as it is, the paper's baseline. `progress`
+/// hears each phase by name.
 ///
 /// # Errors
-/// Until the surface and interior packings are merged in, an `Unsupported` error.
+/// Bad geometry or size field as input errors; until the surface and interior packings are
+/// merged in, an `Unsupported` error.
 pub fn mesh_3d(
     domain: &Domain3,
     size: &SizeField,
     params: &PackingParams,
     mut progress: impl FnMut(&str),
 ) -> Result<MeshOutput<3>> {
-    let _ = (domain, size, params);
-    progress("packing surface bubbles");
-    // The lead replaces this with: surface3::pack_surface, packing::seed3d and packing::pack,
-    // then the tetrahedralize_bubbles call below (see the report of this branch).
-    let packed: Result<(Bubbles<3>, Vec<[u32; 3]>, Vec<i32>, Report3)> =
-        Err(Error::Unsupported("3D packing: merging".into()));
-    let (bubbles, triangles, markers, mut report3) = packed?;
+    let packed = pack_3d(domain, size, params, &mut progress)?;
     progress("tetrahedralizing");
     let opts = TetOptions {
         method: if params.relax {
@@ -195,11 +216,25 @@ pub fn mesh_3d(
         },
         ..TetOptions::default()
     };
-    let (mesh, tet) = tetrahedralize_bubbles(domain, &bubbles, &triangles, &markers, &opts)?;
+    let (mesh, tet) = tetrahedralize_bubbles(
+        domain,
+        &packed.bubbles,
+        &packed.triangles,
+        &packed.markers,
+        &opts,
+    )?;
+    let mut report3 = packed.report;
+    report3.surface_bubbles = packed
+        .bubbles
+        .constraint
+        .iter()
+        .filter(|c| !matches!(c, Constraint::Interior))
+        .count();
+    report3.surface_triangles = packed.triangles.len();
     report3.tet = tet;
     Ok(MeshOutput {
         mesh,
-        packing: Default::default(),
+        packing: packed.packing,
         seconds_triangulate: tet.seconds_tetrahedralize + tet.seconds_cleanup,
         report3: Some(report3),
     })

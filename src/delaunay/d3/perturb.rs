@@ -108,23 +108,57 @@ impl Stars {
     }
 }
 
-/// The smallest dihedral angle of the tets `star` with vertex `v` at `at`, or None when one of
-/// them is not positive.
+/// The cosine of the smallest dihedral angle of tet `p` (the largest cosine of its six): one
+/// `acos` per star instead of six per tet.
+fn max_cos_dihedral(p: [&[f64; 3]; 4]) -> f64 {
+    let sub = |a: &[f64; 3], b: &[f64; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+    let cross = |u: [f64; 3], v: [f64; 3]| {
+        [
+            u[1] * v[2] - u[2] * v[1],
+            u[2] * v[0] - u[0] * v[2],
+            u[0] * v[1] - u[1] * v[0],
+        ]
+    };
+    let dot = |u: &[f64; 3], v: &[f64; 3]| u[0] * v[0] + u[1] * v[1] + u[2] * v[2];
+    // Outward normals of the faces opposite each vertex, unit length.
+    let n: [[f64; 3]; 4] = std::array::from_fn(|k| {
+        let f = super::tet_store::FACE[k];
+        let m = cross(sub(p[f[1]], p[f[0]]), sub(p[f[2]], p[f[0]]));
+        let l = dot(&m, &m).sqrt();
+        if l > 0.0 {
+            m.map(|x| x / l)
+        } else {
+            m
+        }
+    });
+    let mut worst = -1.0f64;
+    for k in 0..4 {
+        for l in k + 1..4 {
+            worst = worst.max(-dot(&n[k], &n[l]));
+        }
+    }
+    worst
+}
+
+/// The cosine of the smallest dihedral angle of the tets `star` with vertex `v` at `at`, or
+/// None when one of them is not positive or the cosine reaches `give_up` (no better than the
+/// best so far).
 fn star_quality(
     points: &[[f64; 3]],
     tets: &[[u32; 4]],
     star: &[u32],
     v: u32,
     at: &[f64; 3],
+    give_up: f64,
 ) -> Option<f64> {
-    let mut worst = 180.0f64;
+    let mut worst = -1.0f64;
     for &t in star {
         let w = tets[t as usize];
         let p = w.map(|u| if u == v { at } else { &points[u as usize] });
-        if orient(p[0], p[1], p[2], p[3]) <= 0 {
+        worst = worst.max(max_cos_dihedral(p));
+        if worst >= give_up || orient(p[0], p[1], p[2], p[3]) <= 0 {
             return None;
         }
-        worst = worst.min(min_dihedral(p));
     }
     Some(worst)
 }
@@ -195,7 +229,7 @@ pub fn perturb_slivers(
                 }
                 let star = stars.of(v);
                 let here = points[v as usize];
-                let Some(mut best) = star_quality(points, tets, star, v, &here) else {
+                let Some(mut best) = star_quality(points, tets, star, v, &here, 2.0) else {
                     continue;
                 };
                 let mut best_at = None;
@@ -207,11 +241,10 @@ pub fn perturb_slivers(
                         };
                         let s = step * (0.25 + 0.75 * rng.next_f64());
                         let at = std::array::from_fn(|i| here[i] + s * d[i]);
-                        if let Some(q) = star_quality(points, tets, star, v, &at) {
-                            if q > best + 1e-9 {
-                                best = q;
-                                best_at = Some(at);
-                            }
+                        // Kept only when the worst cosine drops by a margin (1e-9 in angle).
+                        if let Some(c) = star_quality(points, tets, star, v, &at, best - 1e-9) {
+                            best = c;
+                            best_at = Some(at);
                         }
                     }
                     step *= 0.5;
