@@ -252,6 +252,14 @@ fn every_format_writes_and_reads_back() {
             assert_eq!(r.boundary_markers, m.boundary_markers, "{ext}");
         }
     }
+    let v22 = dir.join("m22.msh");
+    let legacy = io::WriteOptions {
+        msh_version: io::MshVersion::V22,
+    };
+    app::write_mesh_with(&v22, &m, &MeshData::none(), legacy).unwrap();
+    let (r, _) = io::read_mesh::<3>(&v22).unwrap();
+    assert_eq!(r.elements, m.elements, "msh 2.2");
+    assert_eq!(r.boundary_markers, m.boundary_markers, "msh 2.2");
     let svg = dir.join("m.svg");
     app::write_mesh(&svg, &m, &MeshData::none()).unwrap();
     let text = std::fs::read_to_string(&svg).unwrap();
