@@ -164,7 +164,8 @@ fn cube_conforms_and_has_no_sliver() {
     let case = common3d::cube(10);
     let (m, r) = mesh_of(&case, SliverMethod::FlipsPerturb);
     let worst = check(&case, &m, &r);
-    assert!(worst > 25.0, "smallest dihedral {worst}");
+    // Measured 38.0 (the perturbation's threshold).
+    assert!(worst > 35.0, "smallest dihedral {worst}");
     assert_eq!(r.slivers_after.below_20, 0);
     assert!(
         r.slivers_before.below_10 > 0,
@@ -177,7 +178,12 @@ fn l_with_hole_conforms() {
     let case = common3d::l_with_hole();
     let (m, r) = mesh_of(&case, SliverMethod::FlipsPerturb);
     let worst = check(&case, &m, &r);
-    assert!(worst > 20.0, "smallest dihedral {worst}");
+    println!(
+        "smallest dihedral {worst:.2}, {} Steiner points",
+        r.steiner_points
+    );
+    // Measured 32.7 (two Steiner points, which never move, sit by the re-entrant edge).
+    assert!(worst > 30.0, "smallest dihedral {worst}");
 }
 
 #[test]
@@ -185,7 +191,12 @@ fn tilted_box_conforms() {
     let case = common3d::tilted_box();
     let (m, r) = mesh_of(&case, SliverMethod::FlipsPerturb);
     let worst = check(&case, &m, &r);
-    assert!(worst > 20.0, "smallest dihedral {worst}");
+    println!(
+        "smallest dihedral {worst:.2}, {} Steiner points",
+        r.steiner_points
+    );
+    // Measured 38.0.
+    assert!(worst > 35.0, "smallest dihedral {worst}");
 }
 
 #[test]

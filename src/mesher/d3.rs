@@ -13,7 +13,13 @@ use crate::size::SizeField;
 use crate::{Error, Mesh, Result};
 use std::time::Instant;
 
-/// How slivers are removed after the boundary is recovered.
+/// How slivers are removed after the boundary is recovered. Measured by the referee on the
+/// jittered-BCC unit cube of tests/common3d, h = 0.1 (12 000 tets) and h = 0.04 (188 000):
+/// none leaves a smallest dihedral angle of 1.3 / 0.4 degrees (0.3 % of tets under 10);
+/// flips alone 26.0 / 20.0, mean q 0.860 / 0.871; perturbation alone 35.9 / 32.0, slower (it
+/// has all the slivers to move); flips then perturbation with smoothing, the default, see
+/// `delaunay::d3::perturb::tunables`. Exudation (weights) is not tried: perturbation already
+/// reaches the threshold it is given up to about 36 degrees.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum SliverMethod {
     /// Not at all: the conforming Delaunay tetrahedralization as it is.
