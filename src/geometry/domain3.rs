@@ -2,9 +2,12 @@
 //! 3D mesher: its feature edges (where two facets meet) carry the curve bubbles, its facets are
 //! packed one by one in their own plane, and its inside test keeps interior bubbles in.
 
-use super::polygon::point_in_loop;
+use super::facet3::{check_facet, cross, dot, newell, norm, sub, Checked};
+use super::surface3::{
+    check_distinct, check_one_shell, feature_edges, first_intersection, orientation_flips,
+};
+use super::tribvh::{box_of, BoxTree};
 use crate::{Error, Result};
-use std::collections::BTreeMap;
 
 /// A planar facet: loop 0 is its outline, the others are holes; every loop runs
 /// counter-clockwise seen from outside the domain (its right-hand normal points out), holes
@@ -62,19 +65,53 @@ impl PlaneFrame {
 /// A closed polyhedral domain: its vertices, its planar facets and their feature edges.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Domain3 {
-    /// Vertex coordinates.
+    /// Vertex coordinates: every one a corner of some facet.
     pub vertices: Vec<[f64; 3]>,
     /// The facets, outward.
     pub facets: Vec<Facet3>,
     /// Every facet edge once, sorted by its ends.
     pub edges: Vec<FeatureEdge>,
+    /// The facets' triangles (outward, over the facets' own vertices), facet after facet.
+    pub(super) triangles: Vec<[u32; 3]>,
+    /// Where each facet's triangles start in `triangles` (and, last, their count).
+    pub(super) tri_start: Vec<u32>,
+    /// A box tree of the triangles, for the inside test and the boundary distance.
+    pub(super) tree: BoxTree,
 }
 
+/// The largest distance of a facet's vertex from its plane, relative to the domain's size
+/// (the diagonal of its box, or its largest coordinate when that is larger). STL stores f32:
+/// a CAD kernel's slanted faces are off their planes by up to 6e-8 of the coordinates there
+/// (measured on a rotated holed block written by Gmsh: 1.2e-8), so 1e-6 accepts every such
+/// file while a quad bent by 1e-4 of the part is refused.
+pub const PLANARITY_TOLERANCE: f64 = 1e-6;
+
 impl Domain3 {
-    /// A domain from its vertices and its facets (loops of vertex indices and a marker). The
-    /// facets may come in either orientation as long as they agree; an inside-out surface is
-    /// turned outward. Every edge must be shared by exactly two facets.
+    /// A domain from its vertices and its facets (loops of vertex indices, outline first, and
+    /// a marker). The facets may come in either orientation as long as they agree (holes are
+    /// turned against their outline); an inside-out surface is turned outward. Validated:
+    /// each facet (at least 3 distinct vertices per loop, non-zero area, planar within
+    /// [`PLANARITY_TOLERANCE`], a simple polygon with its holes inside), then the surface
+    /// (closed, manifold, oriented consistently, no two vertices at one point, no facets that
+    /// intersect, one shell). Vertices no facet uses are dropped (the others keep their order).
     pub fn from_facets(vertices: Vec<[f64; 3]>, facets: Vec<(Vec<Vec<u32>>, i32)>) -> Result<Self> {
+        Self::build(vertices, facets, false)
+    }
+
+    /// [`Domain3::from_facets`] for facets without an orientation of their own (TetGen's
+    /// polygons): facets are turned to agree with the first across shared edges.
+    pub fn from_unoriented_facets(
+        vertices: Vec<[f64; 3]>,
+        facets: Vec<(Vec<Vec<u32>>, i32)>,
+    ) -> Result<Self> {
+        Self::build(vertices, facets, true)
+    }
+
+    fn build(
+        vertices: Vec<[f64; 3]>,
+        facets: Vec<(Vec<Vec<u32>>, i32)>,
+        orient: bool,
+    ) -> Result<Self> {
         if let Some((i, _)) = vertices
             .iter()
             .enumerate()
@@ -82,39 +119,78 @@ impl Domain3 {
         {
             return Err(Error::input(format!("vertex {i} is not finite")));
         }
-        let mut out = Vec::with_capacity(facets.len());
+        let (lo, hi) = bbox3(&vertices);
+        let scale = (0..3)
+            .map(|k| lo[k].abs().max(hi[k].abs()))
+            .fold(norm(sub(hi, lo)), f64::max);
+        let tol = PLANARITY_TOLERANCE * scale;
+        let mut checked = Vec::with_capacity(facets.len());
+        let mut markers = Vec::with_capacity(facets.len());
         for (f, (loops, marker)) in facets.into_iter().enumerate() {
-            if loops.is_empty() || loops.iter().any(|l| l.len() < 3) {
-                return Err(Error::input(format!(
-                    "facet {f}: a loop with fewer than 3 vertices"
-                )));
-            }
-            if let Some(&v) = loops
-                .iter()
-                .flatten()
-                .find(|&&v| v as usize >= vertices.len())
-            {
-                return Err(Error::input(format!(
-                    "facet {f}: vertex {v} does not exist"
-                )));
-            }
-            let n = newell(&vertices, &loops[0]);
-            let len = norm(n);
-            if !(len > 0.0) {
-                return Err(Error::input(format!("facet {f}: degenerate (zero area)")));
-            }
-            out.push(Facet3 {
-                loops,
-                marker,
-                normal: n.map(|x| x / len),
-            });
+            checked.push(check_facet(&vertices, f, loops, tol)?);
+            markers.push(marker);
         }
+        if checked.is_empty() {
+            return Err(Error::input("the surface has no facets"));
+        }
+        if orient {
+            let loops: Vec<Vec<Vec<u32>>> = checked.iter().map(|c| c.loops.clone()).collect();
+            for (c, flip) in checked.iter_mut().zip(orientation_flips(&loops)) {
+                if flip {
+                    turn(c);
+                }
+            }
+        }
+        let loops: Vec<Vec<Vec<u32>>> = checked.iter().map(|c| c.loops.clone()).collect();
+        let edges = feature_edges(&loops)?;
+        let mut used: Vec<u32> = loops.iter().flatten().flatten().copied().collect();
+        used.sort_unstable();
+        used.dedup();
+        check_distinct(&vertices, &used)?;
+        let mut triangles = Vec::new();
+        let mut tri_start = vec![0u32];
+        let mut facet_of = Vec::new();
+        for (f, c) in checked.iter().enumerate() {
+            triangles.extend_from_slice(&c.triangles);
+            facet_of.extend(std::iter::repeat_n(f as u32, c.triangles.len()));
+            tri_start.push(triangles.len() as u32);
+        }
+        if let Some((f, g, p)) = first_intersection(&vertices, &triangles, &facet_of) {
+            return Err(Error::input(format!(
+                "facets {f} and {g} intersect (near ({:.6}, {:.6}, {:.6}))",
+                p[0], p[1], p[2]
+            )));
+        }
+        check_one_shell(checked.len(), &edges)?;
+        // the used vertices keep their order, so renumbering keeps every edge's ends sorted
+        let mut new = vec![u32::MAX; vertices.len()];
+        for (k, &v) in used.iter().enumerate() {
+            new[v as usize] = k as u32;
+        }
+        let re = |v: &mut u32| *v = new[*v as usize];
         let mut d = Domain3 {
-            vertices,
-            facets: out,
-            edges: Vec::new(),
+            vertices: used.iter().map(|&v| vertices[v as usize]).collect(),
+            facets: checked
+                .into_iter()
+                .zip(markers)
+                .map(|(mut c, marker)| {
+                    c.loops.iter_mut().flatten().for_each(re);
+                    Facet3 {
+                        loops: c.loops,
+                        marker,
+                        normal: c.normal,
+                    }
+                })
+                .collect(),
+            edges,
+            triangles,
+            tri_start,
+            tree: BoxTree::default(),
         };
-        d.edges = feature_edges(&d.facets)?;
+        d.edges
+            .iter_mut()
+            .for_each(|e| e.ends.iter_mut().for_each(re));
+        d.triangles.iter_mut().flatten().for_each(re);
         if d.signed_volume() < 0.0 {
             for f in &mut d.facets {
                 for l in &mut f.loops {
@@ -122,7 +198,16 @@ impl Domain3 {
                 }
                 f.normal = f.normal.map(|x| -x);
             }
+            for t in &mut d.triangles {
+                t.swap(1, 2);
+            }
         }
+        d.tree = BoxTree::new(
+            d.triangles
+                .iter()
+                .map(|t| box_of(&t.map(|v| d.vertices[v as usize])))
+                .collect(),
+        );
         Ok(d)
     }
 
@@ -152,6 +237,49 @@ impl Domain3 {
             (vec![4, 5, 7, 6], 6),
         ];
         Self::from_facets(v, faces.into_iter().map(|(l, m)| (vec![l], m)).collect())
+    }
+
+    /// The prism of a polygon with holes swept in z from 0 to `height`. The polygon is checked
+    /// as a 2D domain (its errors name `geometry.extrude.outer` and `.holes[k]`). Facets, in
+    /// this order: the side face of each outer edge i (vertex i to i + 1), marker `markers[i]`
+    /// (default i + 1); the side faces of each hole's edges, `hole_markers[k][i]` (default 0);
+    /// the bottom (z = 0), `bottom_marker` (default n + 1, n the outer edges); the top
+    /// (z = height), `top_marker` (default n + 2). Vertex i of the loops (concatenated) is at
+    /// z = 0, vertex i + m (m vertices in all) above it at z = height.
+    #[allow(clippy::too_many_arguments)]
+    pub fn extrude(
+        outer: Vec<[f64; 2]>,
+        markers: Option<Vec<i32>>,
+        holes: Vec<Vec<[f64; 2]>>,
+        hole_markers: Option<Vec<Vec<i32>>>,
+        height: f64,
+        bottom_marker: Option<i32>,
+        top_marker: Option<i32>,
+    ) -> Result<Self> {
+        super::extrude::extrude(
+            outer,
+            markers,
+            holes,
+            hole_markers,
+            height,
+            bottom_marker,
+            top_marker,
+        )
+    }
+
+    /// A triangulation of facet `f` over its own vertices (no new point), outward.
+    pub fn facet_triangles(&self, f: usize) -> Vec<[u32; 3]> {
+        self.triangles[self.tri_start[f] as usize..self.tri_start[f + 1] as usize].to_vec()
+    }
+
+    /// The area of facet `f`.
+    pub fn facet_area(&self, f: usize) -> f64 {
+        let n = self.facets[f].normal;
+        self.facets[f]
+            .loops
+            .iter()
+            .map(|l| dot(newell(&self.vertices, l), n))
+            .sum()
     }
 
     /// The in-plane frame of facet `f`.
@@ -200,168 +328,34 @@ impl Domain3 {
 
     /// Axis-aligned bounding box of the vertices.
     pub fn bounding_box(&self) -> ([f64; 3], [f64; 3]) {
-        let mut lo = [f64::INFINITY; 3];
-        let mut hi = [f64::NEG_INFINITY; 3];
-        for p in &self.vertices {
-            for k in 0..3 {
-                lo[k] = lo[k].min(p[k]);
-                hi[k] = hi[k].max(p[k]);
-            }
-        }
-        (lo, hi)
-    }
-
-    /// True when `p` lies inside the domain (even-odd count of the facets a fixed ray from
-    /// `p` crosses; its direction is irrational, so it meets no edge of an axis-aligned part).
-    pub fn contains(&self, p: [f64; 3]) -> bool {
-        const DIR: [f64; 3] = [0.577_215_664_901_532_9, 0.318_309_1, 0.751_872_4];
-        let mut inside = false;
-        for f in 0..self.facets.len() {
-            let fr = self.facet_frame(f);
-            let dn = dot(DIR, fr.normal);
-            if dn == 0.0 {
-                continue;
-            }
-            let t = dot(sub(fr.origin, p), fr.normal) / dn;
-            if t <= 0.0 {
-                continue;
-            }
-            let hit = [p[0] + t * DIR[0], p[1] + t * DIR[1], p[2] + t * DIR[2]];
-            if self.in_facet(f, &fr, hit) {
-                inside = !inside;
-            }
-        }
-        inside
-    }
-
-    /// True when the point `x` of facet `f`'s plane lies inside the facet polygon.
-    fn in_facet(&self, f: usize, fr: &PlaneFrame, x: [f64; 3]) -> bool {
-        let q = fr.to_plane(x);
-        let mut inside = false;
-        for l in &self.facets[f].loops {
-            let lp: Vec<[f64; 2]> = l
-                .iter()
-                .map(|&v| fr.to_plane(self.vertices[v as usize]))
-                .collect();
-            if point_in_loop(q, &lp) {
-                inside = !inside;
-            }
-        }
-        inside
-    }
-
-    /// Distance from `p` to the boundary surface, or `limit` when it is farther than that.
-    pub fn boundary_distance(&self, p: [f64; 3], limit: f64) -> f64 {
-        let mut best = limit;
-        for f in 0..self.facets.len() {
-            let fr = self.facet_frame(f);
-            let d = dot(sub(p, fr.origin), fr.normal);
-            if d.abs() >= best {
-                continue;
-            }
-            let foot = sub(p, scale(fr.normal, d));
-            if self.in_facet(f, &fr, foot) {
-                best = d.abs();
-                continue;
-            }
-            for l in &self.facets[f].loops {
-                for i in 0..l.len() {
-                    let a = self.vertices[l[i] as usize];
-                    let b = self.vertices[l[(i + 1) % l.len()] as usize];
-                    best = best.min(segment_distance(p, a, b));
-                }
-            }
-        }
-        best
+        bbox3(&self.vertices)
     }
 }
 
-/// Every facet edge with the two facets that share it; an edge of one facet (an open surface)
-/// or of more than two (non-manifold) is an error naming it.
-fn feature_edges(facets: &[Facet3]) -> Result<Vec<FeatureEdge>> {
-    let mut by_edge: BTreeMap<[u32; 2], Vec<u32>> = BTreeMap::new();
-    for (f, facet) in facets.iter().enumerate() {
-        for l in &facet.loops {
-            for i in 0..l.len() {
-                let (a, b) = (l[i], l[(i + 1) % l.len()]);
-                if a == b {
-                    return Err(Error::input(format!(
-                        "facet {f}: vertex {a} repeated in a loop"
-                    )));
-                }
-                by_edge
-                    .entry([a.min(b), a.max(b)])
-                    .or_default()
-                    .push(f as u32);
-            }
-        }
-    }
-    by_edge
-        .into_iter()
-        .map(|(ends, fs)| match fs.as_slice() {
-            [f, g] if f != g => Ok(FeatureEdge {
-                ends,
-                facets: [*f.min(g), *f.max(g)],
-            }),
-            [f] => Err(Error::input(format!(
-                "facet {f}: edge {}-{} belongs to no other facet (the surface is open)",
-                ends[0], ends[1]
-            ))),
-            _ => Err(Error::input(format!(
-                "edge {}-{} is shared by {} facets (non-manifold)",
-                ends[0],
-                ends[1],
-                fs.len()
-            ))),
-        })
-        .collect()
-}
-
-/// Newell's vector area of a loop: its direction is the right-hand normal, its length the area.
-fn newell(v: &[[f64; 3]], l: &[u32]) -> [f64; 3] {
-    let mut n = [0.0; 3];
-    let o = v[l[0] as usize];
-    for i in 1..l.len().saturating_sub(1) {
-        let a = sub(v[l[i] as usize], o);
-        let b = sub(v[l[i + 1] as usize], o);
-        let c = cross(a, b);
+/// The box of points.
+pub(super) fn bbox3(v: &[[f64; 3]]) -> ([f64; 3], [f64; 3]) {
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for p in v {
         for k in 0..3 {
-            n[k] += 0.5 * c[k];
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
         }
     }
-    n
+    (lo, hi)
 }
 
-fn segment_distance(p: [f64; 3], a: [f64; 3], b: [f64; 3]) -> f64 {
-    let ab = sub(b, a);
-    let l2 = dot(ab, ab);
-    let t = if l2 > 0.0 {
-        (dot(sub(p, a), ab) / l2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    norm(sub(
-        p,
-        [a[0] + t * ab[0], a[1] + t * ab[1], a[2] + t * ab[2]],
-    ))
+/// Turns a checked facet: its loops, normal and triangles.
+fn turn(c: &mut Checked) {
+    for l in &mut c.loops {
+        l.reverse();
+    }
+    c.normal = c.normal.map(|x| -x);
+    for t in &mut c.triangles {
+        t.swap(1, 2);
+    }
 }
 
-fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-fn norm(a: [f64; 3]) -> f64 {
-    dot(a, a).sqrt()
-}
 fn scale(a: [f64; 3], s: f64) -> [f64; 3] {
     a.map(|x| x * s)
 }

@@ -4,13 +4,19 @@
 
 mod domain;
 mod domain3;
+mod extrude;
+mod facet3;
 pub mod kdtree;
+mod merge3;
 mod polygon;
 pub mod predicates;
+mod query3;
 mod segtree;
+mod surface3;
 mod triangulation;
+mod tribvh;
 
 pub use domain::{Domain2, Segment};
-pub use domain3::{Domain3, Facet3, FeatureEdge, PlaneFrame};
+pub use domain3::{Domain3, Facet3, FeatureEdge, PlaneFrame, PLANARITY_TOLERANCE};
 pub use polygon::{bbox, closest_on_segment, dist2, point_in_loop, signed_area};
 pub use triangulation::{delaunay_triangles, indexed, IndexedPoint};

@@ -1,7 +1,8 @@
 //! The one place that calls the exact predicates of `robust` (Shewchuk's adaptive arithmetic).
-//! Convention: `orient2d(a, b, c) > 0` when a, b, c turn counter-clockwise.
+//! Convention: `orient2d(a, b, c) > 0` when a, b, c turn counter-clockwise; `orient3d(a, b, c,
+//! d) > 0` when d lies below the plane of a, b, c, below being where a, b, c look clockwise.
 
-use robust::Coord;
+use robust::{Coord, Coord3D};
 
 /// Twice the signed area of (a, b, c), with the exact sign: > 0 counter-clockwise, 0 collinear.
 #[inline]
@@ -11,6 +12,18 @@ pub fn orient2d(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {
         Coord { x: b[0], y: b[1] },
         Coord { x: c[0], y: c[1] },
     )
+}
+
+/// Six times the signed volume of (d; a, b, c), with the exact sign: > 0 when d lies on the side
+/// of the plane a, b, c from which they turn clockwise, 0 when the four are coplanar.
+#[inline]
+pub fn orient3d(a: [f64; 3], b: [f64; 3], c: [f64; 3], d: [f64; 3]) -> f64 {
+    let p = |p: [f64; 3]| Coord3D {
+        x: p[0],
+        y: p[1],
+        z: p[2],
+    };
+    robust::orient3d(p(a), p(b), p(c), p(d))
 }
 
 /// > 0 when d lies inside the circle through the counter-clockwise a, b, c, with the exact sign.
@@ -54,6 +67,10 @@ mod tests {
         assert!(orient2d([0.0, 0.0], [1.0, 0.0], [0.0, 1.0]) > 0.0);
         assert!(orient2d([0.0, 0.0], [0.0, 1.0], [1.0, 0.0]) < 0.0);
         assert_eq!(orient2d([0.0, 0.0], [1.0, 1.0], [3.0, 3.0]), 0.0);
+        let (o, x, y) = ([0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]);
+        assert!(orient3d(o, x, y, [0.0, 0.0, -1.0]) > 0.0);
+        assert!(orient3d(o, x, y, [0.2, 0.3, 1.0]) < 0.0);
+        assert_eq!(orient3d(o, x, y, [0.1, 0.7, 0.0]), 0.0);
     }
 
     #[test]
