@@ -24,8 +24,20 @@ use std::time::Instant;
 /// Meshes the problem's domain with its size field and packing settings (the `mesh` command
 /// without the files). `progress` hears each phase by name. Errors name the problem file.
 pub fn mesh_problem(problem: &Problem, progress: impl FnMut(&str)) -> Result<MeshOutput<2>> {
+    not_3d(problem)?;
     mesher::mesh_2d(problem.domain2(), &problem.size, &problem.packing, progress)
         .map_err(|e| e.context(problem.path.display()))
+}
+
+/// The 2D commands' refusal of a 3D problem, until the 3D mesher is wired in.
+fn not_3d(problem: &Problem) -> Result<()> {
+    match problem.domain {
+        problem::Domain::D2(_) => Ok(()),
+        problem::Domain::D3(_) => Err(Error::Unsupported(format!(
+            "{}: dimension = 3: the 3D mesher: not wired yet",
+            problem.path.display()
+        ))),
+    }
 }
 
 /// A solved mesh: the finite-element solution and its error estimate.
@@ -76,6 +88,7 @@ pub fn adapt_problem(
     progress: impl FnMut(&str),
     on_step: impl FnMut(Step<'_>) -> Result<()>,
 ) -> Result<AdaptReport> {
+    not_3d(problem)?;
     adapt_2d(
         problem.domain2(),
         problem.size.clone(),

@@ -4,7 +4,7 @@
 //! problem file's folder.
 
 use crate::fem::{self, BcKind, BoundaryCondition, Field, Material, PlaneModel};
-use crate::geometry::Domain2;
+use crate::geometry::{Domain2, Domain3};
 use crate::packing::PackingParams;
 use crate::size::{Background, Expr, SizeField, DEFAULT_GRADING};
 use crate::{Error, Result};
@@ -40,8 +40,27 @@ struct RawGeometry {
     hole_markers: Option<Vec<Vec<i32>>>,
     file: Option<String>,
     #[serde(rename = "box")]
-    bbox: Option<toml::Value>,
-    extrude: Option<toml::Value>,
+    bbox: Option<RawBox>,
+    extrude: Option<RawExtrude>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawBox {
+    min: [f64; 3],
+    max: [f64; 3],
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawExtrude {
+    outer: Vec<[f64; 2]>,
+    markers: Option<Vec<i32>>,
+    holes: Option<Vec<Vec<[f64; 2]>>>,
+    hole_markers: Option<Vec<Vec<i32>>>,
+    height: f64,
+    bottom_marker: Option<i32>,
+    top_marker: Option<i32>,
 }
 
 #[derive(Deserialize)]
@@ -127,6 +146,8 @@ impl Default for AdaptParams {
 pub enum Domain {
     /// A polygon with holes.
     D2(Domain2),
+    /// A closed polyhedral surface of planar facets.
+    D3(Domain3),
 }
 
 /// A problem file, read and checked.
@@ -144,8 +165,12 @@ pub struct Problem {
     pub grading: f64,
     /// Packing parameters.
     pub packing: PackingParams,
-    /// The elasticity problem (material, supports, loads).
+    /// The elasticity problem (material, supports, loads) of a 2D problem; for a 3D one it
+    /// carries the material alone.
     pub elasticity: fem::Problem2,
+    /// The elasticity problem of a 3D problem (3-component values); for a 2D one, the material
+    /// alone. Read and checked; the 3D solver is another issue's.
+    pub elasticity3: fem::Problem<3>,
     /// True when the file has a `[material]` table or `[[bc]]` entries.
     pub has_elasticity: bool,
     /// The adaptive target.
@@ -197,54 +222,184 @@ impl Problem {
 
     fn build(raw: Raw, base: &Path) -> Result<Problem> {
         let dimension = dimension_of(raw.dimension)?;
-        let domain = domain_2d(raw.geometry, base)?;
-        let (size, grading) = size_field(raw.size, base)?;
+        let (size, grading) = size_field(raw.size, base, dimension)?;
         let packing = packing_params(raw.packing, grading)?;
-        // h is looked at only inside the domain and on its boundary; sampling it costs a few
-        // cells per bubble, so the bubble limit bounds the cells too.
-        let size = size.graded_2d(&domain, grading, packing.max_bubbles.saturating_mul(4))?;
+        let (domain, size) = if dimension == 2 {
+            let domain = domain_2d(raw.geometry, base)?;
+            // h is looked at only inside the domain and on its boundary; sampling it costs a
+            // few cells per bubble, so the bubble limit bounds the cells too.
+            let size = size.graded_2d(&domain, grading, packing.max_bubbles.saturating_mul(4))?;
+            (Domain::D2(domain), size)
+        } else {
+            let domain = domain_3d(raw.geometry, base)?;
+            let size = size.graded_3d(&domain, grading, packing.max_bubbles.saturating_mul(4))?;
+            (Domain::D3(domain), size)
+        };
         let has_elasticity = raw.material.is_some() || !raw.bc.is_empty();
         let material = material_of(raw.material)?;
-        let bcs = boundary_conditions(raw.bc)?;
-        let body_force = match raw.load.and_then(|l| l.body_force) {
-            None => None,
-            Some(v) => Some(vector(Some(&toml::Value::Array(v)), "load.body_force")?),
+        let body_force = raw.load.and_then(|l| l.body_force);
+        let body = |v: &Option<Vec<toml::Value>>| -> Option<toml::Value> {
+            v.clone().map(toml::Value::Array)
+        };
+        let (elasticity, elasticity3) = if dimension == 2 {
+            let bf = body(&body_force);
+            let body_force = match bf {
+                None => None,
+                Some(v) => Some(vector::<2>(Some(&v), "load.body_force")?),
+            };
+            (
+                fem::Problem2 {
+                    material,
+                    bcs: boundary_conditions(raw.bc)?,
+                    body_force,
+                },
+                fem::Problem {
+                    material,
+                    bcs: Vec::new(),
+                    body_force: None,
+                },
+            )
+        } else {
+            let bf = body(&body_force);
+            let body_force = match bf {
+                None => None,
+                Some(v) => Some(vector::<3>(Some(&v), "load.body_force")?),
+            };
+            (
+                fem::Problem2 {
+                    material,
+                    bcs: Vec::new(),
+                    body_force: None,
+                },
+                fem::Problem {
+                    material,
+                    bcs: boundary_conditions(raw.bc)?,
+                    body_force,
+                },
+            )
         };
         let adapt = adapt_params(raw.adapt)?;
         Ok(Problem {
             path: PathBuf::new(),
             dimension,
-            domain: Domain::D2(domain),
+            domain,
             size,
             grading,
             packing,
-            elasticity: fem::Problem2 {
-                material,
-                bcs,
-                body_force,
-            },
+            elasticity,
+            elasticity3,
             has_elasticity,
             adapt,
         })
     }
 
-    /// The 2D domain.
+    /// The 2D domain. Panics on a 3D problem: callers that take either match on `domain` or
+    /// use [`Problem::domain3`].
     pub fn domain2(&self) -> &Domain2 {
         match &self.domain {
             Domain::D2(d) => d,
+            Domain::D3(_) => panic!("domain2() on a 3D problem"),
+        }
+    }
+
+    /// The 3D domain, or None for a 2D problem.
+    pub fn domain3(&self) -> Option<&Domain3> {
+        match &self.domain {
+            Domain::D3(d) => Some(d),
+            Domain::D2(_) => None,
         }
     }
 }
 
-/// The dimension, 2; 3 is refused until the 3D mesher exists.
+/// The dimension, 2 or 3.
 fn dimension_of(dimension: i64) -> Result<usize> {
     match dimension {
-        2 => Ok(2),
-        3 => Err(Error::Unsupported(
-            "dimension = 3: the 3D mesher is not built yet (the 3D Delaunay kernel is: `bubblemesh delaunay`)"
-                .into(),
-        )),
+        2 | 3 => Ok(dimension as usize),
         d => Err(Error::input(format!("dimension = {d}: must be 2 or 3"))),
+    }
+}
+
+/// The 3D domain of `[geometry]`: a box, an extruded polygon or a closed surface file (OFF,
+/// STL or TetGen .poly), relative to the problem's folder.
+fn domain_3d(g: RawGeometry, base: &Path) -> Result<Domain3> {
+    if g.outer.is_some() || g.markers.is_some() || g.holes.is_some() || g.hole_markers.is_some() {
+        return Err(Error::input(
+            "geometry.outer, markers, holes and hole_markers are 2D forms; dimension is 3 (a prism is geometry.extrude)",
+        ));
+    }
+    match (g.bbox, g.extrude, g.file) {
+        (Some(b), None, None) => Domain3::cuboid(b.min, b.max),
+        (None, Some(e), None) => Domain3::extrude(
+            e.outer,
+            e.markers,
+            e.holes.unwrap_or_default(),
+            e.hole_markers,
+            e.height,
+            e.bottom_marker,
+            e.top_marker,
+        ),
+        (None, None, Some(f)) => {
+            let p = base.join(&f);
+            let shown = p.display().to_string();
+            let ext = p
+                .extension()
+                .and_then(|e| e.to_str())
+                .unwrap_or("")
+                .to_ascii_lowercase();
+            let d = match ext.as_str() {
+                "off" => {
+                    let s = crate::io::read_off(&p)?;
+                    let facets = s
+                        .faces
+                        .into_iter()
+                        .zip(s.face_markers)
+                        .map(|(f, m)| (vec![f.into_iter().map(|v| v as u32).collect()], m))
+                        .collect();
+                    Domain3::from_facets(s.vertices, facets)
+                }
+                "stl" => {
+                    let s = crate::io::read_stl(&p)?;
+                    let tris: Vec<[u32; 3]> = s
+                        .faces
+                        .iter()
+                        .map(|f| [f[0] as u32, f[1] as u32, f[2] as u32])
+                        .collect();
+                    Domain3::from_triangles(s.vertices, &tris)
+                }
+                "poly" => {
+                    let s = crate::io::read_poly3(&p)?;
+                    if !s.holes.is_empty() {
+                        return Err(Error::input(format!(
+                            "{shown}: {} volume holes: cavities are not supported (one closed surface is expected)",
+                            s.holes.len()
+                        )));
+                    }
+                    let facets = s
+                        .facets
+                        .into_iter()
+                        .map(|f| {
+                            let polys = f
+                                .polygons
+                                .into_iter()
+                                .map(|l| l.into_iter().map(|v| v as u32).collect())
+                                .collect();
+                            (polys, f.holes, f.marker)
+                        })
+                        .collect();
+                    Domain3::from_poly_facets(s.vertices, facets)
+                }
+                _ => return Err(Error::input(format!(
+                    "geometry.file = \"{f}\": 3D domains are read from .off, .stl or .poly files"
+                ))),
+            };
+            d.map_err(|e| e.context(shown))
+        }
+        (None, None, None) => Err(Error::input(
+            "geometry: missing box, extrude or file (dimension is 3)",
+        )),
+        _ => Err(Error::input(
+            "geometry: give only one of box, extrude and file",
+        )),
     }
 }
 
@@ -329,7 +484,7 @@ fn domain_from_inline_loops(
 
 /// The size field of `[size]` (one of h, expr, background), not yet graded, and its grading
 /// limit.
-fn size_field(s: Option<RawSize>, base: &Path) -> Result<(SizeField, f64)> {
+fn size_field(s: Option<RawSize>, base: &Path, dimension: usize) -> Result<(SizeField, f64)> {
     let s = s.unwrap_or(RawSize {
         h: None,
         expr: None,
@@ -347,6 +502,7 @@ fn size_field(s: Option<RawSize>, base: &Path) -> Result<(SizeField, f64)> {
         (None, Some(e), None) => {
             SizeField::expr(Expr::parse(&e).map_err(|err| Error::expression("size.expr", err))?)
         }
+        (None, None, Some(b)) if dimension == 3 => read_background3(&base.join(&b), &b)?,
         (None, None, Some(b)) => read_background(&base.join(&b), &b)?,
         (None, None, None) => return Err(Error::input("size: give one of h, expr or background")),
         _ => {
@@ -423,7 +579,7 @@ fn material_of(m: Option<RawMaterial>) -> Result<Material> {
 }
 
 /// The `[[bc]]` entries, in file order.
-fn boundary_conditions(raw: Vec<RawBc>) -> Result<Vec<BoundaryCondition>> {
+fn boundary_conditions<const D: usize>(raw: Vec<RawBc>) -> Result<Vec<BoundaryCondition<D>>> {
     let mut bcs = Vec::new();
     for (k, b) in raw.into_iter().enumerate() {
         let at = format!("bc[{k}] (marker {})", b.marker);
@@ -436,7 +592,7 @@ fn boundary_conditions(raw: Vec<RawBc>) -> Result<Vec<BoundaryCondition>> {
 }
 
 /// The kind of one `[[bc]]` entry and its value; `at` names the entry in errors.
-fn bc_kind(b: &RawBc, at: &str) -> Result<BcKind> {
+fn bc_kind<const D: usize>(b: &RawBc, at: &str) -> Result<BcKind<D>> {
     Ok(match b.kind.as_str() {
         "fixed" | "roller" => {
             if b.value.is_some() {
@@ -456,10 +612,7 @@ fn bc_kind(b: &RawBc, at: &str) -> Result<BcKind> {
             Some(v) => field(v, &format!("{at}: value"))?,
             None => return Err(Error::input(format!("{at}: pressure needs a value"))),
         }),
-        "displacement" => {
-            let [u, v] = vector(b.value.as_ref(), at)?;
-            BcKind::Displacement([Some(u), Some(v)])
-        }
+        "displacement" => BcKind::Displacement(vector::<D>(b.value.as_ref(), at)?.map(Some)),
         o => {
             return Err(Error::input(format!(
                 "{at}: kind = \"{o}\": must be fixed, roller, traction, pressure or displacement"
@@ -488,19 +641,23 @@ fn adapt_params(a: Option<RawAdapt>) -> Result<AdaptParams> {
     Ok(adapt)
 }
 
-fn field(v: &toml::Value, at: &str) -> Result<Field> {
+fn field<const D: usize>(v: &toml::Value, at: &str) -> Result<Field<D>> {
     match v {
         toml::Value::Float(x) => Ok(fem::constant(*x)),
         toml::Value::Integer(i) => Ok(fem::constant(*i as f64)),
         toml::Value::String(s) => {
             let e =
                 Expr::parse(s).map_err(|err| Error::expression(format!("{at}: \"{s}\""), err))?;
-            if e.uses('z') {
+            if D == 2 && e.uses('z') {
                 return Err(Error::input(format!(
                     "{at}: \"{s}\" uses z in a 2D problem"
                 )));
             }
-            Ok(Arc::new(move |p: [f64; 2]| e.eval([p[0], p[1], 0.0])))
+            Ok(Arc::new(move |p: [f64; D]| {
+                let mut x = [0.0; 3];
+                x[..D].copy_from_slice(&p);
+                e.eval(x)
+            }))
         }
         o => Err(Error::input(format!(
             "{at}: {o} is neither a number nor an expression string"
@@ -508,20 +665,23 @@ fn field(v: &toml::Value, at: &str) -> Result<Field> {
     }
 }
 
-fn vector(v: Option<&toml::Value>, at: &str) -> Result<[Field; 2]> {
+fn vector<const D: usize>(v: Option<&toml::Value>, at: &str) -> Result<[Field<D>; D]> {
+    let form = if D == 2 { "[vx, vy]" } else { "[vx, vy, vz]" };
     match v {
-        Some(toml::Value::Array(a)) if a.len() == 2 => Ok([
-            field(&a[0], &format!("{at}: value[0]"))?,
-            field(&a[1], &format!("{at}: value[1]"))?,
-        ]),
+        Some(toml::Value::Array(a)) if a.len() == D => {
+            let mut out = Vec::with_capacity(D);
+            for (k, c) in a.iter().enumerate() {
+                out.push(field::<D>(c, &format!("{at}: value[{k}]"))?);
+            }
+            out.try_into()
+                .map_err(|_| Error::internal("a vector of the wrong length"))
+        }
         Some(toml::Value::Array(a)) => Err(Error::input(format!(
-            "{at}: value has {} components; 2D needs 2",
+            "{at}: value has {} components; {D}D needs {D}",
             a.len()
         ))),
-        Some(o) => Err(Error::input(format!(
-            "{at}: value = {o}: expected [vx, vy]"
-        ))),
-        None => Err(Error::input(format!("{at}: missing value = [vx, vy]"))),
+        Some(o) => Err(Error::input(format!("{at}: value = {o}: expected {form}"))),
+        None => Err(Error::input(format!("{at}: missing value = {form}"))),
     }
 }
 
@@ -542,6 +702,25 @@ pub fn read_background(path: &Path, shown: &str) -> Result<SizeField> {
     }
     let bg = Background::new(mesh.nodes, mesh.elements, sizes.values.clone(), &origin)?;
     Ok(SizeField::background2(bg, origin))
+}
+
+/// A 3D background size field from a tetrahedral mesh file with a nodal `size` array.
+pub fn read_background3(path: &Path, shown: &str) -> Result<SizeField> {
+    let (mesh, data) = crate::io::read_mesh::<3>(path)?;
+    let origin = format!("size.background = \"{shown}\"");
+    let sizes = data.point("size").ok_or_else(|| {
+        Error::input(format!(
+            "{origin}: the mesh has no nodal data named \"size\""
+        ))
+    })?;
+    if sizes.components != 1 {
+        return Err(Error::input(format!(
+            "{origin}: \"size\" has {} components, expected 1",
+            sizes.components
+        )));
+    }
+    let bg = Background::new(mesh.nodes, mesh.elements, sizes.values.clone(), &origin)?;
+    Ok(SizeField::background3(bg, origin))
 }
 
 /// A domain from a Triangle .poly file: its segments must form closed loops; the loop that

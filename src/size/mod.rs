@@ -6,6 +6,7 @@ pub mod background;
 pub mod expr;
 pub mod features;
 pub mod graded;
+mod graded3;
 
 use crate::{Error, Result};
 pub use background::Background;
@@ -189,6 +190,34 @@ impl SizeField {
                 })
             }
             Kind::Graded(_) | Kind::Background3(_) | Kind::Featured(..) => Ok(self),
+        }
+    }
+
+    /// Limits |grad h| to `grading` on a 3D domain, looking at h only inside it and on its
+    /// boundary (`graded3`): an expression is sampled on an octree of the cells that meet the
+    /// domain (at most `limit` leaves) and capped by cones where it is steeper; a background
+    /// mesh is graded along its edges.
+    pub fn graded_3d(
+        self,
+        domain: &crate::geometry::Domain3,
+        grading: f64,
+        limit: usize,
+    ) -> Result<Self> {
+        match self.kind {
+            Kind::Background3(mut b) => {
+                b.grade(grading);
+                Ok(SizeField {
+                    kind: Kind::Background3(b),
+                    origin: self.origin,
+                })
+            }
+            Kind::Expr(e) => graded3::graded(e, domain, grading, limit)
+                .map(|kind| SizeField {
+                    kind,
+                    origin: self.origin.clone(),
+                })
+                .map_err(|err| err.context(&self.origin)),
+            _ => Ok(self),
         }
     }
 }
