@@ -388,9 +388,11 @@ fn domain_3d(g: RawGeometry, base: &Path) -> Result<Domain3> {
                         .collect();
                     Domain3::from_poly_facets(s.vertices, facets)
                 }
-                _ => return Err(Error::input(format!(
+                _ => {
+                    return Err(Error::input(format!(
                     "geometry.file = \"{f}\": 3D domains are read from .off, .stl or .poly files"
-                ))),
+                )))
+                }
             };
             d.map_err(|e| e.context(shown))
         }

@@ -1,11 +1,12 @@
 //! Facets from triangle soups (STL) and from TetGen's polygon facets. Adjacent triangles merge
 //! where the referee merges them (normals parallel within 1e-9 in |cos|, the second triangle's
-//! first corner within 1e-9 of the diameter from the first's plane), numbered in the order of
-//! their first triangle; each merged facet's boundary edges chain into loops, the largest the
+//! first corner within 1e-9 of the diameter from the first's plane) and also where f32
+//! rounding moved the second's far corner off the plane by less than the planarity tolerance;
+//! facets are numbered in the order of their first triangle; each merged facet's boundary edges chain into loops, the largest the
 //! outline; corners that merging leaves in the middle of a straight edge go where both facets
 //! along that edge agree.
 
-use super::domain3::{bbox3, Domain3};
+use super::domain3::{bbox3, Domain3, PLANARITY_TOLERANCE};
 use super::facet3::{cross, dot, newell, norm, projection_axes, sub};
 use super::polygon::point_in_loop;
 use super::predicates::orient2d;
@@ -211,7 +212,19 @@ fn merge_coplanar(vertices: &[[f64; 3]], triangles: &[[u32; 3]]) -> Vec<u32> {
                 let (a, b) = (a.min(b) as usize, a.max(b) as usize);
                 let cos = dot(normals[a], normals[b]);
                 let off = dot(normals[a], sub(at(b, 0), at(a, 0)));
-                if (cos.abs() - 1.0).abs() < COPLANAR && off.abs() < COPLANAR * scale {
+                // the corner of b off the shared edge, from a's plane: f32 rounding on a
+                // slanted face puts it up to 6e-8 of the diameter off (a rotated holed block
+                // from Gmsh), where the referee's test on b's first corner splits the face
+                let far = triangles[b]
+                    .iter()
+                    .find(|v| !triangles[a].contains(v))
+                    .map_or(0.0, |&v| {
+                        dot(normals[a], sub(vertices[v as usize], at(a, 0)))
+                    });
+                let parallel = (cos.abs() - 1.0).abs() < COPLANAR;
+                if parallel
+                    && (off.abs() < COPLANAR * scale || far.abs() < PLANARITY_TOLERANCE * scale)
+                {
                     let (ra, rb) = (find(&mut parent, a as u32), find(&mut parent, b as u32));
                     parent[ra.max(rb) as usize] = ra.min(rb);
                 }
@@ -232,10 +245,21 @@ fn merge_coplanar(vertices: &[[f64; 3]], triangles: &[[u32; 3]]) -> Vec<u32> {
         .collect()
 }
 
-/// Drops every corner with exactly two edges, on one straight line through it: it lies in the
+/// The distance of `v` from the line through `u` and `w`.
+fn off_line(u: [f64; 3], v: [f64; 3], w: [f64; 3]) -> f64 {
+    let d = sub(w, u);
+    norm(cross(d, sub(v, u))) / norm(d)
+}
+
+/// Drops every corner with exactly two edges, on one straight line through it (within the
+/// planarity tolerance): it lies in the
 /// middle of one straight edge of the two facets along it, so both lose it together (the
 /// edges stay shared by exactly two facets), unless a loop would keep fewer than 3 corners.
 fn drop_straight_corners(vertices: &[[f64; 3]], facets: &mut [Vec<Vec<u32>>]) {
+    let (lo, hi) = bbox3(vertices);
+    // f32 rounding moves the points of a slanted straight edge off it as it moves them off
+    // their facet's plane; the two facets along the edge bound how far (planarity tolerance)
+    let tol = PLANARITY_TOLERANCE * norm(sub(hi, lo));
     let mut nbrs: BTreeMap<u32, BTreeSet<u32>> = BTreeMap::new();
     for l in facets.iter().flatten() {
         for i in 0..l.len() {
@@ -250,7 +274,8 @@ fn drop_straight_corners(vertices: &[[f64; 3]], facets: &mut [Vec<Vec<u32>>]) {
         .filter(|(&v, ns)| {
             let ns: Vec<u32> = ns.iter().copied().collect();
             ns.len() == 2
-                && collinear(at(ns[0]), at(v), at(ns[1]))
+                && (collinear(at(ns[0]), at(v), at(ns[1]))
+                    || off_line(at(ns[0]), at(v), at(ns[1])) <= tol)
                 && dot(sub(at(ns[0]), at(v)), sub(at(ns[1]), at(v))) < 0.0
         })
         .map(|(&v, _)| v)
