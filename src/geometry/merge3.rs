@@ -17,6 +17,9 @@ use std::collections::{BTreeMap, BTreeSet};
 /// relative to the surface's diameter.
 const COPLANAR: f64 = 1e-9;
 
+/// A TetGen facet: its polygons (vertex loops), the points inside its holes, its marker.
+pub type PolyFacet = (Vec<Vec<u32>>, Vec<[f64; 3]>, i32);
+
 fn find(p: &mut [u32], mut a: u32) -> u32 {
     while p[a as usize] != a {
         p[a as usize] = p[p[a as usize] as usize];
@@ -132,10 +135,7 @@ impl Domain3 {
     /// The domain of TetGen facets: each a list of polygons (the largest is the outline; every
     /// other must hold one of the facet's hole points) and a marker. Polygons have no
     /// orientation in TetGen's format, so facets are turned to agree.
-    pub fn from_poly_facets(
-        vertices: Vec<[f64; 3]>,
-        facets: Vec<(Vec<Vec<u32>>, Vec<[f64; 3]>, i32)>,
-    ) -> Result<Self> {
+    pub fn from_poly_facets(vertices: Vec<[f64; 3]>, facets: Vec<PolyFacet>) -> Result<Self> {
         let mut out = Vec::with_capacity(facets.len());
         for (k, (polys, holes, marker)) in facets.into_iter().enumerate() {
             for (j, p) in polys.iter().enumerate() {

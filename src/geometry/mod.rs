@@ -7,7 +7,7 @@ mod domain3;
 mod extrude;
 mod facet3;
 pub mod kdtree;
-mod merge3;
+pub mod merge3;
 mod polygon;
 pub mod predicates;
 mod query3;
@@ -18,5 +18,6 @@ mod tribvh;
 
 pub use domain::{Domain2, Segment};
 pub use domain3::{Domain3, Facet3, FeatureEdge, PlaneFrame, PLANARITY_TOLERANCE};
+pub use merge3::PolyFacet;
 pub use polygon::{bbox, closest_on_segment, dist2, point_in_loop, signed_area};
 pub use triangulation::{delaunay_triangles, indexed, IndexedPoint};
