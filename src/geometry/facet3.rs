@@ -100,6 +100,17 @@ pub(crate) fn check_facet(
             }
         }
     }
+    if loops.len() == 1 && loops[0].len() == 3 {
+        // a triangle of distinct corners and non-zero area is a simple polygon, its own
+        // triangulation: no 2D domain or constrained triangulation (an STL of 2e5 facets
+        // took 4.9 s with them)
+        let t = [loops[0][0], loops[0][1], loops[0][2]];
+        return Ok(Checked {
+            loops,
+            normal: unit,
+            triangles: vec![t],
+        });
+    }
     let [ax, i, j] = projection_axes(unit);
     let flat = |lp: &[u32]| -> Vec<[f64; 2]> {
         lp.iter()

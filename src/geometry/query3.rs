@@ -28,7 +28,8 @@ impl Domain3 {
     /// triangles a ray from `p` crosses, decided by exact orientation tests; a ray through an
     /// edge or a corner is discarded for the next direction.
     pub fn contains(&self, p: [f64; 3]) -> bool {
-        let (lo, hi) = self.bounding_box();
+        // the triangles' box is the vertices' box, kept, where bounding_box scans the vertices
+        let [lo, hi] = self.tree.bounds();
         if (0..3).any(|k| p[k] < lo[k] || p[k] > hi[k]) {
             return false;
         }

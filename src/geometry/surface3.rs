@@ -255,15 +255,27 @@ fn enters_beyond(v: [f64; 3], a: [f64; 3], c: [f64; 3], d: [f64; 3]) -> bool {
 /// the meeting off it, on an edge of one of them.
 fn triangles_meet(v: &[[f64; 3]], s: &[u32; 3], t: &[u32; 3]) -> bool {
     let at = |i: u32| v[i as usize];
-    let shared: Vec<u32> = s.iter().copied().filter(|x| t.contains(x)).collect();
-    let others = |tri: &[u32; 3]| -> Vec<u32> {
-        tri.iter()
-            .copied()
-            .filter(|x| !shared.contains(x))
-            .collect()
+    // shared corners first, in s's order; then each triangle's others
+    let (mut shared, mut ns) = ([0u32; 3], 0);
+    for &x in s {
+        if t.contains(&x) {
+            shared[ns] = x;
+            ns += 1;
+        }
+    }
+    let others = |tri: &[u32; 3]| {
+        let mut o = [0u32; 3];
+        let mut k = 0;
+        for &x in tri {
+            if !shared[..ns].contains(&x) {
+                o[k] = x;
+                k += 1;
+            }
+        }
+        o
     };
     let (os, ot) = (others(s), others(t));
-    match shared.len() {
+    match ns {
         0 => (0..3).any(|k| {
             segment_meets_triangle(at(s[k]), at(s[(k + 1) % 3]), at(t[0]), at(t[1]), at(t[2]))
                 || segment_meets_triangle(

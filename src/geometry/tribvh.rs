@@ -153,6 +153,13 @@ impl BoxTree {
         t
     }
 
+    /// The box of every item (empty for no item).
+    pub(crate) fn bounds(&self) -> Aabb {
+        self.nodes
+            .first()
+            .map_or([[f64::INFINITY; 3], [f64::NEG_INFINITY; 3]], |n| n.bx)
+    }
+
     /// The box of item `i`.
     pub(crate) fn item_box(&self, i: usize) -> &Aabb {
         &self.boxes[i]
