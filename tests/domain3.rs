@@ -515,3 +515,36 @@ fn segment_distance(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
     let t = (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / (dx * dx + dy * dy)).clamp(0.0, 1.0);
     (p[0] - a[0] - t * dx).hypot(p[1] - a[1] - t * dy)
 }
+
+#[test]
+fn the_3d_demos_read_with_their_elasticity() {
+    for (name, volume) in [("cube3d", 64_000.0), ("lshape3d", 4800.0 * 40.0)] {
+        let text = bubblemesh::demos::demo(name).unwrap();
+        let p = Problem::parse(text, Path::new(name)).unwrap();
+        assert!(close(p.domain3().unwrap().volume(), volume), "{name}");
+        assert!(p.has_elasticity && p.elasticity.bcs.is_empty());
+        let bcs = &p.elasticity3.bcs;
+        assert!(!bcs.is_empty());
+        for b in bcs {
+            if let bubblemesh::fem::BcKind::Traction(v) = &b.kind {
+                assert_eq!(v.len(), 3);
+                assert!(v[0]([1.0, 2.0, 3.0]).abs() == 1.0 && v[2]([1.0, 2.0, 3.0]) == 0.0);
+            }
+        }
+    }
+    let t = tempfile::tempdir().unwrap();
+    let bad = "box = { min = [0,0,0], max = [1,1,1] }\n[[bc]]\nmarker = 1\nkind = \"traction\"\nvalue = [1, 0]";
+    let e = problem(t.path(), bad).unwrap_err().to_string();
+    assert!(
+        e.ends_with("bc[0] (marker 1): value has 2 components; 3D needs 3"),
+        "{e}"
+    );
+    let z = "box = { min = [0,0,0], max = [1,1,1] }\n[[bc]]\nmarker = 1\nkind = \"displacement\"\nvalue = [\"z\", 0, \"x*y\"]";
+    let p = problem(t.path(), z).unwrap();
+    match &p.elasticity3.bcs[0].kind {
+        bubblemesh::fem::BcKind::Displacement([Some(a), _, Some(c)]) => {
+            assert_eq!((a([1.0, 2.0, 3.0]), c([2.0, 3.0, 0.0])), (3.0, 6.0));
+        }
+        _ => panic!("not a displacement"),
+    }
+}
