@@ -25,6 +25,7 @@ use std::time::Instant;
 /// Meshes the problem's domain with its size field and packing settings (the `mesh` command
 /// without the files). `progress` hears each phase by name. Errors name the problem file.
 pub fn mesh_problem(problem: &Problem, progress: impl FnMut(&str)) -> Result<MeshOutput<2>> {
+    not_3d(problem)?;
     mesher::mesh_2d(problem.domain2(), &problem.size, &problem.packing, progress)
         .map_err(|e| e.context(problem.path.display()))
 }
@@ -42,6 +43,7 @@ pub enum AnyOutput {
 pub fn mesh_problem_any(problem: &Problem, progress: impl FnMut(&str)) -> Result<AnyOutput> {
     match &problem.domain {
         Domain::D2(_) => mesh_problem(problem, progress).map(AnyOutput::Two),
+        Domain::D3(d) => mesh_problem_3d(problem, d, progress).map(AnyOutput::Three),
     }
 }
 
@@ -81,6 +83,16 @@ pub fn relax_histograms(problem: &Problem, mut progress: impl FnMut(&str)) -> Re
 /// Writes an SVG document made by [`report`] to `path`.
 pub fn write_svg(path: &Path, svg: &str) -> Result<()> {
     io::write_text(path, svg)
+}
+
+/// The refusal of a 3D problem by what is 2D only so far: the solver and the adaptive loop.
+fn not_3d(problem: &Problem) -> Result<()> {
+    match problem.domain {
+        problem::Domain::D2(_) => Ok(()),
+        problem::Domain::D3(_) => Err(Error::Unsupported(
+            "dimension = 3: the 3D solver and adaptive loop are not built yet (`bubblemesh mesh` meshes it)".into(),
+        )),
+    }
 }
 
 /// A solved mesh: the finite-element solution and its error estimate.
@@ -131,6 +143,7 @@ pub fn adapt_problem(
     progress: impl FnMut(&str),
     on_step: impl FnMut(Step<'_>) -> Result<()>,
 ) -> Result<AdaptReport> {
+    not_3d(problem)?;
     adapt_2d(
         problem.domain2(),
         problem.size.clone(),
