@@ -8,6 +8,7 @@ mod extrude;
 mod facet3;
 pub mod kdtree;
 pub mod merge3;
+mod near3;
 mod polygon;
 pub mod predicates;
 mod query3;

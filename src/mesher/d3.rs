@@ -247,6 +247,13 @@ pub fn mesh_3d(
     params: &PackingParams,
     mut progress: impl FnMut(&str),
 ) -> Result<MeshOutput<3>> {
+    // Where the geometry has features smaller than h, the size follows them (size::features3),
+    // as mesh_2d does; boundary samples are at most an eighth of the bubbles allowed.
+    let featured = match params.features {
+        true => size.with_features_3d(domain, params.grading, params.max_bubbles / 8)?,
+        false => None,
+    };
+    let size = featured.as_ref().unwrap_or(size);
     let packed = pack_3d(domain, size, params, &mut progress)?;
     progress("tetrahedralizing");
     let opts = TetOptions {

@@ -12,20 +12,20 @@ use crate::{Error, Result};
 
 /// Boundary points with their local feature size, and the graded cap they give.
 #[derive(Clone, Debug)]
-pub struct Features {
-    tree: KdTree<2>,
+pub struct Features<const D: usize = 2> {
+    tree: KdTree<D>,
     size: Vec<f64>,
     /// The least size under each node of the tree (the root's first: the smallest of all).
     minima: Vec<f64>,
     /// The box of each node's points.
-    boxes: Vec<[[f64; 2]; 2]>,
+    boxes: Vec<[[f64; D]; 2]>,
     grading: f64,
 }
 
-impl Features {
+impl<const D: usize> Features<D> {
     /// min(h, s_i + grading |p - p_i|) over the features i.
     #[inline]
-    pub fn cap(&self, p: [f64; 2], h: f64) -> f64 {
+    pub fn cap(&self, p: [f64; D], h: f64) -> f64 {
         // A weighted nearest-point search: along a fine curve every sample is a feature, and
         // a ball of radius h / grading would hold hundreds of them.
         self.tree
@@ -34,7 +34,7 @@ impl Features {
 
     /// The cones of points `pts` with apex sizes `size`, graded at `grading` (the graded
     /// expressions' steep samples use them too).
-    pub fn from_points(pts: &[[f64; 2]], size: Vec<f64>, grading: f64) -> Features {
+    pub fn from_points(pts: &[[f64; D]], size: Vec<f64>, grading: f64) -> Features<D> {
         let tree = KdTree::new(pts);
         Features {
             minima: tree.node_minima(&size),

@@ -1,17 +1,18 @@
-//! A size expression graded only where it is steeper than the limit. The expression is sampled
-//! on a quadtree of the cells that meet the domain (never at a point outside it: an outside
-//! corner stands for its nearest boundary point), and every sample whose neighbour in its leaf
-//! rises faster than `grading` becomes the apex of a cone h_i + grading |x - x_i|; the field is
-//! the least of the exact expression and those cones, so |grad h| <= grading wherever a cone
-//! wins, and h is exact (and costs one evaluation) wherever none does.
+//! A size expression graded only where it is steeper than the limit, in 2D and 3D alike. The
+//! expression is sampled on a 2^D-tree (a quadtree, an octree) of the cells that meet the domain
+//! (never at a point outside it: an outside corner stands for its nearest boundary point), and
+//! every sample whose neighbour in its leaf rises faster than `grading` becomes the apex of a
+//! cone h_i + grading |x - x_i|; the field is the least of the exact expression and those cones,
+//! so |grad h| <= grading wherever a cone wins, and h is exact (and costs one evaluation)
+//! wherever none does.
 
 use super::{Expr, Features};
-use crate::geometry::{dist2, Domain2};
+use crate::geometry::{dist2, Domain2, Domain3};
 use crate::{Error, Result};
 use std::sync::Arc;
 
-/// Leaves of the sampling quadtree are at most this many h wide. At one h a steep rise is
-/// missed only when it is under 0.42 h (0.3 times a diagonal): the packer does not see such a
+/// Leaves of the sampling tree are at most this many h wide. At one h a steep rise is missed
+/// only when it is under 0.42 h (0.3 times a diagonal) in 2D: the packer does not see such a
 /// rise, and half an h (the old bound) took four times the samples for the same verdicts on
 /// every public case.
 const SAMPLE_CELL: f64 = 1.0;
@@ -19,21 +20,68 @@ const SAMPLE_CELL: f64 = 1.0;
 /// Relative slack on the slope test, for the rounding of a field exactly at the limit.
 const SLOPE_SLACK: f64 = 1e-9;
 
+/// What the sampling asks of a domain of dimension `D`.
+pub trait Region<const D: usize>: std::fmt::Debug + Send + Sync {
+    /// The least and greatest corners of its box.
+    fn bounds(&self) -> ([f64; D], [f64; D]);
+    /// True inside or on the boundary.
+    fn inside(&self, p: [f64; D]) -> bool;
+    /// The distance to the boundary, or `limit` when that is farther.
+    fn distance(&self, p: [f64; D], limit: f64) -> f64;
+    /// The nearest boundary point.
+    fn nearest_boundary(&self, p: [f64; D]) -> [f64; D];
+}
+
+impl Region<2> for Domain2 {
+    fn bounds(&self) -> ([f64; 2], [f64; 2]) {
+        self.bounding_box()
+    }
+    fn inside(&self, p: [f64; 2]) -> bool {
+        self.contains(p)
+    }
+    fn distance(&self, p: [f64; 2], limit: f64) -> f64 {
+        self.boundary_distance(p, limit)
+    }
+    fn nearest_boundary(&self, p: [f64; 2]) -> [f64; 2] {
+        self.closest_boundary_point(p).0
+    }
+}
+
+impl Region<3> for Domain3 {
+    fn bounds(&self) -> ([f64; 3], [f64; 3]) {
+        self.bounding_box()
+    }
+    fn inside(&self, p: [f64; 3]) -> bool {
+        self.contains(p)
+    }
+    fn distance(&self, p: [f64; 3], limit: f64) -> f64 {
+        self.boundary_distance(p, limit)
+    }
+    fn nearest_boundary(&self, p: [f64; 3]) -> [f64; 3] {
+        self.closest_boundary_point(p).0
+    }
+}
+
 /// The expression, the domain (for the points a hair outside it where the expression has no
 /// size) and the cones of the steep samples, if any.
 #[derive(Clone, Debug)]
-pub struct Graded {
+pub struct Graded<const D: usize = 2> {
     pub(super) expr: Expr,
-    domain: Arc<Domain2>,
-    cones: Option<Features>,
+    domain: Arc<dyn Region<D>>,
+    cones: Option<Features<D>>,
 }
 
-impl Graded {
+impl<const D: usize> Graded<D> {
     /// Samples `expr` over `domain` and keeps the cones of its steep samples. Errors name a
     /// point of the domain where h is not a positive finite length; more than `limit` leaves
     /// is refused (a field far finer than the bubbles allowed).
-    pub fn new(expr: Expr, domain: &Domain2, grading: f64, limit: usize) -> Result<Graded> {
-        let h = |p: &[f64; 2]| expr.eval_at(p);
+    pub fn new<M: Region<D> + Clone + 'static>(
+        expr: Expr,
+        domain: &M,
+        grading: f64,
+        limit: usize,
+    ) -> Result<Graded<D>> {
+        let h = |p: &[f64; D]| expr.eval_at(p);
         let (pts, sizes) = steep_samples(&h, domain, grading, limit)?;
         let cones = (!pts.is_empty()).then(|| Features::from_points(&pts, sizes, grading));
         Ok(Graded {
@@ -53,11 +101,11 @@ impl Graded {
     /// and rounding query a hair outside); inside, a bad value is returned for the caller to
     /// report at that point.
     #[inline]
-    pub fn eval(&self, p: [f64; 2]) -> f64 {
+    pub fn eval(&self, p: [f64; D]) -> f64 {
         let mut h = self.expr.eval_at(&p);
         let valid = h > 0.0 && h.is_finite();
-        if !(valid || self.domain.contains(p)) {
-            let (q, _) = self.domain.closest_boundary_point(p);
+        if !(valid || self.domain.inside(p)) {
+            let q = self.domain.nearest_boundary(p);
             h = self.expr.eval_at(&q);
         }
         match &self.cones {
@@ -67,42 +115,55 @@ impl Graded {
     }
 }
 
+/// "(x, y)" or "(x, y, z)".
+pub(super) fn point_text<const D: usize>(p: &[f64; D]) -> String {
+    let c: Vec<String> = p.iter().map(|c| format!("{c}")).collect();
+    format!("({})", c.join(", "))
+}
+
 /// The samples of `h` at which it rises faster than `grading` towards another sample of the
-/// same quadtree leaf, with their values (sorted by position, without repeats); empty when the
-/// field is gentle everywhere. Leaves are cells that meet the domain, split until they are at
-/// most [`SAMPLE_CELL`] h wide; their corners and centre are sampled where they lie in the
+/// same leaf, with their values (sorted by position, without repeats); empty when the field is
+/// gentle everywhere. Leaves are cells that meet the domain, split until they are at most
+/// [`SAMPLE_CELL`] h wide; their 2^D corners and centre are sampled where they lie in the
 /// domain, and replaced by their nearest boundary point where they do not.
-pub fn steep_samples(
-    h: &dyn Fn(&[f64; 2]) -> f64,
-    domain: &Domain2,
+pub fn steep_samples<const D: usize>(
+    h: &dyn Fn(&[f64; D]) -> f64,
+    domain: &dyn Region<D>,
     grading: f64,
     limit: usize,
-) -> Result<(Vec<[f64; 2]>, Vec<f64>)> {
-    let check = |p: [f64; 2]| -> Result<f64> {
+) -> Result<(Vec<[f64; D]>, Vec<f64>)> {
+    let check = |p: [f64; D]| -> Result<f64> {
         let v = h(&p);
         if v > 0.0 && v.is_finite() {
             Ok(v)
         } else {
             Err(Error::input(format!(
-                "h = {v} at ({}, {}); sizes must be positive and finite",
-                p[0], p[1]
+                "h = {v} at {}; sizes must be positive and finite",
+                point_text(&p)
             )))
         }
     };
-    let (lo, hi) = domain.bounding_box();
-    let side = (hi[0] - lo[0]).max(hi[1] - lo[1]);
+    let (lo, hi) = domain.bounds();
+    let side = (0..D)
+        .map(|k| hi[k] - lo[k])
+        .fold(f64::NEG_INFINITY, f64::max);
+    let half_diagonal = (D as f64).sqrt();
     // (origin, side, depth, wholly inside the domain)
     let mut stack = vec![(lo, side, 0u32, false)];
     let mut leaves = 0usize;
-    let mut steep: Vec<([f64; 2], f64)> = Vec::new();
-    let mut pts: Vec<[f64; 2]> = Vec::with_capacity(5);
-    let mut vals: Vec<f64> = Vec::with_capacity(5);
+    let mut steep: Vec<([f64; D], f64)> = Vec::new();
+    let corners = 1usize << D;
+    let mut pts: Vec<[f64; D]> = Vec::with_capacity(corners + 1);
+    let mut vals: Vec<f64> = Vec::with_capacity(corners + 1);
+    let corner = |o: [f64; D], s: f64, k: usize| -> [f64; D] {
+        std::array::from_fn(|i| if k >> i & 1 == 1 { o[i] + s } else { o[i] })
+    };
     while let Some((o, s, depth, inner)) = stack.pop() {
-        let c = [o[0] + 0.5 * s, o[1] + 0.5 * s];
-        let r = 0.5 * s * std::f64::consts::SQRT_2;
+        let c: [f64; D] = std::array::from_fn(|i| o[i] + 0.5 * s);
+        let r = 0.5 * s * half_diagonal;
         let inner = inner || {
-            let dist = domain.boundary_distance(c, r);
-            let c_in = domain.contains(c);
+            let dist = domain.distance(c, r);
+            let c_in = domain.inside(c);
             if !c_in && dist >= r {
                 continue; // the cell misses the domain
             }
@@ -110,17 +171,11 @@ pub fn steep_samples(
         };
         pts.clear();
         vals.clear();
-        for p in [
-            o,
-            [o[0] + s, o[1]],
-            [o[0], o[1] + s],
-            [o[0] + s, o[1] + s],
-            c,
-        ] {
-            let q = if inner || domain.contains(p) {
+        for p in (0..corners).map(|k| corner(o, s, k)).chain([c]) {
+            let q = if inner || domain.inside(p) {
                 p
             } else {
-                let (q, _) = domain.closest_boundary_point(p);
+                let q = domain.nearest_boundary(p);
                 if dist2(q, c) > r * r {
                     continue; // it stands for a point of another cell
                 }
@@ -131,25 +186,24 @@ pub fn steep_samples(
         }
         if pts.is_empty() {
             // the boundary crosses the cell between its samples
-            let (q, _) = domain.closest_boundary_point(c);
+            let q = domain.nearest_boundary(c);
             pts.push(q);
             vals.push(check(q)?);
         }
         let hmin = vals.iter().copied().fold(f64::INFINITY, f64::min);
         if s > SAMPLE_CELL * hmin && depth < 40 {
             let t = 0.5 * s;
-            for k in 0..4 {
-                let child = [o[0] + t * (k % 2) as f64, o[1] + t * (k / 2) as f64];
-                stack.push((child, t, depth + 1, inner));
+            for k in 0..corners {
+                stack.push((corner(o, t, k), t, depth + 1, inner));
             }
             continue;
         }
         leaves += 1;
         if leaves > limit {
             return Err(Error::input(format!(
-                "h falls to {hmin} at ({}, {}): too fine to sample (more than {limit} cells); \
+                "h falls to {hmin} at {}: too fine to sample (more than {limit} cells); \
                  raise h or packing.max_bubbles",
-                pts[0][0], pts[0][1]
+                point_text(&pts[0])
             )));
         }
         for i in 0..pts.len() {
@@ -163,9 +217,9 @@ pub fn steep_samples(
         }
     }
     steep.sort_by(|a, b| {
-        a.0[0]
-            .total_cmp(&b.0[0])
-            .then(a.0[1].total_cmp(&b.0[1]))
+        (0..D)
+            .map(|k| a.0[k].total_cmp(&b.0[k]))
+            .fold(std::cmp::Ordering::Equal, std::cmp::Ordering::then)
             .then(a.1.total_cmp(&b.1))
     });
     steep.dedup_by(|a, b| a.0 == b.0);
@@ -191,7 +245,7 @@ mod tests {
     fn a_field_negative_only_in_a_hole_is_accepted() {
         let d = plate_with_hole();
         let e = Expr::parse("0.05 + 0.25*(sqrt(x^2+y^2) - 1)").unwrap();
-        let g = Graded::new(e, &d, 0.3, 1 << 22).unwrap();
+        let g = Graded::<2>::new(e, &d, 0.3, 1 << 22).unwrap();
         assert!(!g.is_graded());
         // inside the domain the expression itself; a hair inside the hole, its boundary value
         assert_eq!(g.eval([2.0, 0.0]), 0.05 + 0.25);
@@ -203,7 +257,9 @@ mod tests {
     fn a_negative_size_in_the_domain_is_named_there() {
         let d = plate_with_hole();
         let e = Expr::parse("x - 2").unwrap();
-        let msg = Graded::new(e, &d, 0.3, 1 << 22).unwrap_err().to_string();
+        let msg = Graded::<2>::new(e, &d, 0.3, 1 << 22)
+            .unwrap_err()
+            .to_string();
         let at = msg
             .strip_prefix("h = ")
             .and_then(|m| m.split(" at (").nth(1))
@@ -227,7 +283,7 @@ mod tests {
         let d = Domain2::from_loops(vec![sq], vec![vec![1; 4]]).unwrap();
         // slope 2 away from x = 0: graded to 0.3, exact where it is below the cones
         let e = Expr::parse("0.01 + 2*x").unwrap();
-        let g = Graded::new(e.clone(), &d, 0.3, 1 << 22).unwrap();
+        let g = Graded::<2>::new(e.clone(), &d, 0.3, 1 << 22).unwrap();
         assert!(g.is_graded());
         for i in 0..=100 {
             let p = [i as f64 / 100.0, 0.37];
@@ -247,7 +303,7 @@ mod tests {
         }
         // too fine for the limit: refused with the size and a point
         let e = Expr::parse("0.0001").unwrap();
-        let msg = Graded::new(e, &d, 0.3, 1000).unwrap_err().to_string();
+        let msg = Graded::<2>::new(e, &d, 0.3, 1000).unwrap_err().to_string();
         assert!(msg.starts_with("h falls to 0.0001 at ("), "{msg}");
     }
 }

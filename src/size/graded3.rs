@@ -1,22 +1,15 @@
-//! Grading of a size expression over a 3D domain: h is looked at only inside the domain and on
-//! its boundary. Today the expression is checked at the domain's corners and kept exact (the
-//! octree of steep samples that caps it by cones, as `graded` does in 2D, is still to come).
+//! Grading of a size expression over a 3D domain: the octree of `graded` (its 2^D-tree with
+//! D = 3), so h is looked at only inside the domain and on its boundary, and is capped by cones
+//! where it rises faster than the grading limit.
 
-use super::{Expr, Kind};
+use super::{Expr, Graded, Kind};
 use crate::geometry::Domain3;
-use crate::{Error, Result};
+use crate::Result;
 
-/// The field of `expr` over `domain`: an error names a corner where h is no positive finite
-/// length.
-pub(super) fn graded(expr: Expr, domain: &Domain3, _grading: f64, _limit: usize) -> Result<Kind> {
-    for p in &domain.vertices {
-        let h = expr.eval_at(p);
-        if !(h > 0.0 && h.is_finite()) {
-            return Err(Error::input(format!(
-                "h = {h} at ({}, {}, {}); sizes must be positive and finite",
-                p[0], p[1], p[2]
-            )));
-        }
-    }
-    Ok(Kind::Expr(expr))
+/// The field of `expr` over `domain`, graded at `grading` with at most `limit` octree leaves:
+/// an error names a point of the domain where h is no positive finite length.
+pub(super) fn graded(expr: Expr, domain: &Domain3, grading: f64, limit: usize) -> Result<Kind> {
+    Ok(Kind::Graded3(Graded::<3>::new(
+        expr, domain, grading, limit,
+    )?))
 }

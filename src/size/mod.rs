@@ -5,6 +5,7 @@
 pub mod background;
 pub mod expr;
 pub mod features;
+pub mod features3;
 pub mod graded;
 mod graded3;
 
@@ -31,10 +32,14 @@ enum Kind {
     Expr(Expr),
     /// A 2D expression capped where it is steeper than the grading limit (`graded`).
     Graded(Graded),
+    /// The same in 3D (`graded3`).
+    Graded3(Graded<3>),
     Background2(Background<2>),
     Background3(Background<3>),
     /// A 2D field capped by the geometry's small features.
     Featured(Box<SizeField>, std::sync::Arc<Features>),
+    /// A 3D field capped by the geometry's small features (`features3`).
+    Featured3(Box<SizeField>, std::sync::Arc<Features<3>>),
     /// A field of space read in a plane: a 2D point is the 3D point `frame.to_space(p)`.
     OnPlane(std::sync::Arc<SizeField>, crate::geometry::PlaneFrame),
 }
@@ -128,6 +133,13 @@ impl SizeField {
                     g.expr.eval_at(p)
                 }
             }
+            Kind::Graded3(g) => {
+                if D == 3 {
+                    g.eval([p[0], p[1], p[2]])
+                } else {
+                    g.expr.eval_at(p)
+                }
+            }
             Kind::Background2(b) => b.eval_slice(p, hint),
             Kind::Background3(b) => b.eval_slice(p, hint),
             Kind::OnPlane(base, frame) => {
@@ -141,6 +153,14 @@ impl SizeField {
                 let h = base.h_near(p, hint);
                 if D == 2 {
                     f.cap([p[0], p[1]], h)
+                } else {
+                    h
+                }
+            }
+            Kind::Featured3(base, f) => {
+                let h = base.h_near(p, hint);
+                if D == 3 {
+                    f.cap([p[0], p[1], p[2]], h)
                 } else {
                     h
                 }
@@ -186,6 +206,23 @@ impl SizeField {
         )
     }
 
+    /// This field capped by the small features of the 3D `domain` (see [`features3`]), graded
+    /// at `grading`; `None` when no feature is smaller than h, so the field is used unchanged.
+    /// At most `limit` boundary samples.
+    pub fn with_features_3d(
+        &self,
+        domain: &crate::geometry::Domain3,
+        grading: f64,
+        limit: usize,
+    ) -> Result<Option<SizeField>> {
+        Ok(
+            features3::boundary_features_3d(domain, self, grading, limit)?.map(|f| SizeField {
+                origin: self.origin.clone(),
+                kind: Kind::Featured3(Box::new(self.clone()), std::sync::Arc::new(f)),
+            }),
+        )
+    }
+
     /// Limits |grad h| to `grading` on a 2D domain, looking at h only inside it and on its
     /// boundary: an expression is sampled on a quadtree of the cells that meet the domain (at
     /// most `limit` leaves) and capped by cones where it is steeper than the limit, exact
@@ -213,9 +250,12 @@ impl SizeField {
                     origin: self.origin,
                 })
             }
-            Kind::Graded(_) | Kind::Background3(_) | Kind::Featured(..) | Kind::OnPlane(..) => {
-                Ok(self)
-            }
+            Kind::Graded(_)
+            | Kind::Graded3(_)
+            | Kind::Background3(_)
+            | Kind::Featured(..)
+            | Kind::Featured3(..)
+            | Kind::OnPlane(..) => Ok(self),
         }
     }
 
