@@ -119,8 +119,9 @@ fn a_steep_expression_is_graded_and_never_raised() {
 
 #[test]
 fn a_bad_expression_is_named_at_a_point_of_the_domain() {
+    // positive at every corner of the domain, negative in a band inside it
     let err = Problem::parse(
-        &format!("{HOLED}[size]\nexpr = \"0.4 - x\"\n"),
+        &format!("{HOLED}[size]\nexpr = \"abs(x - 0.25) - 0.05\"\n"),
         Path::new("p.toml"),
     )
     .unwrap_err()
@@ -141,7 +142,7 @@ fn a_bad_expression_is_named_at_a_point_of_the_domain() {
         .unwrap();
     let p: Vec<f64> = at.split(", ").map(|c| c.parse().unwrap()).collect();
     let p = [p[0], p[1], p[2]];
-    assert!(0.4 - p[0] <= 0.0, "{err}");
+    assert!((p[0] - 0.25).abs() - 0.05 <= 0.0, "{err}");
     let prob = problem(&format!("{HOLED}[size]\nh = 0.1\n"));
     let dom = prob.domain3().unwrap();
     assert!(
