@@ -6,8 +6,10 @@
 //! the tunables' choices: `cargo test --release --test packing3d -- --ignored --nocapture`.
 
 use bubblemesh::delaunay::d3::tetrahedralize;
+use bubblemesh::geometry::kdtree::KdTree;
 use bubblemesh::geometry::{Domain2, Domain3};
 use bubblemesh::mesh::quality::{element_angles, element_q};
+use bubblemesh::mesher::pack_surface;
 use bubblemesh::packing::{
     pack, pack_interior, pack_interior_with, seed, seed_interior, tunables::PACKING_CELL_3D,
     Bubbles, Constraint, PackingParams, PackingReport, Seed3Options, Triangulate,
@@ -201,18 +203,21 @@ fn figures(d: &Domain3, b: &Bubbles<3>, held: usize, size: &SizeField) -> Figure
     let mut range_count = vec![0usize; 40];
     let mut nearest = f64::INFINITY;
     let mut clearance = f64::INFINITY;
+    let tree = KdTree::new(&b.pos);
+    let rmax = b.radius.iter().fold(0.0f64, |m, r| m.max(*r));
     for i in held..n {
         degree[deg[i].min(39)] += 1;
         let mut c = 0;
-        for j in 0..n {
+        tree.within(&b.pos[i], 1.5 * (b.radius[i] + rmax), |j, d2| {
+            let j = j as usize;
             if j == i {
-                continue;
+                return;
             }
             let r0 = b.radius[i] + b.radius[j];
-            let l = dist(b.pos[i], b.pos[j]);
+            let l = d2.sqrt();
             c += (l < 1.5 * r0) as usize;
             nearest = nearest.min(l / r0);
-        }
+        });
         range_count[c.min(39)] += 1;
         clearance = clearance.min(d.boundary_distance(b.pos[i], 1.0) / (2.0 * b.radius[i]));
     }
@@ -261,7 +266,15 @@ fn measure() {
     let d = cube();
     let spec = std::env::var("BM3_H").unwrap_or("0.1".into());
     let size = field(&spec);
-    let surface = cube_surface(&d, &size);
+    // BM3_SURFACE=packer: the mesher's own surface (mesher::pack_surface), else the one here
+    let ts = std::time::Instant::now();
+    let surface = if std::env::var("BM3_SURFACE").is_ok_and(|v| v == "packer") {
+        let (s, _) = pack_surface(&d, &size, &PackingParams::default(), &mut |_| {}).unwrap();
+        s.bubbles
+    } else {
+        cube_surface(&d, &size)
+    };
+    let surface_secs = ts.elapsed().as_secs_f64();
     let def = Seed3Options::default();
     let opt = Seed3Options {
         spacing: env("BM3_SPACING", def.spacing),
@@ -296,7 +309,9 @@ fn measure() {
     )
     .unwrap();
     let secs = t.elapsed().as_secs_f64();
+    let tt = std::time::Instant::now();
     let fg = figures(&d, &b, surface.len(), &size);
+    let figure_secs = tt.elapsed().as_secs_f64();
     let (dm, dmean) = mode_of(&fg.degree);
     let (rm, rmean) = mode_of(&fg.range_count);
     println!(
@@ -304,7 +319,8 @@ fn measure() {
          N h^3/V {:.3}, tets {}, mean q {:.4}, interior q {:.4}, min q {:.3}, min dihedral \
          {:.1}, <10deg {}, <5deg {}, band {:.3}, Delaunay degree mode {dm} mean {dmean:.2} \
          [10,18] {:.3}, range count mode {rm} mean {rmean:.2} [10,18] {:.3}, nearest {:.3} r0, \
-         clearance {:.3} h, steps {}, controls {} (+{} -{}), stable {}, {:.2} s",
+         clearance {:.3} h, steps {}, controls {} (+{} -{}), stable {}, {:.2} s (surface \
+         {surface_secs:.2} s, figures with their tetrahedralization {figure_secs:.2} s)",
         env("BM3_SKIN", 0.2),
         env("BM3_SPHERE", 0.85),
         report.seeded,

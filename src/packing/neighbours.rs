@@ -2,7 +2,7 @@
 //! plus a skin, rebuilt only when a bubble has moved far enough to change them.
 
 use super::force::RANGE;
-use super::tunables::{DELAUNAY_SKIN, PAR_MIN, SKIN};
+use super::tunables::{DELAUNAY_SKIN, LOCAL_REPAIR, PAR_MIN, SKIN};
 use super::Bubbles;
 use crate::geometry::kdtree::KdTree;
 use rayon::prelude::*;
@@ -15,6 +15,17 @@ fn top_two(a: (f64, f64), c: (f64, f64)) -> (f64, f64) {
     } else {
         (c.0, c.1.max(a.0))
     }
+}
+
+/// What a refresh of the lists did.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Refresh {
+    /// Nothing: the lists are still good.
+    None,
+    /// The lists around the bubbles that moved were renewed.
+    Local,
+    /// Every list was rebuilt.
+    Full,
 }
 
 /// Neighbour lists in CSR form over pairs closer than `RANGE * (r_i + r_j) * (1 + skin)`,
@@ -124,29 +135,7 @@ impl<const D: usize> Neighbours<D> {
         let Some(tri) = tri else {
             return Neighbours::build(b);
         };
-        let simplices = (tri.triangulate)(&b.pos);
-        let n = b.len();
-        let mut rows: Vec<Vec<u32>> = vec![Vec::new(); n];
-        for s in simplices.chunks_exact(D + 1) {
-            for a in 0..=D {
-                for c in a + 1..=D {
-                    let (i, j) = (s[a] as usize, s[c] as usize);
-                    if i < n && j < n && i != j {
-                        rows[i].push(j as u32);
-                        rows[j].push(i as u32);
-                    }
-                }
-            }
-        }
-        let mut start = Vec::with_capacity(n + 1);
-        let mut list = Vec::new();
-        start.push(0u32);
-        for mut r in rows {
-            r.sort_unstable();
-            r.dedup();
-            list.extend_from_slice(&r);
-            start.push(list.len() as u32);
-        }
+        let (start, list) = edge_rows::<D>(&(tri.triangulate)(&b.pos), b.len());
         Neighbours {
             start,
             list,
@@ -161,37 +150,171 @@ impl<const D: usize> Neighbours<D> {
     }
 
     /// Rebuilds the lists when some bubble has moved so far since the last build that a pair
-    /// within the force's range might be missing; true when it did. Lists from the caller's
-    /// triangulation are rebuilt once two bubbles' moves sum to more than [`DELAUNAY_SKIN`]
-    /// times their radii (`tri.skin`), as a Delaunay neighbourhood changes with any move and
-    /// the skin only bounds how stale it may be.
+    /// within the force's range might be missing. Lists from the caller's triangulation are
+    /// renewed once two bubbles' moves since their lists were made sum to more than half
+    /// [`DELAUNAY_SKIN`] (`tri.skin`) times their radii, as a Delaunay neighbourhood changes
+    /// with any move and the skin only bounds how stale it may be; only around the bubbles
+    /// that moved more than half the skin times their own radius, unless too many did
+    /// ([`Neighbours::repair`]): every bubble had been re-triangulated for the moves of a few.
     pub(super) fn refresh_with(
         &mut self,
         b: &Bubbles<D>,
         tri: Option<&Triangulate<'_, D>>,
-    ) -> bool {
-        let s = match tri {
-            None => self.stale(b),
-            Some(t) => self.moved_beyond(b, t.skin),
+    ) -> Refresh {
+        let Some(t) = tri else {
+            let s = self.stale(b);
+            if s {
+                *self = Neighbours::build(b);
+                return Refresh::Full;
+            }
+            return Refresh::None;
         };
-        if s {
-            *self = Neighbours::build_with(b, tri);
-        }
-        s
-    }
-
-    /// True when the two largest moves since the build, less `skin` times each bubble's
-    /// radius, sum to more than 0.
-    fn moved_beyond(&self, b: &Bubbles<D>, skin: f64) -> bool {
+        // renewed once two bubbles' moves sum to more than half the skin times their radii,
+        // around those that moved more than half the skin times their own, so that every other
+        // pair keeps within it. Half: a list renewed only when its own bubble moves lives
+        // longer than under rebuilds of all, which renewed every list whenever one pair used
+        // the skin; at the whole skin the graded cube's q fell (0.902 against 0.906, 23 tets
+        // under 10 degrees against 11)
+        let each = 0.5 * t.skin;
         let (e1, e2) = (0..b.len())
             .into_par_iter()
             .with_min_len(PAR_MIN)
             .map(|i| {
                 let moved = crate::geometry::dist2(b.pos[i], self.anchor[i]).sqrt();
-                (moved - skin * self.anchor_radius[i], f64::NEG_INFINITY)
+                (moved - each * self.anchor_radius[i], f64::NEG_INFINITY)
             })
             .reduce(|| (f64::NEG_INFINITY, f64::NEG_INFINITY), top_two);
-        e1 + e2 > 0.0
+        if e1 + e2 <= 0.0 {
+            return Refresh::None;
+        }
+        let moved: Vec<u32> = (0..b.len() as u32)
+            .into_par_iter()
+            .with_min_len(PAR_MIN)
+            .filter(|&i| {
+                let i = i as usize;
+                let r = each * self.anchor_radius[i];
+                crate::geometry::dist2(b.pos[i], self.anchor[i]) > r * r
+            })
+            .collect();
+        if moved.is_empty() {
+            return Refresh::None;
+        }
+        let limit = (LOCAL_REPAIR * b.len() as f64) as usize;
+        if self.repair(b, t, &moved, limit) {
+            return Refresh::Local;
+        }
+        *self = Neighbours::build_with(b, tri);
+        Refresh::Full
+    }
+
+    /// Re-triangulates only around the bubbles `moved`: their lists and those of their
+    /// neighbours (the set A) are replaced by the edges at A of the caller's triangulation of A
+    /// and two more rings of neighbours (R), the rest kept; false, with nothing changed, when R
+    /// would hold more than `limit` bubbles or the caller returns no simplex
+    /// for it. A tet at a bubble of A has its
+    /// circumsphere within about 1.6 h of it, inside the two rings, so the local Delaunay
+    /// neighbours of A are the global ones; the hull of R, where the local triangulation is
+    /// wrong, only joins bubbles outside A.
+    fn repair(
+        &mut self,
+        b: &Bubbles<D>,
+        t: &Triangulate<'_, D>,
+        moved: &[u32],
+        limit: usize,
+    ) -> bool {
+        let n = b.len();
+        // ring[i]: 1 for A, 2 and 3 for the rings around it, 0 outside R
+        let mut ring = vec![0u8; n];
+        let mut region: Vec<u32> = Vec::new();
+        for &i in moved {
+            if ring[i as usize] == 0 {
+                ring[i as usize] = 1;
+                region.push(i);
+            }
+        }
+        for k in 0..region.len() {
+            for &j in self.of(region[k] as usize) {
+                if ring[j as usize] == 0 {
+                    ring[j as usize] = 1;
+                    region.push(j);
+                }
+            }
+        }
+        let mut from = 0;
+        for level in 2..=3u8 {
+            let to = region.len();
+            for k in from..to {
+                for &j in self.of(region[k] as usize) {
+                    if ring[j as usize] == 0 {
+                        ring[j as usize] = level;
+                        region.push(j);
+                    }
+                }
+            }
+            if region.len() > limit {
+                return false;
+            }
+            from = to;
+        }
+        region.sort_unstable();
+        let pts: Vec<[f64; D]> = region.iter().map(|&i| b.pos[i as usize]).collect();
+        let simplices = (t.triangulate)(&pts);
+        if simplices.is_empty() {
+            // the caller could not triangulate the region (too few or flat): all of them then
+            return false;
+        }
+        let (ls, ll) = edge_rows::<D>(&simplices, pts.len());
+        // the new pairs with at least one end in A, each once from the side of A
+        let mut pairs: Vec<(u32, u32)> = Vec::new();
+        for (u, &gi) in region.iter().enumerate() {
+            if ring[gi as usize] != 1 {
+                continue;
+            }
+            for &v in &ll[ls[u] as usize..ls[u + 1] as usize] {
+                let gj = region[v as usize];
+                pairs.push((gi, gj));
+                if ring[gj as usize] != 1 {
+                    pairs.push((gj, gi));
+                }
+            }
+        }
+        pairs.sort_unstable();
+        let mut start = Vec::with_capacity(n + 1);
+        let mut list = Vec::with_capacity(self.list.len() + pairs.len() / 4);
+        start.push(0u32);
+        let mut p = 0;
+        for i in 0..n {
+            let lo = p;
+            while p < pairs.len() && pairs[p].0 as usize == i {
+                p += 1;
+            }
+            let new = pairs[lo..p].iter().map(|q| q.1);
+            if ring[i] == 1 {
+                list.extend(new);
+            } else if lo == p {
+                list.extend(self.of(i).iter().filter(|&&j| ring[j as usize] != 1));
+            } else {
+                let mut row: Vec<u32> = self
+                    .of(i)
+                    .iter()
+                    .copied()
+                    .filter(|&j| ring[j as usize] != 1)
+                    .chain(new)
+                    .collect();
+                row.sort_unstable();
+                list.extend(row);
+            }
+            start.push(list.len() as u32);
+        }
+        self.start = start;
+        self.list = list;
+        for (i, r) in ring.iter().enumerate() {
+            if *r == 1 {
+                self.anchor[i] = b.pos[i];
+                self.anchor_radius[i] = b.radius[i];
+            }
+        }
+        true
     }
 
     /// A pair left out was farther than RANGE (r_i + r_j)(1 + SKIN) at the build; it can come
@@ -218,9 +341,170 @@ impl<const D: usize> Neighbours<D> {
     }
 }
 
+/// The edges of flat simplices of `D + 1` indices over `n` points as CSR rows, each sorted
+/// and without repeats (an index of `n` or more, or a repeated one, makes no edge): one
+/// counting pass and one flat array, not a vector per point.
+fn edge_rows<const D: usize>(simplices: &[u32], n: usize) -> (Vec<u32>, Vec<u32>) {
+    let mut count = vec![0u32; n + 1];
+    let valid = |i: u32, j: u32| (i as usize) < n && (j as usize) < n && i != j;
+    for s in simplices.chunks_exact(D + 1) {
+        for a in 0..=D {
+            for c in a + 1..=D {
+                if valid(s[a], s[c]) {
+                    count[s[a] as usize + 1] += 1;
+                    count[s[c] as usize + 1] += 1;
+                }
+            }
+        }
+    }
+    for i in 0..n {
+        count[i + 1] += count[i];
+    }
+    let mut fill: Vec<u32> = count[..n].to_vec();
+    let mut raw = vec![0u32; count[n] as usize];
+    for s in simplices.chunks_exact(D + 1) {
+        for a in 0..=D {
+            for c in a + 1..=D {
+                let (i, j) = (s[a], s[c]);
+                if valid(i, j) {
+                    raw[fill[i as usize] as usize] = j;
+                    fill[i as usize] += 1;
+                    raw[fill[j as usize] as usize] = i;
+                    fill[j as usize] += 1;
+                }
+            }
+        }
+    }
+    let mut rows: Vec<&mut [u32]> = Vec::with_capacity(n);
+    let mut rest = raw.as_mut_slice();
+    for i in 0..n {
+        let (a, r) = rest.split_at_mut((count[i + 1] - count[i]) as usize);
+        rows.push(a);
+        rest = r;
+    }
+    let kept: Vec<u32> = rows
+        .par_iter_mut()
+        .with_min_len(PAR_MIN)
+        .map(|r| {
+            r.sort_unstable();
+            let mut k = 0;
+            for t in 0..r.len() {
+                if t == 0 || r[t] != r[k - 1] {
+                    r[k] = r[t];
+                    k += 1;
+                }
+            }
+            k as u32
+        })
+        .collect();
+    let mut start = Vec::with_capacity(n + 1);
+    start.push(0u32);
+    let mut w = 0usize;
+    for i in 0..n {
+        let lo = count[i] as usize;
+        raw.copy_within(lo..lo + kept[i] as usize, w);
+        w += kept[i] as usize;
+        start.push(w as u32);
+    }
+    raw.truncate(w);
+    (start, raw)
+}
+
 #[cfg(test)]
 mod tests {
-    use super::top_two;
+    use super::*;
+    use crate::packing::{Constraint, SplitMix64};
+
+    /// Bowyer-Watson, quadratic: the Delaunay triangles of points in general position.
+    fn delaunay_2d(p: &[[f64; 2]]) -> Vec<u32> {
+        let n = p.len() as u32;
+        let mut pts = p.to_vec();
+        pts.extend([[-1e3, -1e3], [1e3, -1e3], [0.0, 1e3]]);
+        let in_circle = |t: [u32; 3], q: [f64; 2]| {
+            let [a, b, c] = t.map(|v| {
+                let v = pts[v as usize];
+                [v[0] - q[0], v[1] - q[1]]
+            });
+            let l = |v: [f64; 2]| v[0] * v[0] + v[1] * v[1];
+            let det = (a[0] * b[1] - a[1] * b[0]) * l(c)
+                + (b[0] * c[1] - b[1] * c[0]) * l(a)
+                + (c[0] * a[1] - c[1] * a[0]) * l(b);
+            det > 0.0
+        };
+        let mut tris = vec![[n, n + 1, n + 2]];
+        for i in 0..n {
+            let q = pts[i as usize];
+            let (bad, good): (Vec<[u32; 3]>, Vec<[u32; 3]>) =
+                tris.iter().partition(|t| in_circle(**t, q));
+            let mut edges: Vec<[u32; 2]> = Vec::new();
+            for t in &bad {
+                for k in 0..3 {
+                    edges.push([t[k], t[(k + 1) % 3]]);
+                }
+            }
+            tris = good;
+            for e in &edges {
+                if !edges.contains(&[e[1], e[0]]) {
+                    tris.push([e[0], e[1], i]);
+                }
+            }
+        }
+        tris.into_iter()
+            .filter(|t| t.iter().all(|&v| v < n))
+            .flatten()
+            .collect()
+    }
+
+    /// After three bubbles of a jittered grid move, the repaired lists of the moved bubbles
+    /// and their neighbours are those of a fresh triangulation, and every list stays symmetric.
+    #[test]
+    fn repair_renews_the_moved_lists_as_a_rebuild_would() {
+        let mut rng = SplitMix64::new(7);
+        let mut b = Bubbles::<2>::default();
+        for i in 0..20 {
+            for j in 0..20 {
+                let p = [
+                    i as f64 + 0.3 * rng.next_f64(),
+                    j as f64 + 0.3 * rng.next_f64(),
+                ];
+                b.push(p, 0.5, Constraint::Interior);
+            }
+        }
+        let f: &(dyn Fn(&[[f64; 2]]) -> Vec<u32> + Sync) = &delaunay_2d;
+        let tri = Triangulate::new(f);
+        let mut nb = Neighbours::build_with(&b, Some(&tri));
+        let moved = [87u32, 210, 211];
+        let before = b.clone();
+        for &i in &moved {
+            b.pos[i as usize][0] += 0.45;
+            b.pos[i as usize][1] -= 0.3;
+        }
+        assert!(
+            !nb.repair(&b, &tri, &moved, 50),
+            "a region over the limit is refused"
+        );
+        assert!(nb.repair(&b, &tri, &moved, b.len()));
+        let fresh = Neighbours::build_with(&b, Some(&tri));
+        let mut renewed: Vec<u32> = moved.to_vec();
+        for &i in &moved {
+            renewed.extend_from_slice(fresh.of(i as usize));
+        }
+        for &i in &renewed {
+            assert_eq!(nb.of(i as usize), fresh.of(i as usize), "bubble {i}");
+        }
+        let stale = Neighbours::build_with(&before, Some(&tri));
+        assert!(
+            renewed
+                .iter()
+                .any(|&i| stale.of(i as usize) != fresh.of(i as usize)),
+            "the moves change some list"
+        );
+        for i in 0..b.len() {
+            for &j in nb.of(i) {
+                assert!(nb.of(j as usize).contains(&(i as u32)), "{i} - {j}");
+            }
+        }
+    }
 
     #[test]
     fn top_two_is_the_two_largest_in_any_order() {

@@ -177,6 +177,10 @@ fn empty_spheres<const D: usize, G: PackingDomain<D>>(
     wide: f64,
 ) -> Result<Vec<[f64; D]>> {
     let mut out = Vec::new();
+    // under a uniform h the radius decides before the domain's inside test, which is most of
+    // the work (a ray against every facet, for each of about 5.5 simplices per bubble); the
+    // same centres come out in the same order
+    let uniform = size.as_uniform();
     for s in simplices.chunks_exact(D + 1) {
         if s.iter()
             .any(|&v| v as usize >= b.len() || !keep[v as usize])
@@ -186,6 +190,9 @@ fn empty_spheres<const D: usize, G: PackingDomain<D>>(
         let Some((c, r)) = circumsphere(s.iter().map(|&v| b.pos[v as usize])) else {
             continue;
         };
+        if uniform.is_some_and(|h| !(r > wide * h)) {
+            continue;
+        }
         // a flat simplex on the hull has its centre far outside, where h may not be defined
         if !dom.contains(c) {
             continue;

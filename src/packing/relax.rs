@@ -4,7 +4,7 @@
 
 use super::force::RANGE;
 use super::integrate::{force_on, norm, Rk4, State};
-use super::neighbours::{Neighbours, Triangulate};
+use super::neighbours::{Neighbours, Refresh, Triangulate};
 use super::tunables::{H_REFRESH, PAR_MIN, SKIN};
 use super::{Bubbles, Constraint, PackingDomain, PackingParams};
 use crate::size::SizeField;
@@ -66,9 +66,16 @@ pub fn relax_with<const D: usize, G: PackingDomain<D>>(
     let mut clear = vec![-1.0f64; n];
     let mut vmax = f64::INFINITY;
     let mut steps = 0;
-    let mut rebuilds = 0;
+    let (mut rebuilds, mut repairs) = (0, 0);
+    let mut rebuild_secs = 0.0;
     for _ in 0..iterations {
-        rebuilds += nb.refresh_with(b, tri) as usize;
+        let tr = std::time::Instant::now();
+        match nb.refresh_with(b, tri) {
+            Refresh::None => {}
+            Refresh::Local => repairs += 1,
+            Refresh::Full => rebuilds += 1,
+        }
+        rebuild_secs += tr.elapsed().as_secs_f64();
         let idx = integrated(b, &nb, &awake);
         if idx.is_empty() {
             vmax = 0.0;
@@ -110,7 +117,10 @@ pub fn relax_with<const D: usize, G: PackingDomain<D>>(
         }
     }
     if params.trace {
-        eprintln!("relaxation pass: {steps} steps, {rebuilds} neighbour list rebuilds");
+        eprintln!(
+            "relaxation pass: {steps} steps, {rebuilds} neighbour list rebuilds and {repairs} \
+             repairs in {rebuild_secs:.3}s"
+        );
     }
     Ok((steps, vmax))
 }

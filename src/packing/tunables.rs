@@ -244,6 +244,15 @@ pub const MIN_EDGE_STEP: f64 = 1e-9;
 /// within 0.001.) 0.5: the same q as 0.2 in about half the time.
 pub const DELAUNAY_SKIN: f64 = 0.5;
 
+/// A renewal of the Delaunay lists (see [`DELAUNAY_SKIN`]) re-triangulates only the bubbles
+/// that moved over half the skin, their neighbours and two more rings of neighbours, unless
+/// that region holds more than this fraction of the bubbles, when all are re-triangulated.
+/// The cube's time in its lists, one thread, before (rebuilds of all) and after: h = 0.04
+/// 1.67 s -> 0.5 s (14 rebuilds -> 2 and 76 repairs in 135-150 steps), h = 0.02 (190k
+/// bubbles) 22.5 s -> 6.9 s (19 -> 1 and 106 repairs); the graded cube (4.8k bubbles, where
+/// a few movers' rings pass a quarter) 1.17 s -> 1.04 s. Not varied.
+pub const LOCAL_REPAIR: f64 = 0.25;
+
 /// With the caller's triangulation, population control inserts a bubble at the centre of every
 /// empty circumsphere of radius over this many h (the prototype's 0.85). Measured 0.75 / 0.8 /
 /// 0.85 / 1.0: h = 0.1 q 0.9008 / 0.9000 / 0.8998 / 0.8992 in 120 / 76 / 84 / 55 steps; h =
