@@ -14,12 +14,12 @@ pub const DEMOS: &[(&str, &str, &str)] = &[
     ),
     (
         "cube3d",
-        "4.3: cube 40 x 40 x 40 (needs the 3D mesher, not built yet)",
+        "4.3: cube 40 x 40 x 40 (`mesh` works; `demo` waits for the 3D solver)",
         include_str!("cube3d.toml"),
     ),
     (
         "lshape3d",
-        "4.4: the L-shape extruded by 40 (needs the 3D mesher, not built yet)",
+        "4.4: the L-shape extruded by 40 (`mesh` works; `demo` waits for the 3D solver)",
         include_str!("lshape3d.toml"),
     ),
 ];
