@@ -250,7 +250,12 @@ pub const DELAUNAY_SKIN: f64 = 0.5;
 /// The cube's time in its lists, one thread, before (rebuilds of all) and after: h = 0.04
 /// 1.67 s -> 0.5 s (14 rebuilds -> 2 and 76 repairs in 135-150 steps), h = 0.02 (190k
 /// bubbles) 22.5 s -> 6.9 s (19 -> 1 and 106 repairs); the graded cube (4.8k bubbles, where
-/// a few movers' rings pass a quarter) 1.17 s -> 1.04 s. Not varied.
+/// a few movers' rings pass a quarter) 1.17 s -> 1.04 s. Whole `bubblemesh mesh` on the cube,
+/// one thread: h = 0.04 (135k tets) 5.4 s -> 3.7 s (medians of 3), h = 0.02 (1.09M tets)
+/// 49.2 s -> 35.2 s, 306 -> 280 MB; two threads 38.9 s -> 22.6 s. Referee at h = 0.04: mean q
+/// 0.9273 -> 0.9270, edges in band 0.9963 -> 0.9962, smallest dihedral after clean-up 31.0
+/// -> 34.0 degrees (before clean-up the unrelaxed slivers are chaotic: 7 -> 25 under 10
+/// degrees, all removed). Not varied.
 pub const LOCAL_REPAIR: f64 = 0.25;
 
 /// With the caller's triangulation, population control inserts a bubble at the centre of every
