@@ -378,10 +378,10 @@ fn assert_surface_held(surface: &Bubbles<3>, b: &Bubbles<3>) {
         .all(|c| *c == Constraint::Interior));
 }
 
-/// Measured on the uniform cube (defaults, Delaunay neighbours): h = 0.1: 1712 bubbles, mean q
+/// Measured on the uniform cube (defaults, Delaunay neighbours): h = 0.1: 1713 bubbles, mean q
 /// 0.900 (interior tets 0.929), 98.6 % of edges in [0.7, 1.4] h, every interior bubble with
 /// 10-18 Delaunay neighbours and 10-18 within 1.5 r0 (mode 14), nearest pair 0.71 r0, nearest
-/// to the boundary 0.55 h; h = 0.07: 4751 bubbles, q 0.917, 99.3 %, nearest 0.73 r0, 0.55 h.
+/// to the boundary 0.55 h; h = 0.07: 4745 bubbles, q 0.916, 99.2 %, nearest 0.71 r0, 0.55 h.
 #[test]
 fn uniform_cube_interior_is_inside_counted_and_uncollapsed() {
     for h in [0.1, 0.07] {
@@ -460,9 +460,9 @@ fn no_relax_gives_the_seeded_bubbles() {
     assert!(q1 > q0 + 0.01, "relaxed {q1} against seeded {q0}");
 }
 
-/// A graded field (h = 0.04 + 0.1 x) around a greedy, unrelaxed surface; measured: 4896
-/// bubbles, mean q 0.901 (interior 0.919), 98.8 % of edges in band, nearest pair 0.65 r0,
-/// nearest to the boundary 0.39 h.
+/// A graded field (h = 0.04 + 0.1 x) around a greedy, unrelaxed surface; measured: 4901
+/// bubbles, mean q 0.902 (interior 0.920), 98.9 % of edges in band, nearest pair 0.64 r0,
+/// nearest to the boundary 0.36 h.
 #[test]
 fn graded_cube_interior_follows_h() {
     let size = field("0.04 + 0.1*x");
