@@ -13,12 +13,12 @@
 //!
 //! | stage | what it does |
 //! |---|---|
-//! | [`geometry`] | domains (polygons with holes), validation, inside tests, exact predicates |
+//! | [`geometry`] | domains (polygons with holes; polyhedra of planar facets), validation, inside tests, exact predicates |
 //! | [`size`] | the size field h(x): uniform, expression, background mesh, grading, small features |
 //! | [`packing`] | bubbles: seeding, the force law, RK4 relaxation, population control (Fig. 2) |
 //! | [`delaunay`] | the kernels: spade's constrained triangulation (2D), exact tetrahedralization (3D) |
 //! | [`mesh`] | `Mesh<D>`, its adjacency, quality measures, what differs between 2D and 3D |
-//! | [`mesher`] | the pipeline from a domain and a size field to a mesh: pack, join, smooth |
+//! | [`mesher`] | the pipeline from a domain and a size field to a mesh: pack (surfaces facet by facet in 3D), join, smooth, remove slivers |
 //! | [`fem`] | linear elasticity: elements, supports and loads, assembly, the sparse solve |
 //! | [`estimate`] | stress recovery (SPR, L2) and the element energy-norm errors, eta |
 //! | [`adapt`] | the refinement index, the new sizes (eq. 15-16) and the adaptive loop |
@@ -32,7 +32,7 @@
 //! # Entry points
 //! From a problem file: [`mesh_problem`], [`solve_problem`], [`adapt_problem`] (values), or
 //! [`app::adapt_to_dir`] (the `adapt` command's files). From a domain and a size field:
-//! [`mesh_2d`].
+//! [`mesh_2d`], [`mesh_3d`].
 //!
 //! ```
 //! use bubblemesh::{geometry::Domain2, packing::PackingParams, size::{Expr, SizeField}};
@@ -42,6 +42,16 @@
 //! let out = bubblemesh::mesh_2d(&domain, &size, &PackingParams::default(), |_| {}).unwrap();
 //! assert!((out.mesh.measure() - 1.0).abs() < 1e-9);
 //! assert!(out.mesh.boundary_markers.contains(&4));
+//! ```
+//!
+//! In 3D, a box (face markers 1-6) meshed at h = 0.3:
+//! ```
+//! use bubblemesh::{geometry::Domain3, packing::PackingParams, size::SizeField};
+//! let domain = Domain3::cuboid([0.0; 3], [1.0, 1.0, 0.5]).unwrap();
+//! let size = SizeField::uniform(0.3).unwrap();
+//! let out = bubblemesh::mesh_3d(&domain, &size, &PackingParams::default(), |_| {}).unwrap();
+//! assert!((out.mesh.measure() - 0.5).abs() < 1e-9);
+//! assert!((1..=6).all(|m| out.mesh.boundary_markers.contains(&m)));
 //! ```
 //!
 //! A problem file meshed, solved and estimated:
@@ -92,4 +102,4 @@ pub use app::demos;
 pub use app::{adapt_problem, mesh_problem, solution_data, solve_problem, Problem, Solved};
 pub use error::{Error, Result};
 pub use mesh::{Mesh, Mesh2, Mesh3};
-pub use mesher::{mesh_2d, triangulate_bubbles, MeshOutput};
+pub use mesher::{mesh_2d, mesh_3d, triangulate_bubbles, MeshOutput};

@@ -26,6 +26,7 @@ const ROOT_ITEMS: &[(&str, &str)] = &[
     ("Mesh3", "mesh"),
     ("MeshOutput", "mesher"),
     ("mesh_2d", "mesher"),
+    ("mesh_3d", "mesher"),
     ("triangulate_bubbles", "mesher"),
     ("Problem", "app"),
     ("Solved", "app"),
