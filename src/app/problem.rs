@@ -346,39 +346,13 @@ fn domain_from_inline_loops(
     holes: Option<Vec<Vec<[f64; 2]>>>,
     hole_markers: Option<Vec<Vec<i32>>>,
 ) -> Result<Domain2> {
-    let n = outer.len();
-    let markers = markers.unwrap_or_else(|| (1..=n as i32).collect());
-    if markers.len() != n {
-        return Err(Error::input(format!(
-            "geometry.markers: {} markers for {n} edges",
-            markers.len()
-        )));
-    }
-    let holes = holes.unwrap_or_default();
-    let hm = hole_markers.unwrap_or_default();
-    if hm.len() > holes.len() {
-        return Err(Error::input(format!(
-            "geometry.hole_markers: {} lists for {} holes",
-            hm.len(),
-            holes.len()
-        )));
-    }
-    let mut names = vec!["geometry.outer".to_string()];
-    let mut loops = vec![outer];
-    let mut marks = vec![markers];
-    for (k, h) in holes.into_iter().enumerate() {
-        let m = hm.get(k).cloned().unwrap_or_else(|| vec![0; h.len()]);
-        if m.len() != h.len() {
-            return Err(Error::input(format!(
-                "geometry.hole_markers[{k}]: {} markers for {} edges",
-                m.len(),
-                h.len()
-            )));
-        }
-        names.push(format!("geometry.holes[{k}]"));
-        loops.push(h);
-        marks.push(m);
-    }
+    let (loops, marks, names) = crate::geometry::marked_loops(
+        "geometry",
+        outer,
+        markers,
+        holes.unwrap_or_default(),
+        hole_markers,
+    )?;
     Domain2::from_named_loops(loops, marks, &names)
 }
 

@@ -7,6 +7,54 @@ use super::domain3::Domain3;
 use super::polygon::signed_area;
 use crate::{Error, Result};
 
+/// The loops of a polygon with holes, each with its markers (edge numbers 1, 2, ... on the outer
+/// loop and 0 on the holes by default) and its name under `prefix` for error messages
+/// (`prefix.outer`, `prefix.holes[k]`): the problem file's inline polygon, and the extruded one.
+pub type MarkedLoops = (Vec<Vec<[f64; 2]>>, Vec<Vec<i32>>, Vec<String>);
+
+/// See [`MarkedLoops`]; a marker list whose length does not match its loop is an error naming it.
+pub fn marked_loops(
+    prefix: &str,
+    outer: Vec<[f64; 2]>,
+    markers: Option<Vec<i32>>,
+    holes: Vec<Vec<[f64; 2]>>,
+    hole_markers: Option<Vec<Vec<i32>>>,
+) -> Result<MarkedLoops> {
+    let n = outer.len();
+    let markers = markers.unwrap_or_else(|| (1..=n as i32).collect());
+    if markers.len() != n {
+        return Err(Error::input(format!(
+            "{prefix}.markers: {} markers for {n} edges",
+            markers.len()
+        )));
+    }
+    let hm = hole_markers.unwrap_or_default();
+    if hm.len() > holes.len() {
+        return Err(Error::input(format!(
+            "{prefix}.hole_markers: {} lists for {} holes",
+            hm.len(),
+            holes.len()
+        )));
+    }
+    let mut names = vec![format!("{prefix}.outer")];
+    let mut loops = vec![outer];
+    let mut marks = vec![markers];
+    for (k, h) in holes.into_iter().enumerate() {
+        let m = hm.get(k).cloned().unwrap_or_else(|| vec![0; h.len()]);
+        if m.len() != h.len() {
+            return Err(Error::input(format!(
+                "{prefix}.hole_markers[{k}]: {} markers for {} edges",
+                m.len(),
+                h.len()
+            )));
+        }
+        names.push(format!("{prefix}.holes[{k}]"));
+        loops.push(h);
+        marks.push(m);
+    }
+    Ok((loops, marks, names))
+}
+
 pub(super) fn extrude(
     outer: Vec<[f64; 2]>,
     markers: Option<Vec<i32>>,
@@ -22,37 +70,8 @@ pub(super) fn extrude(
         )));
     }
     let n = outer.len();
-    let markers = markers.unwrap_or_else(|| (1..=n as i32).collect());
-    if markers.len() != n {
-        return Err(Error::input(format!(
-            "geometry.extrude.markers: {} markers for {n} edges",
-            markers.len()
-        )));
-    }
-    let hm = hole_markers.unwrap_or_default();
-    if hm.len() > holes.len() {
-        return Err(Error::input(format!(
-            "geometry.extrude.hole_markers: {} lists for {} holes",
-            hm.len(),
-            holes.len()
-        )));
-    }
-    let mut names = vec!["geometry.extrude.outer".to_string()];
-    let mut loops = vec![outer];
-    let mut marks = vec![markers];
-    for (k, h) in holes.into_iter().enumerate() {
-        let m = hm.get(k).cloned().unwrap_or_else(|| vec![0; h.len()]);
-        if m.len() != h.len() {
-            return Err(Error::input(format!(
-                "geometry.extrude.hole_markers[{k}]: {} markers for {} edges",
-                m.len(),
-                h.len()
-            )));
-        }
-        names.push(format!("geometry.extrude.holes[{k}]"));
-        loops.push(h);
-        marks.push(m);
-    }
+    let (loops, marks, names) =
+        marked_loops("geometry.extrude", outer, markers, holes, hole_markers)?;
     Domain2::from_named_loops(loops.clone(), marks.clone(), &names)?;
     let m: usize = loops.iter().map(Vec::len).sum();
     let mut vertices: Vec<[f64; 3]> = loops.iter().flatten().map(|p| [p[0], p[1], 0.0]).collect();

@@ -19,6 +19,7 @@ mod tribvh;
 
 pub use domain::{Domain2, Segment};
 pub use domain3::{Domain3, Facet3, FeatureEdge, PlaneFrame, PLANARITY_TOLERANCE};
+pub use extrude::{marked_loops, MarkedLoops};
 pub use merge3::PolyFacet;
 pub use polygon::{bbox, closest_on_segment, dist2, point_in_loop, signed_area};
 pub use triangulation::{delaunay_triangles, indexed, IndexedPoint};
