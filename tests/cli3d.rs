@@ -80,6 +80,19 @@ fn box_in_every_format_same_bytes_for_any_thread_count() {
         let b = std::fs::read(d.path().join("b.msh")).unwrap();
         assert!(a == b, "the 3D mesh differs between 1 and {t} threads");
     }
+    // another seed moves the sliver stage's trial moves: another valid mesh
+    let o = bm(
+        d.path(),
+        &["mesh", "b.toml", "-o", "c.msh", "--seed", "2", "--quiet"],
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(std::fs::read(d.path().join("c.msh")).unwrap() != a);
+    let q = json(&bm(d.path(), &["quality", "c.msh", "--json"]));
+    assert_eq!(q["inverted"], 0);
+    assert!(
+        (q["measure"].as_f64().unwrap() - 0.25).abs() < 1e-9 * 0.25,
+        "{q}"
+    );
 }
 
 #[test]

@@ -262,6 +262,14 @@ pub fn mesh_3d(
         } else {
             SliverMethod::None
         },
+        // the random trial moves follow `packing.seed`; the default seed 1 keeps the tuned
+        // sequence
+        perturb: PerturbOptions {
+            seed: PerturbOptions::default()
+                .seed
+                .wrapping_add(params.seed.wrapping_sub(1)),
+            ..PerturbOptions::default()
+        },
         ..TetOptions::default()
     };
     let (mesh, tet) = tetrahedralize_bubbles(
