@@ -561,7 +561,17 @@ fn vector<const D: usize>(v: Option<&toml::Value>, at: &str) -> Result<[Field<D>
 
 /// A 2D background size field from a mesh file with a nodal `size` array.
 pub fn read_background(path: &Path, shown: &str) -> Result<SizeField> {
-    let (mesh, data) = crate::io::read_mesh::<2>(path)?;
+    let (bg, origin) = nodal_sizes::<2>(path, shown)?;
+    Ok(SizeField::background2(bg, origin))
+}
+
+/// The background of a mesh file with a nodal `size` array, in D dimensions, and its name in
+/// messages (`size.background = "..."`).
+pub(super) fn nodal_sizes<const D: usize>(
+    path: &Path,
+    shown: &str,
+) -> Result<(Background<D>, String)> {
+    let (mesh, data) = crate::io::read_mesh::<D>(path)?;
     let origin = format!("size.background = \"{shown}\"");
     let sizes = data.point("size").ok_or_else(|| {
         Error::input(format!(
@@ -575,7 +585,7 @@ pub fn read_background(path: &Path, shown: &str) -> Result<SizeField> {
         )));
     }
     let bg = Background::new(mesh.nodes, mesh.elements, sizes.values.clone(), &origin)?;
-    Ok(SizeField::background2(bg, origin))
+    Ok((bg, origin))
 }
 
 /// A domain from a Triangle .poly file: its segments must form closed loops; the loop that

@@ -81,17 +81,7 @@ pub fn boundary_features(
             samples += 1;
             if samples > limit {
                 let at = format!("({}, {})", p[0], p[1]);
-                return Err(Error::input(if d < h {
-                    format!(
-                        "geometry: a feature of size {d:.3e} at {at}, under h = {h}, needs more \
-                         than {limit} boundary samples; widen it or raise packing.max_bubbles"
-                    )
-                } else {
-                    format!(
-                        "size: h = {h} at {at} needs more than {limit} boundary samples; \
-                         raise h or packing.max_bubbles"
-                    )
-                }));
+                return Err(sample_limit_error(d, h, &at, limit));
             }
             if d < h {
                 pts.push(p);
@@ -120,6 +110,22 @@ pub fn boundary_features(
         return Ok(None);
     }
     Ok(Some(Features::from_points(&pts, sizes, grading)))
+}
+
+/// The error of a boundary sampling that passed its `limit` at `at`: a feature of size `d`
+/// under h, or h itself too small for the domain (2D and 3D alike).
+pub(super) fn sample_limit_error(d: f64, h: f64, at: &str, limit: usize) -> Error {
+    Error::input(if d < h {
+        format!(
+            "geometry: a feature of size {d:.3e} at {at}, under h = {h}, needs more than \
+             {limit} boundary samples; widen it or raise packing.max_bubbles"
+        )
+    } else {
+        format!(
+            "size: h = {h} at {at} needs more than {limit} boundary samples; raise h or \
+             packing.max_bubbles"
+        )
+    })
 }
 
 #[cfg(test)]

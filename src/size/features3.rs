@@ -6,7 +6,7 @@
 use super::graded::point_text;
 use super::{Features, SizeField};
 use crate::geometry::{dist2, Domain3};
-use crate::{Error, Result};
+use crate::Result;
 
 /// A triangle piece's farthest point from its nearest corner is at most this many times its
 /// longest side (the circumradius of an equilateral triangle, 1/sqrt(3), rounded up).
@@ -38,17 +38,7 @@ pub fn boundary_features_3d(
             samples += 1;
             if samples > limit {
                 let at = point_text(&p);
-                return Err(Error::input(if d < h {
-                    format!(
-                        "geometry: a feature of size {d:.3e} at {at}, under h = {h}, needs more \
-                         than {limit} boundary samples; widen it or raise packing.max_bubbles"
-                    )
-                } else {
-                    format!(
-                        "size: h = {h} at {at} needs more than {limit} boundary samples; \
-                         raise h or packing.max_bubbles"
-                    )
-                }));
+                return Err(super::features::sample_limit_error(d, h, &at, limit));
             }
             if d < h {
                 pts.push(p);

@@ -3,7 +3,7 @@
 
 use super::RawGeometry;
 use crate::geometry::Domain3;
-use crate::size::{Background, SizeField};
+use crate::size::SizeField;
 use crate::{Error, Result};
 use serde::Deserialize;
 use std::path::Path;
@@ -115,19 +115,6 @@ pub(super) fn domain_3d(g: RawGeometry, base: &Path) -> Result<Domain3> {
 
 /// A 3D background size field from a tetrahedral mesh file with a nodal `size` array.
 pub fn read_background3(path: &Path, shown: &str) -> Result<SizeField> {
-    let (mesh, data) = crate::io::read_mesh::<3>(path)?;
-    let origin = format!("size.background = \"{shown}\"");
-    let sizes = data.point("size").ok_or_else(|| {
-        Error::input(format!(
-            "{origin}: the mesh has no nodal data named \"size\""
-        ))
-    })?;
-    if sizes.components != 1 {
-        return Err(Error::input(format!(
-            "{origin}: \"size\" has {} components, expected 1",
-            sizes.components
-        )));
-    }
-    let bg = Background::new(mesh.nodes, mesh.elements, sizes.values.clone(), &origin)?;
+    let (bg, origin) = super::nodal_sizes::<3>(path, shown)?;
     Ok(SizeField::background3(bg, origin))
 }
