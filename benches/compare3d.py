@@ -12,11 +12,19 @@ usage (from the crate root, after `cargo build --release`):
 Cases (problem files written to DIR, except the referee's own):
   cube    ../shared/referee/cases/cube.toml (the unit cube, h = 0.1)
   cube04  the same at h = 0.04
+  cube07  the same at h = 0.07
   lblock  ../shared/referee/cases/lblock.toml (an extruded L graded to its re-entrant edge)
   frame   a 1 x 1 square with a 0.5 x 0.5 square hole, extruded by 0.3, h = 0.08
   stl     a 1 x 0.6 x 0.3 plate with a 24-sided through hole, as a CAD kernel writes it: an ASCII
           STL whose planar faces are fans of long thin triangles (check.py and the meshers merge
           coplanar neighbours into facets), h = 0.06
+
+  notchA  a 1 x 0.6 plate extruded by 0.25 with a V notch of A degrees, 0.3 deep, and a square
+          hole, h = 0.05 (gnotchA: h graded towards the notch's tip, 0.01 there)
+  wedgeA  a thin wedge: a triangle of apex angle A degrees, length 1, extruded by 0.2, h = 0.05
+
+--base BIN adds the mesher "base", a second bubblemesh binary, for before and after in one run.
+A bubblemesh run is stopped after --timeout seconds (a failure in the table).
 
 Per case and mesher (medians over --reps runs of the seconds; one mesh judged): elements,
 seconds, mean q, the smallest dihedral angle, the fraction of tets with a dihedral angle under
@@ -100,6 +108,24 @@ def plate_with_hole_stl(path, n=24, r=0.15, c=(0.5, 0.3), size=(1.0, 0.6, 0.3)):
         f.write("endsolid plate_hole\n")
 
 
+def notch_problem(deg, graded):
+    """A 1 x 0.6 plate extruded by 0.25 with a V notch of `deg` degrees cut 0.3 deep into its side
+    y = 0 at x = 0.5 and a square hole; h uniform 0.05, or graded towards the notch's tip."""
+    w = 0.3 * math.tan(math.radians(deg) / 2)
+    outer = [[0.0, 0.0], [0.5 - w, 0.0], [0.5, 0.3], [0.5 + w, 0.0], [1.0, 0.0], [1.0, 0.6], [0.0, 0.6]]
+    hole = [[0.7, 0.3], [0.7, 0.45], [0.85, 0.45], [0.85, 0.3]]
+    size = 'expr = "min(0.08, 0.01 + 0.3*sqrt((x-0.5)^2 + (y-0.3)^2))"' if graded else "h = 0.05"
+    return ("dimension = 3\n[geometry]\nextrude = { outer = %s, holes = [%s], height = 0.25 }\n[size]\n%s\n"
+            % (json.dumps(outer), json.dumps(hole), size))
+
+
+def wedge_problem(deg):
+    """A thin wedge: a triangle of apex angle `deg` degrees and length 1 extruded by 0.2, h = 0.05."""
+    t = math.tan(math.radians(deg) / 2)
+    outer = [[0.0, 0.0], [1.0, -t], [1.0, t]]
+    return "dimension = 3\n[geometry]\nextrude = { outer = %s, height = 0.2 }\n[size]\nh = 0.05\n" % json.dumps(outer)
+
+
 def cases(which, out):
     res = []
     for name in which:
@@ -110,6 +136,21 @@ def cases(which, out):
             text = open(os.path.join(REF, "cases", "cube.toml")).read().replace("h = 0.1", "h = 0.04")
             open(p, "w").write(text)
             res.append(("cube h=0.04", p))
+        elif name == "cube07":
+            p = os.path.join(out, "cube07.toml")
+            text = open(os.path.join(REF, "cases", "cube.toml")).read().replace("h = 0.1", "h = 0.07")
+            open(p, "w").write(text)
+            res.append(("cube h=0.07", p))
+        elif name.startswith("notch") or name.startswith("gnotch"):
+            deg = float(name.lstrip("gnotch"))
+            p = os.path.join(out, name + ".toml")
+            open(p, "w").write(notch_problem(deg, name.startswith("g")))
+            res.append((("graded " if name.startswith("g") else "") + f"notch {deg:g} deg", p))
+        elif name.startswith("wedge"):
+            deg = float(name[5:])
+            p = os.path.join(out, name + ".toml")
+            open(p, "w").write(wedge_problem(deg))
+            res.append((f"wedge {deg:g} deg", p))
         elif name == "lblock":
             res.append(("lblock", os.path.join(REF, "cases", "lblock.toml")))
         elif name == "frame":
@@ -137,13 +178,14 @@ def run_json(cmd):
 
 
 MESHERS = {
-    "bubblemesh": lambda a, prob, mesh: run_json([a.bin, "mesh", prob, "-o", mesh, "--json", "--quiet"]),
+    "bubblemesh": lambda a, prob, mesh: run_json(["timeout", str(a.timeout), a.bin, "mesh", prob, "-o", mesh, "--json", "--quiet"]),
+    "base": lambda a, prob, mesh: run_json(["timeout", str(a.timeout), a.base, "mesh", prob, "-o", mesh, "--json", "--quiet"]),
     "gmsh-netgen": lambda a, prob, mesh: run_json([a.py, os.path.join(REF, "gmsh_problem.py"), prob, mesh, "--netgen"]),
     "gmsh-frontal": lambda a, prob, mesh: run_json([a.py, os.path.join(REF, "gmsh_problem.py"), prob, mesh, "--algo3d", "4", "--netgen"]),
     "hxt": lambda a, prob, mesh: run_json([a.py, os.path.join(REF, "gmsh_problem.py"), prob, mesh, "--algo3d", "10"]),
     "tetgen": lambda a, prob, mesh: run_json([a.py, os.path.join(REF, "tetgen_problem.py"), prob, mesh]),
 }
-EXT = {"bubblemesh": ".msh", "gmsh-netgen": ".msh", "gmsh-frontal": ".msh", "hxt": ".msh", "tetgen": ".vtu"}
+EXT = {"bubblemesh": ".msh", "base": ".msh", "gmsh-netgen": ".msh", "gmsh-frontal": ".msh", "hxt": ".msh", "tetgen": ".vtu"}
 
 
 def judge(a, prob, mesh):
@@ -177,12 +219,16 @@ def main():
     ap.add_argument("--meshers", default=",".join(MESHERS))
     ap.add_argument("--reps", type=int, default=1)
     ap.add_argument("--bin", default=os.environ.get("BIN", os.path.join(ROOT, "target", "release", "bubblemesh")))
+    ap.add_argument("--base", default="", help="a second bubblemesh binary, the mesher 'base' (before/after)")
+    ap.add_argument("--timeout", type=int, default=120, help="seconds before a bubblemesh run is stopped")
     ap.add_argument("--out", default="/tmp/compare3d")
     ap.add_argument("--json", default="", help="also write every row to this file")
     a = ap.parse_args()
     a.py = os.environ.get("PY", sys.executable)
     os.makedirs(a.out, exist_ok=True)
     meshers = a.meshers.split(",")
+    if a.base and "base" not in meshers:
+        meshers.insert(1, "base")
     for m in meshers:
         if m not in MESHERS:
             sys.exit(f"compare3d: unknown mesher {m} (known: {', '.join(MESHERS)})")

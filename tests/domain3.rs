@@ -263,6 +263,48 @@ fn off_surfaces_and_their_errors() {
         surface_error(dir, "nm.off", &off(&v2, &f2)),
         "edge 3-7 is shared by 4 facets (non-manifold)"
     );
+    // two boxes touching at the corner (1, 1, 1) only: every edge has its two facets, but the
+    // vertex is pinched
+    let (mut v5, mut f5) = cube([0.0; 3], [1.0; 3], 0);
+    let (w, g) = cube([1.0; 3], [2.0; 3], 8);
+    v5.extend(w);
+    f5.extend(g);
+    let f5: Vec<Vec<usize>> = f5
+        .iter()
+        .map(|l| l.iter().map(|&i| if i == 8 { 7 } else { i }).collect())
+        .collect();
+    assert_eq!(
+        surface_error(dir, "pinch.off", &off(&v5, &f5)),
+        "vertex 7 at (1, 1, 1) is non-manifold: 2 separate fans of facets meet there (facets 1 and 6 are not joined around it)"
+    );
+    // two square pyramids tip to tip (a double cone), in STL, where equal corners are welded
+    let apex = [0.5, 0.5, 1.0];
+    let base = |z: f64| [[0.0, 0.0, z], [1.0, 0.0, z], [1.0, 1.0, z], [0.0, 1.0, z]];
+    let mut tris = Vec::new();
+    for (z, up) in [(0.0, true), (2.0, false)] {
+        let b = base(z);
+        for k in 0..4 {
+            let (p, q) = (b[k], b[(k + 1) % 4]);
+            tris.push(if up { [p, q, apex] } else { [q, p, apex] });
+        }
+        tris.push(if up {
+            [b[0], b[2], b[1]]
+        } else {
+            [b[0], b[1], b[2]]
+        });
+        tris.push(if up {
+            [b[0], b[3], b[2]]
+        } else {
+            [b[0], b[2], b[3]]
+        });
+    }
+    let e = surface_error(dir, "cones.stl", &ascii_stl(&tris));
+    assert!(
+        e.starts_with(
+            "vertex 2 at (0.5, 0.5, 1) is non-manifold: 2 separate fans of facets meet there"
+        ),
+        "{e}"
+    );
     let (mut v3, mut f3) = cube([0.0; 3], [1.0; 3], 0);
     let (w, g) = cube([0.5; 3], [1.5; 3], 8);
     v3.extend(w);

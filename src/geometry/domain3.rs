@@ -4,7 +4,8 @@
 
 use super::facet3::{check_facet, cross, dot, newell, norm, sub, Checked};
 use super::surface3::{
-    check_distinct, check_one_shell, feature_edges, first_intersection, orientation_flips,
+    check_distinct, check_manifold_vertices, check_one_shell, feature_edges, first_intersection,
+    orientation_flips,
 };
 use super::tribvh::{box_of, BoxTree};
 use crate::{Error, Result};
@@ -147,6 +148,7 @@ impl Domain3 {
         used.sort_unstable();
         used.dedup();
         check_distinct(&vertices, &used)?;
+        check_manifold_vertices(&vertices, &loops)?;
         let mut triangles = Vec::new();
         let mut tri_start = vec![0u32];
         let mut facet_of = Vec::new();

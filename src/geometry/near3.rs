@@ -4,7 +4,7 @@
 //! touching it), both through the facets' triangle box tree in about log F nodes.
 
 use super::domain3::Domain3;
-use super::facet3::{norm, sub};
+use super::facet3::{cross, dot, norm, sub};
 use super::query3::closest_on_triangle;
 use std::cell::Cell;
 
@@ -45,6 +45,46 @@ impl Domain3 {
             let [a, b, c] = self.triangles[t as usize].map(|v| self.vertices[v as usize]);
             norm(sub(p, closest_on_triangle(p, a, b, c)))
         })
+    }
+
+    /// The dihedral angle (degrees) inside the domain at feature edge `e`: 90 at a box's edge,
+    /// over 180 at a re-entrant edge (350 in a 10-degree notch), near 0 at a thin wedge's edge.
+    pub fn edge_dihedral(&self, e: usize) -> f64 {
+        let edge = &self.edges[e];
+        let [a, b] = edge.ends;
+        let [f, g] = edge.facets.map(|f| &self.facets[f as usize]);
+        // facet f's loops run counter-clockwise seen from outside, so its inside lies to the
+        // left of the edge as f runs it
+        let runs_ab = f
+            .loops
+            .iter()
+            .any(|l| (0..l.len()).any(|i| l[i] == a && l[(i + 1) % l.len()] == b));
+        let (pa, pb) = (self.vertices[a as usize], self.vertices[b as usize]);
+        let t = if runs_ab { sub(pb, pa) } else { sub(pa, pb) };
+        let into_f = cross(f.normal, t);
+        let cos = dot(f.normal, g.normal).clamp(-1.0, 1.0);
+        let turn = cos.acos().to_degrees();
+        // convex when g's outward normal points back over f's inside
+        if dot(g.normal, into_f) > 0.0 {
+            180.0 - turn
+        } else {
+            180.0 + turn
+        }
+    }
+
+    /// The feature edge nearest to `p`, with its distance.
+    pub fn nearest_edge(&self, p: [f64; 3]) -> Option<(usize, f64)> {
+        let dist = |e: &super::domain3::FeatureEdge| {
+            let [a, b] = e.ends.map(|v| self.vertices[v as usize]);
+            let (t, w) = (sub(b, a), sub(p, a));
+            let u = (dot(w, t) / dot(t, t)).clamp(0.0, 1.0);
+            norm(sub(p, [a[0] + u * t[0], a[1] + u * t[1], a[2] + u * t[2]]))
+        };
+        self.edges
+            .iter()
+            .enumerate()
+            .map(|(e, edge)| (e, dist(edge)))
+            .min_by(|x, y| x.1.total_cmp(&y.1).then(x.0.cmp(&y.0)))
     }
 
     /// For each facet, the facets that share a vertex with it, itself included (sorted): the
@@ -90,5 +130,16 @@ mod tests {
         let dist = d.boundary_distance_except(p, 1.0, &touch[f]);
         assert!((dist - 0.02).abs() < 1e-12, "{dist}");
         assert_eq!(d.boundary_distance_except(p, 0.01, &touch[f]), 0.01);
+        for e in 0..d.edges.len() {
+            assert!((d.edge_dihedral(e) - 90.0).abs() < 1e-9);
+        }
+        let (e, dist) = d.nearest_edge([0.5, -0.1, 0.0]).unwrap();
+        assert!(
+            (dist - 0.1).abs() < 1e-12
+                && d.edges[e]
+                    .ends
+                    .iter()
+                    .all(|&v| d.vertices[v as usize][1] == 0.0)
+        );
     }
 }

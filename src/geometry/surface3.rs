@@ -126,6 +126,73 @@ pub(crate) fn check_distinct(vertices: &[[f64; 3]], used: &[u32]) -> Result<()> 
     Ok(())
 }
 
+/// Every vertex manifold: the facet corners at it joined across their shared edges form one
+/// fan. Two shells touching at a vertex, or a surface pinched there, leave several fans, which
+/// the edge checks cannot see (each edge still has its two facets). Run after
+/// [`feature_edges`], so that each edge end names exactly two corners.
+pub(crate) fn check_manifold_vertices(
+    vertices: &[[f64; 3]],
+    loops: &[Vec<Vec<u32>>],
+) -> Result<()> {
+    // a corner: (vertex, facet), with its two edges' far ends
+    let mut corners: Vec<(u32, u32, [u32; 2])> = Vec::new();
+    for (f, ls) in loops.iter().enumerate() {
+        for l in ls {
+            for i in 0..l.len() {
+                let prev = l[(i + l.len() - 1) % l.len()];
+                corners.push((l[i], f as u32, [prev, l[(i + 1) % l.len()]]));
+            }
+        }
+    }
+    // the corners at each vertex in order, then each edge end (vertex, far end) with its corners
+    corners.sort_unstable();
+    let mut ends: Vec<(u32, u32, u32)> = corners
+        .iter()
+        .enumerate()
+        .flat_map(|(k, c)| c.2.map(|w| (c.0, w, k as u32)))
+        .collect();
+    ends.sort_unstable();
+    let mut parent: Vec<u32> = (0..corners.len() as u32).collect();
+    fn find(p: &mut [u32], mut a: u32) -> u32 {
+        while p[a as usize] != a {
+            p[a as usize] = p[p[a as usize] as usize];
+            a = p[a as usize];
+        }
+        a
+    }
+    for w in ends.windows(2) {
+        if (w[0].0, w[0].1) == (w[1].0, w[1].1) {
+            let (a, b) = (find(&mut parent, w[0].2), find(&mut parent, w[1].2));
+            parent[a.max(b) as usize] = a.min(b);
+        }
+    }
+    let mut start = 0;
+    while start < corners.len() {
+        let v = corners[start].0;
+        let stop = start + corners[start..].iter().take_while(|c| c.0 == v).count();
+        let mut fans: Vec<u32> = (start..stop).map(|k| find(&mut parent, k as u32)).collect();
+        fans.sort_unstable();
+        fans.dedup();
+        if fans.len() > 1 {
+            let p = vertices[v as usize];
+            let other = (start..stop)
+                .find(|&k| find(&mut parent, k as u32) == fans[1])
+                .map_or(0, |k| corners[k].1);
+            return Err(Error::input(format!(
+                "vertex {v} at ({}, {}, {}) is non-manifold: {} separate fans of facets meet there (facets {} and {} are not joined around it)",
+                p[0],
+                p[1],
+                p[2],
+                fans.len(),
+                corners[fans[0] as usize].1,
+                other
+            )));
+        }
+        start = stop;
+    }
+    Ok(())
+}
+
 /// One shell: every facet reached from facet 0 across shared edges.
 pub(crate) fn check_one_shell(n_facets: usize, edges: &[FeatureEdge]) -> Result<()> {
     let mut parent: Vec<u32> = (0..n_facets as u32).collect();

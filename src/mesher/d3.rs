@@ -7,6 +7,7 @@
 use super::surface3::pack_surface;
 use super::{drop_unused_nodes, MeshOutput, Report3};
 use crate::delaunay::d3::perturb::{perturb_slivers, Mobility, PerturbOptions};
+use crate::delaunay::d3::smooth::{smooth_quality, SmoothOptions};
 use crate::delaunay::d3::{self, ConformingOptions, SliverCounts};
 use crate::geometry::Domain3;
 use crate::packing::seed3d::pack_interior;
@@ -14,6 +15,15 @@ use crate::packing::{Bubbles, Constraint, PackingParams, PackingReport, Triangul
 use crate::size::SizeField;
 use crate::{Error, Mesh, Result};
 use std::time::Instant;
+
+/// The kernel's flips take the tets under this smallest dihedral angle. Referee mean q / smallest
+/// dihedral on the cube at h = 0.1 with the quality smoothing: 20 0.9036 / 37.4, 30 0.9127 /
+/// 38.0, 40 0.9135 / 38.0, 50 0.9118 / 38.0 (slower), 60 0.9100; flips at 40 without the
+/// smoothing 0.9041: the two together lift the surface layer.
+const FLIP_ANGLE: f64 = 40.0;
+
+/// The mesher's Steiner budget is this plus the surface triangles' count.
+const STEINER_BASE: usize = 1000;
 
 /// How slivers are removed after the boundary is recovered. Measured by the referee on the
 /// jittered-BCC unit cube of tests/common3d, h = 0.1 (12 000 tets) and h = 0.04 (188 000):
@@ -43,6 +53,8 @@ pub struct TetOptions {
     pub flip_angle: f64,
     /// The perturbation's settings.
     pub perturb: PerturbOptions,
+    /// The quality smoothing before the perturbation.
+    pub smooth: SmoothOptions,
     /// At most this many Steiner points.
     pub max_steiner: usize,
 }
@@ -51,8 +63,9 @@ impl Default for TetOptions {
     fn default() -> Self {
         TetOptions {
             method: SliverMethod::FlipsPerturb,
-            flip_angle: 20.0,
+            flip_angle: FLIP_ANGLE,
             perturb: PerturbOptions::default(),
+            smooth: SmoothOptions::default(),
             max_steiner: 1_000_000,
         }
     }
@@ -69,7 +82,7 @@ pub struct TetReport {
     pub slivers_after: SliverCounts,
     /// Flips done.
     pub flips: usize,
-    /// Vertex moves kept by the perturbation.
+    /// Vertex moves kept by the quality smoothing and the sliver perturbation.
     pub moves: usize,
     /// Seconds of the tetrahedralization with recovery and the outside's removal.
     pub seconds_tetrahedralize: f64,
@@ -108,10 +121,7 @@ pub fn tetrahedralize_bubbles(
     };
     let c = d3::conforming_tetrahedralization(&bubbles.pos, triangles, markers, &copts)?;
     if !c.complete {
-        return Err(Error::internal(format!(
-            "3D boundary recovery: {} surface pieces missing after {} Steiner points",
-            c.missing_faces, c.steiner_points
-        )));
+        return Err(Error::internal(recovery_failure(domain, &c)));
     }
     let seconds_tetrahedralize = t0.elapsed().as_secs_f64();
     let t1 = Instant::now();
@@ -122,12 +132,14 @@ pub fn tetrahedralize_bubbles(
         SliverMethod::Perturb | SliverMethod::FlipsPerturb
     ) {
         let mobility = mobilities(domain, bubbles, points.len());
+        // q first (the surface layer the relaxation could not reach), then the slivers
+        moves += smooth_quality(&mut points, &c.tets, &mobility, &opts.smooth);
         let n = bubbles.len();
         let mean_h = 2.0 * bubbles.radius.iter().sum::<f64>() / n.max(1) as f64;
         let h: Vec<f64> = (0..points.len())
             .map(|i| bubbles.radius.get(i).map_or(mean_h, |r| 2.0 * r))
             .collect();
-        moves = perturb_slivers(&mut points, &c.tets, &mobility, &h, &opts.perturb).moves;
+        moves += perturb_slivers(&mut points, &c.tets, &mobility, &h, &opts.perturb).moves;
     }
     let slivers_after = d3::sliver_counts(&points, &c.tets);
     let mut mesh = Mesh {
@@ -148,6 +160,28 @@ pub fn tetrahedralize_bubbles(
         seconds_cleanup: t1.elapsed().as_secs_f64(),
     };
     Ok((mesh, report))
+}
+
+/// The one line of a failed boundary recovery: how far it got, where it stopped, and the
+/// feature edge there with its dihedral angle (the midpoint recovery cannot follow a sharp
+/// re-entrant edge, where the facets' bubbles face each other across a thin gap).
+fn recovery_failure(domain: &Domain3, c: &d3::Conforming) -> String {
+    let mut line = format!(
+        "3D boundary recovery failed: {} surface pieces missing after {} Steiner points in {} rounds",
+        c.missing_faces, c.steiner_points, c.rounds
+    );
+    if let Some(p) = c.missing_at {
+        line += &format!(", near ({:.6}, {:.6}, {:.6})", p[0], p[1], p[2]);
+        if let Some((e, dist)) = domain.nearest_edge(p) {
+            let [a, b] = domain.edges[e].ends;
+            let [f, g] = domain.edges[e].facets;
+            line += &format!(
+                ", {dist:.3e} from the edge {a}-{b} of facets {f} and {g} (dihedral angle {:.1} degrees inside)",
+                domain.edge_dihedral(e)
+            );
+        }
+    }
+    line
 }
 
 /// What each point may do: bubbles by their constraint (a facet's plane, an edge's line, a
@@ -270,6 +304,9 @@ pub fn mesh_3d(
                 .wrapping_add(params.seed.wrapping_sub(1)),
             ..PerturbOptions::default()
         },
+        // a packing needs a few Steiner points at most (0 on the cube, 30 on the STL plate);
+        // a budget of the surface's size stops a recovery that cannot converge in bounded time
+        max_steiner: STEINER_BASE + packed.triangles.len(),
         ..TetOptions::default()
     };
     let (mesh, tet) = tetrahedralize_bubbles(

@@ -12,7 +12,8 @@
 //! `access` (what an inserter may read and write), `walk` (point location), `cavity` (one
 //! Bowyer-Watson insertion) and `check` (the self-checks), `parallel` (the rounds inserted by
 //! regions in parallel), [`recover`] (conforming boundary and the sliver flips), [`sliver`]
-//! (dihedral angles and counts).
+//! (dihedral angles and counts), [`perturb`] and [`smooth`] (vertex moves for the smallest
+//! dihedral angle and for q).
 //!
 //! References: Bowyer (1981) and Watson (1981) for the insertion; Marot, Pellerin and Remacle,
 //! "One machine, one minute, three billion tetrahedra" (2019, HXT) and Lévy's geogram for the
@@ -33,6 +34,7 @@ pub mod perturb;
 pub mod predicates;
 pub mod recover;
 pub mod sliver;
+pub mod smooth;
 pub mod sort;
 pub mod tet_store;
 mod walk;

@@ -85,13 +85,13 @@ pub struct PerturbReport {
 }
 
 /// The tets around each vertex, as a compressed list.
-struct Stars {
+pub(super) struct Stars {
     offsets: Vec<usize>,
     tets: Vec<u32>,
 }
 
 impl Stars {
-    fn new(n: usize, tets: &[[u32; 4]]) -> Self {
+    pub(super) fn new(n: usize, tets: &[[u32; 4]]) -> Self {
         let mut offsets = vec![0usize; n + 1];
         for t in tets {
             for &v in t {
@@ -115,7 +115,7 @@ impl Stars {
         }
     }
 
-    fn of(&self, v: u32) -> &[u32] {
+    pub(super) fn of(&self, v: u32) -> &[u32] {
         &self.tets[self.offsets[v as usize]..self.offsets[v as usize + 1]]
     }
 }

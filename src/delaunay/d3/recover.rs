@@ -28,6 +28,9 @@ pub struct ConformingOptions {
     pub sliver_angle: f64,
     /// At most this many sweeps of flips over all candidates (default 8).
     pub max_flip_passes: usize,
+    /// At most this many refinement rounds of the recovery, each a pass over the whole
+    /// tetrahedralization (default 64; the bubble packings of tests/mesh3d need 0-4).
+    pub max_rounds: usize,
 }
 
 impl Default for ConformingOptions {
@@ -37,6 +40,7 @@ impl Default for ConformingOptions {
             remove_slivers: true,
             sliver_angle: 20.0,
             max_flip_passes: 8,
+            max_rounds: 64,
         }
     }
 }
@@ -76,6 +80,11 @@ pub struct Conforming {
     pub complete: bool,
     /// Boundary pieces that are not tet faces (0 when complete).
     pub missing_faces: usize,
+    /// The centroid of the first surface piece still missing (in the surface's order), when
+    /// the recovery stopped before it was complete.
+    pub missing_at: Option<[f64; 3]>,
+    /// Refinement rounds run (each a pass over the tetrahedralization).
+    pub rounds: usize,
     /// `[duplicate, kept]` pairs of merged input points.
     pub duplicates: Vec<[u32; 2]>,
     /// Small dihedral angles among the inside tets before sliver removal.
@@ -213,7 +222,8 @@ pub fn conforming_tetrahedralization(
     let b = build(points)?;
     let mut surf = kernel_surface(&b, surface, markers)?;
     let mut dt = b.kernel;
-    let (steiner, complete) = recover_surface(&mut dt, &mut surf, opts.max_steiner);
+    let (steiner, rounds, complete) = recover_surface(&mut dt, &mut surf, opts);
+    let missing_at = (!complete).then(|| first_missing(&dt, &surf)).flatten();
     let surf_faces: HashSet<[u32; 3]> = surf.tris.iter().map(sorted3).collect();
     let mut inside = classify_inside(&dt, &surf_faces);
     let slivers_before = sliver_counts(dt.points(), &inside_tets(&dt, &inside));
@@ -245,6 +255,8 @@ pub fn conforming_tetrahedralization(
         steiner_points: steiner,
         complete: complete && missing_faces == 0,
         missing_faces,
+        missing_at,
+        rounds,
         duplicates: b.duplicates,
         slivers_before,
         slivers_after,
@@ -313,25 +325,52 @@ fn kernel_surface(b: &Built, surface: &[[u32; 3]], markers: &[i32]) -> Result<Su
     Ok(Surface::new(tris, marks))
 }
 
-/// Recovery rounds until every surface triangle is a union of tet faces or `max_steiner` points
-/// are spent; returns the Steiner points added and whether the surface was recovered.
-fn recover_surface(dt: &mut Delaunay3, surf: &mut Surface, max_steiner: usize) -> (usize, bool) {
+/// Recovery rounds until every surface triangle is a union of tet faces, or `max_steiner`
+/// points are spent, or `max_rounds` rounds have run, or a round adds no point (every split
+/// it wants is of an edge too short to halve): every way out is bounded, so a surface the
+/// midpoint strategy cannot follow (a sharp reflex edge) fails in bounded time instead of
+/// refining towards it for ever. Returns the Steiner points added, the rounds, and whether the
+/// surface was recovered.
+fn recover_surface(
+    dt: &mut Delaunay3,
+    surf: &mut Surface,
+    opts: &ConformingOptions,
+) -> (usize, usize, bool) {
     let mut steiner = 0usize;
+    let mut rounds = 0usize;
     loop {
         let to_split = edges_to_split(dt, surf);
         if to_split.is_empty() {
-            return (steiner, true);
+            return (steiner, rounds, true);
         }
-        if steiner >= max_steiner {
-            return (steiner, false);
+        if steiner >= opts.max_steiner || rounds >= opts.max_rounds {
+            return (steiner, rounds, false);
         }
+        rounds += 1;
+        let before = steiner;
         for (a, c) in to_split {
-            if steiner >= max_steiner {
+            if steiner >= opts.max_steiner {
                 break;
             }
             steiner += split_edge(dt, surf, a, c);
         }
+        if steiner == before {
+            return (steiner, rounds, false);
+        }
     }
+}
+
+/// The centroid of the first surface piece that is no tet face.
+fn first_missing(dt: &Delaunay3, surf: &Surface) -> Option<[f64; 3]> {
+    let (_, dfaces) = edge_face_sets(dt);
+    let p = dt.points();
+    surf.tris
+        .iter()
+        .find(|t| !dfaces.contains(&sorted3(t)))
+        .map(|t| {
+            let [a, b, c] = t.map(|v| p[v as usize]);
+            std::array::from_fn(|k| (a[k] + b[k] + c[k]) / 3.0)
+        })
 }
 
 /// The surface edges to split in this round: the edges missing from the tetrahedralization, or
