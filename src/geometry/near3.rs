@@ -64,26 +64,40 @@ impl Domain3 {
         let into_f = cross(f.normal, t);
         let cos = dot(f.normal, g.normal).clamp(-1.0, 1.0);
         let turn = cos.acos().to_degrees();
-        // convex when g's outward normal points back over f's inside
-        if dot(g.normal, into_f) > 0.0 {
+        // convex when g's outward normal points away from f's inside
+        if dot(g.normal, into_f) < 0.0 {
             180.0 - turn
         } else {
             180.0 + turn
         }
     }
 
+    /// The sharpest feature edge (dihedral angle farthest from 180) among those within twice
+    /// the nearest one's distance of `p`, with its distance: where a failure near `p` comes
+    /// from.
+    pub fn sharp_edge_near(&self, p: [f64; 3]) -> Option<(usize, f64)> {
+        let (_, near) = self.nearest_edge(p)?;
+        (0..self.edges.len())
+            .map(|e| (e, self.edge_distance(e, p)))
+            .filter(|&(_, d)| d <= 2.0 * near)
+            .max_by(|x, y| {
+                let s = |e: usize| (self.edge_dihedral(e) - 180.0).abs();
+                s(x.0).total_cmp(&s(y.0)).then(y.0.cmp(&x.0))
+            })
+    }
+
+    /// The distance from `p` to feature edge `e`.
+    pub fn edge_distance(&self, e: usize, p: [f64; 3]) -> f64 {
+        let [a, b] = self.edges[e].ends.map(|v| self.vertices[v as usize]);
+        let (t, w) = (sub(b, a), sub(p, a));
+        let u = (dot(w, t) / dot(t, t)).clamp(0.0, 1.0);
+        norm(sub(p, [a[0] + u * t[0], a[1] + u * t[1], a[2] + u * t[2]]))
+    }
+
     /// The feature edge nearest to `p`, with its distance.
     pub fn nearest_edge(&self, p: [f64; 3]) -> Option<(usize, f64)> {
-        let dist = |e: &super::domain3::FeatureEdge| {
-            let [a, b] = e.ends.map(|v| self.vertices[v as usize]);
-            let (t, w) = (sub(b, a), sub(p, a));
-            let u = (dot(w, t) / dot(t, t)).clamp(0.0, 1.0);
-            norm(sub(p, [a[0] + u * t[0], a[1] + u * t[1], a[2] + u * t[2]]))
-        };
-        self.edges
-            .iter()
-            .enumerate()
-            .map(|(e, edge)| (e, dist(edge)))
+        (0..self.edges.len())
+            .map(|e| (e, self.edge_distance(e, p)))
             .min_by(|x, y| x.1.total_cmp(&y.1).then(x.0.cmp(&y.0)))
     }
 

@@ -172,7 +172,7 @@ fn recovery_failure(domain: &Domain3, c: &d3::Conforming) -> String {
     );
     if let Some(p) = c.missing_at {
         line += &format!(", near ({:.6}, {:.6}, {:.6})", p[0], p[1], p[2]);
-        if let Some((e, dist)) = domain.nearest_edge(p) {
+        if let Some((e, dist)) = domain.sharp_edge_near(p) {
             let [a, b] = domain.edges[e].ends;
             let [f, g] = domain.edges[e].facets;
             line += &format!(

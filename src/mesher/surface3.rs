@@ -19,7 +19,8 @@ use std::time::Instant;
 pub struct SurfaceMesh {
     /// The domain's vertices first (`Fixed`, bubble i is vertex i), then the curve bubbles
     /// (`Edge(e)`, e indexing `domain.edges`, edge by edge from `ends[0]` to `ends[1]`), then
-    /// each facet's inner bubbles (`Face(f)`), facet by facet.
+    /// each facet's inner bubbles (`Face(f)`), facet by facet, then the mirror images across
+    /// notches ([`NOTCH_GAP`]).
     pub bubbles: Bubbles<3>,
     /// Triangles over the bubble indices, outward (the right-hand normal points out of the
     /// domain), facet by facet.
@@ -52,7 +53,24 @@ pub struct SurfaceReport {
     pub q_mean: f64,
     /// The fraction of the surface's edges whose length is within [0.7, 1.4] h(midpoint).
     pub edges_in_band: f64,
+    /// Facet bubbles mirrored across sharp re-entrant edges ([`NOTCH_GAP`]).
+    pub mirrored: usize,
 }
+
+/// A re-entrant feature edge whose gap (360 degrees less the dihedral angle inside) is under
+/// this many degrees is a notch: its two facets' bubbles face each other across the gap, and
+/// the conforming recovery's midpoint splits, which need an empty sphere through each surface
+/// triangle, refine towards the edge without end (a 9.5-degree notch spent 10^6 Steiner
+/// points; 20 and 28 degrees recovered). Within a band of the edge, the second facet's
+/// bubbles are replaced by the mirror images of the first's across the bisector plane, both
+/// facets re-triangulated by constrained Delaunay: the sphere through a triangle and its mirror
+/// image is then empty on the gap's side, the 3D analogue of the 2D concentric corner bubbles.
+pub const NOTCH_GAP: f64 = 60.0;
+
+/// The mirrored band reaches this many h from the notch's edge, and at least NOTCH_REACH / sin
+/// (gap) h: where the facets are closer than about h across the gap.
+const NOTCH_BAND: f64 = 2.5;
+const NOTCH_REACH: f64 = 1.5;
 
 /// Packs the surface of `domain` under `size`: the curve bubbles of every feature edge, then
 /// every facet in parallel (the results gathered in facet order, so the output does not depend
@@ -167,15 +185,187 @@ pub fn pack_surface(
         }
         add_report(&mut report.packing, &fm.packing);
     }
-    report.face = b.len() - report.corners - report.curve;
-    report.triangles = mesh.triangles.len();
     mesh.bubbles = b;
+    report.mirrored = mirror_notches(domain, &mut mesh, &loops, size)?;
+    report.face = mesh.bubbles.len() - report.corners - report.curve;
+    report.triangles = mesh.triangles.len();
     let (q_min, q_mean) = quality(&mesh);
     report.q_min = q_min;
     report.q_mean = q_mean;
     report.edges_in_band = edges_in_band(&mesh, size);
     report.seconds = t.elapsed().as_secs_f64();
     Ok((mesh, report))
+}
+
+/// Mirrors the facet bubbles across every notch (see [`NOTCH_GAP`]) and re-triangulates the
+/// two facets of each; returns the bubbles mirrored. A facet already mirrored onto by one notch
+/// keeps its bubbles for the next (its first notch wins).
+fn mirror_notches(
+    domain: &Domain3,
+    mesh: &mut SurfaceMesh,
+    loops: &[Vec<Vec<u32>>],
+    size: &SizeField,
+) -> Result<usize> {
+    let mut touched = vec![false; domain.facets.len()];
+    let mut mirrored = 0;
+    for e in 0..domain.edges.len() {
+        let gap = 360.0 - domain.edge_dihedral(e);
+        if !(gap < NOTCH_GAP) {
+            continue;
+        }
+        let [fa, fb] = domain.edges[e].facets.map(|f| f as usize);
+        if touched[fa] || touched[fb] {
+            continue;
+        }
+        touched[fa] = true;
+        touched[fb] = true;
+        let [a, z] = domain.edges[e].ends.map(|v| domain.vertices[v as usize]);
+        let mid = std::array::from_fn(|k| 0.5 * (a[k] + z[k]));
+        let h = [a, mid, z]
+            .iter()
+            .map(|p| size.h_checked(p))
+            .collect::<Result<Vec<f64>>>()?
+            .into_iter()
+            .fold(0.0f64, f64::max);
+        let band = h * NOTCH_BAND.max(NOTCH_REACH / gap.to_radians().sin());
+        let (na, nb) = (domain.facets[fa].normal, domain.facets[fb].normal);
+        let d = sub3(na, nb);
+        let l = dot3(d, d).sqrt();
+        let m = d.map(|x| x / l);
+        let reflect = |p: [f64; 3]| {
+            let s = 2.0 * dot3(sub3(p, a), m);
+            std::array::from_fn(|k| p[k] - s * m[k])
+        };
+        let frame_b = domain.facet_frame(fb);
+        let b_loops: Vec<Vec<[f64; 2]>> = domain.facets[fb]
+            .loops
+            .iter()
+            .map(|l| {
+                l.iter()
+                    .map(|&v| frame_b.to_plane(domain.vertices[v as usize]))
+                    .collect()
+            })
+            .collect();
+        let bub = &mesh.bubbles;
+        let on = |i: usize, f: usize| bub.constraint[i] == Constraint::Face(f as u32);
+        let near = |p: [f64; 3]| segment_distance(p, a, z);
+        let remove: Vec<bool> = (0..bub.len())
+            .map(|i| on(i, fb) && near(bub.pos[i]) < band + 0.5 * h)
+            .collect();
+        let mut images = Vec::new();
+        for i in 0..bub.len() {
+            if !on(i, fa) || !(near(bub.pos[i]) < band) {
+                continue;
+            }
+            let q = reflect(bub.pos[i]);
+            let hq = size.h_checked(&q)?;
+            // inside facet B, clear of its other edges
+            let q2 = frame_b.to_plane(q);
+            let mut inside = false;
+            let mut clear = f64::INFINITY;
+            for lp in &b_loops {
+                inside ^= crate::geometry::point_in_loop(q2, lp);
+                for k in 0..lp.len() {
+                    let (u, w) = (lp[k], lp[(k + 1) % lp.len()]);
+                    let c = crate::geometry::closest_on_segment(u, w, q2);
+                    clear = clear.min(crate::geometry::dist2(q2, c).sqrt());
+                }
+            }
+            if inside && clear > 0.4 * hq {
+                images.push((q, 0.5 * hq));
+            }
+        }
+        // drop the removed bubbles, renumber, then add the images
+        let mut new_index = vec![u32::MAX; bub.len()];
+        let mut kept = Bubbles::<3>::default();
+        for i in 0..bub.len() {
+            if !remove[i] {
+                new_index[i] = kept.len() as u32;
+                kept.push(bub.pos[i], bub.radius[i], bub.constraint[i]);
+            }
+        }
+        mirrored += images.len();
+        for (q, r) in images {
+            kept.push(q, r, Constraint::Face(fb as u32));
+        }
+        mesh.bubbles = kept;
+        let mut tris = Vec::with_capacity(mesh.triangles.len());
+        let mut markers = Vec::with_capacity(mesh.triangles.len());
+        let mut facet_of = Vec::with_capacity(mesh.triangles.len());
+        for f in 0..domain.facets.len() {
+            let new: Vec<[u32; 3]> = if f == fa || f == fb {
+                retriangulate(domain, f, &loops[f], &mesh.bubbles)?
+            } else {
+                (0..mesh.triangles.len())
+                    .filter(|&k| mesh.facet_of[k] as usize == f)
+                    .map(|k| mesh.triangles[k].map(|v| new_index[v as usize]))
+                    .collect()
+            };
+            for t in new {
+                tris.push(t);
+                markers.push(domain.facets[f].marker);
+                facet_of.push(f as u32);
+            }
+        }
+        mesh.triangles = tris;
+        mesh.markers = markers;
+        mesh.facet_of = facet_of;
+    }
+    Ok(mirrored)
+}
+
+/// Facet `f`'s constrained Delaunay triangulation of its loops' bubbles (`loops`, the corners
+/// and curve bubbles, which keep their indices) and its inner bubbles, outward.
+fn retriangulate(
+    domain: &Domain3,
+    f: usize,
+    loops: &[Vec<u32>],
+    bubbles: &Bubbles<3>,
+) -> Result<Vec<[u32; 3]>> {
+    let frame = domain.facet_frame(f);
+    let mut global: Vec<u32> = Vec::new();
+    let mut cons = Vec::new();
+    for l in loops {
+        let start = global.len() as u32;
+        for k in 0..l.len() as u32 {
+            cons.push([start + k, start + (k + 1) % l.len() as u32]);
+        }
+        global.extend_from_slice(l);
+    }
+    global.extend(
+        (0..bubbles.len() as u32)
+            .filter(|&i| bubbles.constraint[i as usize] == Constraint::Face(f as u32)),
+    );
+    let pts: Vec<[f64; 2]> = global
+        .iter()
+        .map(|&i| frame.to_plane(bubbles.pos[i as usize]))
+        .collect();
+    let tris = crate::delaunay::d2::constrained_delaunay_inside(&pts, &cons).map_err(|e| {
+        e.context(format!(
+            "facet {f}: its triangulation after mirroring a notch"
+        ))
+    })?;
+    // counter-clockwise in the facet's frame is outward (u x v is the outward normal)
+    Ok(tris
+        .into_iter()
+        .map(|t| t.map(|v| global[v as usize]))
+        .collect())
+}
+
+fn sub3(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+fn dot3(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// The distance from `p` to the segment a-z.
+fn segment_distance(p: [f64; 3], a: [f64; 3], z: [f64; 3]) -> f64 {
+    let (t, w) = (sub3(z, a), sub3(p, a));
+    let u = (dot3(w, t) / dot3(t, t)).clamp(0.0, 1.0);
+    let c = sub3(p, std::array::from_fn(|k| a[k] + u * t[k]));
+    dot3(c, c).sqrt()
 }
 
 /// One facet's packing: the bubbles inside it (in space) and its triangles over local indices,
