@@ -78,6 +78,13 @@ fn check(case: &Case, m: &Mesh3, r: &TetReport) -> f64 {
         r.steiner_points,
         case.triangles.len()
     );
+    conforms(&case.domain, m)
+}
+
+/// A mesh of `d`: positive tets of its volume to 1e-9, no node outside, every facet covered by
+/// outward boundary triangles with its marker (markers one per facet), the boundary the tets'
+/// free faces; returns the smallest dihedral angle.
+fn conforms(d: &Domain3, m: &Mesh3) -> f64 {
     assert!(m.element_tags.iter().all(|&t| t == 1));
     // Positive tets that fill the domain exactly.
     let mut vol = 0.0;
@@ -182,7 +189,8 @@ fn l_with_hole_conforms() {
         "smallest dihedral {worst:.2}, {} Steiner points",
         r.steiner_points
     );
-    // Measured 32.7 (two Steiner points, which never move, sit by the re-entrant edge).
+    // Measured 38.5 (two Steiner points by the re-entrant edge, moving along it; 32.7 when
+    // they were held fixed).
     assert!(worst > 30.0, "smallest dihedral {worst}");
 }
 
@@ -288,4 +296,88 @@ fn relax_histograms_draw_both_meshes() {
     assert!(svg.contains(&format!("relaxed, {} tetrahedra", a.n_elements())));
     assert!(svg.contains(&format!("no relaxation, {} tetrahedra", b.n_elements())));
     assert!(svg.contains("tau (edge-length ratio)") && svg.contains("q (radius ratio)"));
+}
+
+/// A 1 x 0.6 plate extruded by 0.25 with a V notch of `deg` degrees cut 0.3 deep into its side
+/// y = 0 (benches/compare3d.py's notch cases, without the hole), meshed whole at uniform h.
+fn notch(deg: f64, h: f64) -> (Domain3, bubblemesh::mesher::MeshOutput<3>) {
+    let w = 0.3 * (deg.to_radians() / 2.0).tan();
+    let outer = vec![
+        [0.0, 0.0],
+        [0.5 - w, 0.0],
+        [0.5, 0.3],
+        [0.5 + w, 0.0],
+        [1.0, 0.0],
+        [1.0, 0.6],
+        [0.0, 0.6],
+    ];
+    let d = Domain3::extrude(outer, None, vec![], None, 0.25, None, None).unwrap();
+    let size = bubblemesh::size::SizeField::uniform(h).unwrap();
+    let params = bubblemesh::packing::PackingParams::default();
+    let out = bubblemesh::mesher::mesh_3d(&d, &size, &params, |_: &str| {}).unwrap();
+    (d, out)
+}
+
+#[test]
+fn sharp_notches_mesh_conforming() {
+    // Measured (h = 0.05): 5 degrees 36.0 (26 Steiner points), 10 degrees 37.8 (2), 30
+    // degrees 37.9 (11); a
+    // 9.5-degree notch had failed after 10^6 Steiner points before the facets were mirrored.
+    for (deg, bound) in [(5.0, 20.0), (10.0, 30.0), (30.0, 30.0)] {
+        let (d, out) = notch(deg, 0.05);
+        let edge = (0..d.edges.len())
+            .find(|&e| d.edge_dihedral(e) > 180.0 + 90.0 + 45.0)
+            .expect("the notch's tip is a sharp re-entrant edge");
+        assert!((d.edge_dihedral(edge) - (360.0 - deg)).abs() < 1e-9);
+        let worst = conforms(&d, &out.mesh);
+        let r = out.report3.unwrap();
+        println!(
+            "{deg} degrees: {} tets, smallest dihedral {worst:.2}, {} Steiner points",
+            out.mesh.n_elements(),
+            r.tet.steiner_points
+        );
+        assert!(worst > bound, "{deg} degrees: smallest dihedral {worst}");
+    }
+}
+
+#[test]
+fn the_cube_at_h_01_has_mean_q_over_090() {
+    // the target on the referee's cube; measured 0.915 (0.899 before the surface
+    // layer's smoothing and the flips at 40 degrees)
+    let d = Domain3::cuboid([0.0; 3], [1.0; 3]).unwrap();
+    let size = bubblemesh::size::SizeField::uniform(0.1).unwrap();
+    let params = bubblemesh::packing::PackingParams::default();
+    let out = bubblemesh::mesher::mesh_3d(&d, &size, &params, |_: &str| {}).unwrap();
+    let worst = conforms(&d, &out.mesh);
+    let q = bubblemesh::mesh::quality::element_qs(&out.mesh);
+    let mean = q.iter().sum::<f64>() / q.len() as f64;
+    println!("mean q {mean:.4}, smallest dihedral {worst:.2}");
+    assert!((0.905..0.95).contains(&mean), "mean q {mean}");
+    assert!(worst > 30.0, "smallest dihedral {worst}");
+}
+
+#[test]
+fn a_recovery_out_of_budget_fails_in_one_line() {
+    // the L with a hole needs Steiner points by its re-entrant edge; none are allowed
+    let case = common3d::l_with_hole();
+    let opts = TetOptions {
+        max_steiner: 0,
+        ..TetOptions::default()
+    };
+    let e = tetrahedralize_bubbles(
+        &case.domain,
+        &case.bubbles,
+        &case.triangles,
+        &case.markers,
+        &opts,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("3D boundary recovery failed: ")
+            && e.contains("surface pieces missing after 0 Steiner points in 0 rounds, near (")
+            && e.contains("degrees inside)")
+            && !e.contains('\n'),
+        "{e}"
+    );
 }

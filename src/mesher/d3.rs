@@ -131,7 +131,8 @@ pub fn tetrahedralize_bubbles(
         opts.method,
         SliverMethod::Perturb | SliverMethod::FlipsPerturb
     ) {
-        let mobility = mobilities(domain, bubbles, points.len());
+        let mut mobility = mobilities(domain, bubbles, points.len());
+        steiner_mobilities(&mut mobility, &points, &c.boundary, bubbles.len());
         // q first (the surface layer the relaxation could not reach), then the slivers
         moves += smooth_quality(&mut points, &c.tets, &mobility, &opts.smooth);
         let n = bubbles.len();
@@ -184,8 +185,71 @@ fn recovery_failure(domain: &Domain3, c: &d3::Conforming) -> String {
     line
 }
 
+/// Steiner points (from `first` on) move in the plane of the boundary pieces around them when
+/// these are all parallel, along the crease when they lie in two planes (a split feature edge),
+/// and not at all otherwise: a notch's tip keeps no sliver pinned by a fixed Steiner point.
+fn steiner_mobilities(
+    mobility: &mut [Mobility],
+    points: &[[f64; 3]],
+    boundary: &[[u32; 3]],
+    first: usize,
+) {
+    let n = points.len();
+    if n <= first {
+        return;
+    }
+    let mut normals: Vec<Vec<[f64; 3]>> = vec![Vec::new(); n - first];
+    for t in boundary {
+        let [a, b, c] = t.map(|v| points[v as usize]);
+        let u = [b[0] - a[0], b[1] - a[1], b[2] - a[2]];
+        let w = [c[0] - a[0], c[1] - a[1], c[2] - a[2]];
+        let m = unit(cross(u, w));
+        for &v in t {
+            if v as usize >= first {
+                normals[v as usize - first].push(m);
+            }
+        }
+    }
+    for (k, ns) in normals.iter().enumerate() {
+        let Some(&n0) = ns.first() else {
+            continue;
+        };
+        let parallel = |a: [f64; 3], b: [f64; 3]| dot(a, b) > 1.0 - 1e-9;
+        let other: Vec<[f64; 3]> = ns.iter().copied().filter(|&m| !parallel(m, n0)).collect();
+        mobility[first + k] = match other.first() {
+            None => {
+                // any unit vector off the normal, then the frame u, v = n x that
+                let e = if n0[0].abs() < 0.9 { [1.0, 0.0, 0.0] } else { [0.0, 1.0, 0.0] };
+                let u = unit(cross(n0, e));
+                Mobility::Plane(u, cross(n0, u))
+            }
+            Some(&n1) if other.iter().all(|&m| parallel(m, n1)) => {
+                Mobility::Line(unit(cross(n0, n1)))
+            }
+            Some(_) => Mobility::Fixed,
+        };
+    }
+}
+
+fn cross(u: [f64; 3], v: [f64; 3]) -> [f64; 3] {
+    [
+        u[1] * v[2] - u[2] * v[1],
+        u[2] * v[0] - u[0] * v[2],
+        u[0] * v[1] - u[1] * v[0],
+    ]
+}
+
+fn dot(u: [f64; 3], v: [f64; 3]) -> f64 {
+    u[0] * v[0] + u[1] * v[1] + u[2] * v[2]
+}
+
+fn unit(u: [f64; 3]) -> [f64; 3] {
+    let l = dot(u, u).sqrt();
+    u.map(|x| x / l)
+}
+
 /// What each point may do: bubbles by their constraint (a facet's plane, an edge's line, a
-/// corner fixed), Steiner points fixed (their facet is not recorded).
+/// corner fixed), Steiner points fixed here ([`steiner_mobilities`] frees them).
 fn mobilities(domain: &Domain3, bubbles: &Bubbles<3>, n: usize) -> Vec<Mobility> {
     let edge_dir = |e: u32| {
         let [a, b] = domain.edges[e as usize].ends;
