@@ -17,7 +17,8 @@ use crate::{Error, Mesh, Result};
 use std::time::Instant;
 
 /// The kernel's flips take the tets under this smallest dihedral angle. Referee mean q / smallest
-/// dihedral on the cube at h = 0.1 with the quality smoothing: 20 0.9036 / 37.4, 30 0.9127 /
+/// dihedral on the cube at h = 0.1 with the quality smoothing (never lowering a star's worst q;
+/// its floor of q 0.5 adds 0.0016 at 40): 20 0.9036 / 37.4, 30 0.9127 /
 /// 38.0, 40 0.9135 / 38.0, 50 0.9118 / 38.0 (slower), 60 0.9100; flips at 40 without the
 /// smoothing 0.9041: the two together lift the surface layer.
 const FLIP_ANGLE: f64 = 40.0;
