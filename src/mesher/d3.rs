@@ -220,7 +220,11 @@ fn steiner_mobilities(
         mobility[first + k] = match other.first() {
             None => {
                 // any unit vector off the normal, then the frame u, v = n x that
-                let e = if n0[0].abs() < 0.9 { [1.0, 0.0, 0.0] } else { [0.0, 1.0, 0.0] };
+                let e = if n0[0].abs() < 0.9 {
+                    [1.0, 0.0, 0.0]
+                } else {
+                    [0.0, 1.0, 0.0]
+                };
                 let u = unit(cross(n0, e));
                 Mobility::Plane(u, cross(n0, u))
             }
