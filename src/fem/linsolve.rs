@@ -1,27 +1,131 @@
-//! The sparse symmetric positive definite solve shared by the stiffness system (K u = f) and the
-//! consistent-mass projection of the estimator (eq. 11): triplets → CSC → AMD ordering →
-//! supernodal or simplicial Cholesky (faer 0.24), with each phase timed.
+//! The sparse symmetric positive definite solves: the stiffness system K q = f (eq. 7) by sparse
+//! Cholesky (faer 0.24: AMD ordering, supernodal or simplicial factor) while it fits, and by CG
+//! preconditioned with smoothed-aggregation multigrid (`fem::amg`, `fem::pcg`) above; the
+//! consistent-mass projection of the estimator (eq. 11) stays on Cholesky. Each phase is timed.
 
+use super::amg::{AmgParams, Csr, Hierarchy};
+use super::constraints::NodeDofs;
+use super::pcg::pcg;
+use crate::error::Error;
+use crate::mesh::dim::{Dim, Space};
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
-use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, SymmetricOrdering};
+use faer::sparse::linalg::cholesky::{
+    factorize_symbolic_cholesky, LltRef, SymbolicCholesky, SymmetricOrdering,
+};
 use faer::sparse::{SparseColMat, Triplet};
 use faer::{Conj, MatMut, Par, Side};
 use std::time::Instant;
+/// Which solver a stiffness system gets.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum SolverKind {
+    /// Cholesky up to [`auto_cholesky_limit`] unknowns, AMG-preconditioned CG above.
+    #[default]
+    Auto,
+    /// Sparse Cholesky, whatever the size.
+    Cholesky,
+    /// CG preconditioned by smoothed-aggregation AMG with the rigid-body modes.
+    Amg,
+}
 
-/// Seconds spent in each phase of a sparse solve.
+impl SolverKind {
+    /// The name of the problem file and the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            SolverKind::Auto => "auto",
+            SolverKind::Cholesky => "cholesky",
+            SolverKind::Amg => "amg",
+        }
+    }
+
+    /// The kind called `name`, if any.
+    pub fn from_name(name: &str) -> Option<SolverKind> {
+        [SolverKind::Auto, SolverKind::Cholesky, SolverKind::Amg]
+            .into_iter()
+            .find(|k| k.name() == name)
+    }
+}
+
+/// How the stiffness system is solved (`[solver]` of the problem file, `--solver`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SolverOptions {
+    /// The solver.
+    pub kind: SolverKind,
+    /// CG stops when ‖f − K q‖ ≤ tolerance ‖f‖.
+    pub tolerance: f64,
+    /// CG gives up (an error) after this many iterations.
+    pub max_iterations: usize,
+}
+
+/// The default relative residual of CG. At 1e-8 the energy norm of the solution agrees with the
+/// direct solve to about 1e-12 relative, far below any discretisation error the estimator sees.
+pub const DEFAULT_TOLERANCE: f64 = 1e-8;
+
+impl Default for SolverOptions {
+    fn default() -> Self {
+        SolverOptions {
+            kind: SolverKind::Auto,
+            tolerance: DEFAULT_TOLERANCE,
+            max_iterations: 500,
+        }
+    }
+}
+
+impl SolverOptions {
+    /// Checks the tolerance (0 < tol < 1) and the iteration bound (at least 1), naming `at`.
+    pub fn validate(&self, at: &str) -> Result<(), Error> {
+        if !(self.tolerance > 0.0 && self.tolerance < 1.0) {
+            return Err(Error::input(format!(
+                "{at}tolerance = {}: must lie strictly between 0 and 1",
+                self.tolerance
+            )));
+        }
+        if self.max_iterations == 0 {
+            return Err(Error::input(format!(
+                "{at}max_iterations = 0: must be at least 1"
+            )));
+        }
+        Ok(())
+    }
+}
+
+/// Up to this many unknowns `auto` factors the stiffness of a `d`-dimensional problem; above it
+/// CG with AMG is faster and needs less memory (the crossovers measured in BENCHMARKS.md: in 2D
+/// the factor stays cheap, about n log n, in 3D its fill grows like n^(4/3)).
+pub fn auto_cholesky_limit(d: usize) -> usize {
+    if d == 2 {
+        AUTO_CHOLESKY_2D
+    } else {
+        AUTO_CHOLESKY_3D
+    }
+}
+
+const AUTO_CHOLESKY_2D: usize = 2_000_000;
+const AUTO_CHOLESKY_3D: usize = 60_000;
+
+/// Seconds spent in each phase of a sparse solve, and how it ended.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct SolveTimings {
-    /// Building the compressed column matrix from triplets (sorting, summing duplicates).
+    /// The solver that ran (never `Auto`, unless nothing was solved).
+    pub kind: SolverKind,
+    /// Building the compressed matrix from triplets (sorting, summing duplicates).
     pub matrix: f64,
-    /// Fill-reducing ordering (AMD) and symbolic factorization.
+    /// Fill-reducing ordering (AMD) and symbolic factorization (Cholesky).
     pub symbolic: f64,
-    /// Numeric Cholesky factorization.
+    /// Numeric Cholesky factorization, or the AMG hierarchy's setup.
     pub numeric: f64,
-    /// Forward and back substitution.
+    /// Forward and back substitution, or the CG iterations.
     pub solve: f64,
-    /// Non-zeros of the Cholesky factor.
+    /// Non-zeros of the Cholesky factor (of the coarsest level's, for AMG).
     pub factor_nnz: usize,
+    /// CG iterations (0 for Cholesky).
+    pub iterations: usize,
+    /// The final relative residual ‖f − K q‖ / ‖f‖ (the largest over the right-hand sides).
+    pub residual: f64,
+    /// AMG levels, the coarsest included (0 for Cholesky).
+    pub levels: usize,
+    /// AMG operator complexity: stored entries of all levels over the finest's.
+    pub operator_complexity: f64,
 }
 
 /// Why a sparse SPD solve failed. The callers say what it means for their system (a singular
@@ -52,70 +156,294 @@ pub enum SpdError {
         /// What the allocator said.
         detail: String,
     },
+    /// CG did not reach the tolerance within the iteration bound.
+    #[error("relative residual {residual:.3e} after {iterations} iterations, tolerance {tolerance:e}")]
+    NotConverged {
+        /// The tolerance asked for.
+        tolerance: f64,
+        /// Iterations done.
+        iterations: usize,
+        /// The relative residual reached.
+        residual: f64,
+    },
 }
 
-/// Solves A X = B in place for the SPD matrix given by its lower-triangle triplets (duplicates are
-/// summed) and the `k` right-hand sides stored column after column in `rhs` (length `n · k`).
+/// A sparse Cholesky factor L Lᵀ of an SPD matrix, kept for repeated solves (the coarsest level
+/// of the multigrid hierarchy).
+pub struct Cholesky {
+    n: usize,
+    symbolic: Option<SymbolicCholesky<u32>>,
+    values: Vec<f64>,
+}
+
+// faer's kernels split work across threads by blocks of the output, never by a reduction
+// dimension, so the factor is the same for any thread count (tests/fem.rs checks it bitwise).
+fn par() -> Par {
+    Par::rayon(0)
+}
+
+impl Cholesky {
+    /// Factors the SPD matrix given by its lower-triangle triplets (duplicates are summed).
+    pub fn factor(n: usize, lower: &[Triplet<u32, u32, f64>]) -> Result<Cholesky, SpdError> {
+        Ok(Self::factor_timed(n, lower)?.0)
+    }
+
+    fn factor_timed(
+        n: usize,
+        lower: &[Triplet<u32, u32, f64>],
+    ) -> Result<(Cholesky, SolveTimings, SparseColMat<u32, f64>), SpdError> {
+        let detail = |e: &dyn std::fmt::Debug| format!("{e:?}");
+        let mut t = SolveTimings {
+            kind: SolverKind::Cholesky,
+            ..Default::default()
+        };
+        let clock = Instant::now();
+        let a = SparseColMat::<u32, f64>::try_new_from_triplets(n, n, lower)
+            .map_err(|e| SpdError::Matrix { detail: detail(&e) })?;
+        t.matrix = clock.elapsed().as_secs_f64();
+        if n == 0 {
+            let c = Cholesky {
+                n,
+                symbolic: None,
+                values: Vec::new(),
+            };
+            return Ok((c, t, a));
+        }
+        let clock = Instant::now();
+        let symbolic = factorize_symbolic_cholesky(
+            a.symbolic(),
+            Side::Lower,
+            SymmetricOrdering::Amd,
+            Default::default(),
+        )
+        .map_err(|e| SpdError::Symbolic { detail: detail(&e) })?;
+        t.symbolic = clock.elapsed().as_secs_f64();
+        t.factor_nnz = symbolic.len_val();
+
+        let clock = Instant::now();
+        let mut values = vec![0.0f64; symbolic.len_val()];
+        let mut mem = MemBuffer::try_new(
+            symbolic.factorize_numeric_llt_scratch::<f64>(par(), Default::default()),
+        )
+        .map_err(|e| SpdError::Workspace { detail: detail(&e) })?;
+        symbolic
+            .factorize_numeric_llt(
+                &mut values,
+                a.as_ref(),
+                Side::Lower,
+                LltRegularization::default(),
+                par(),
+                MemStack::new(&mut mem),
+                Default::default(),
+            )
+            .map_err(|e| match e {
+                faer::linalg::cholesky::llt::factor::LltError::NonPositivePivot { index } => {
+                    SpdError::NonPositivePivot { index }
+                }
+            })?;
+        t.numeric = clock.elapsed().as_secs_f64();
+        let c = Cholesky {
+            n,
+            symbolic: Some(symbolic),
+            values,
+        };
+        Ok((c, t, a))
+    }
+
+    /// Non-zeros of the factor.
+    pub fn factor_nnz(&self) -> usize {
+        self.values.len()
+    }
+
+    /// Solves A X = B in place for the right-hand sides stored column after column in `rhs`.
+    pub fn solve_in_place(&self, rhs: &mut [f64]) {
+        let Some(symbolic) = &self.symbolic else {
+            return;
+        };
+        let k = rhs.len() / self.n;
+        let llt = LltRef::new(symbolic, &self.values);
+        let mut mem = MemBuffer::new(symbolic.solve_in_place_scratch::<f64>(k, par()));
+        let b = MatMut::from_column_major_slice_mut(rhs, self.n, k);
+        llt.solve_in_place_with_conj(Conj::No, b, par(), MemStack::new(&mut mem));
+    }
+}
+
+/// The largest relative residual ‖b − A x‖ / ‖b‖ over the `k` columns, with A given by its
+/// lower triangle (compressed columns).
+fn relative_residual(a: &SparseColMat<u32, f64>, b: &[f64], x: &[f64], k: usize) -> f64 {
+    let n = a.nrows();
+    let (ptr, rows, vals) = (a.col_ptr(), a.row_idx(), a.val());
+    let mut worst = 0.0f64;
+    for c in 0..k {
+        let (b, x) = (&b[c * n..(c + 1) * n], &x[c * n..(c + 1) * n]);
+        let mut r = b.to_vec();
+        for j in 0..n {
+            for p in ptr[j] as usize..ptr[j + 1] as usize {
+                let i = rows[p] as usize;
+                r[i] -= vals[p] * x[j];
+                if i != j {
+                    r[j] -= vals[p] * x[i];
+                }
+            }
+        }
+        let nb = b.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let nr = r.iter().map(|v| v * v).sum::<f64>().sqrt();
+        if nb > 0.0 {
+            worst = worst.max(nr / nb);
+        }
+    }
+    worst
+}
+
+/// Solves A X = B in place by sparse Cholesky for the SPD matrix given by its lower-triangle
+/// triplets (duplicates are summed) and the `k` right-hand sides stored column after column in
+/// `rhs` (length `n · k`).
 pub fn solve_spd(
     n: usize,
     lower: &[Triplet<u32, u32, f64>],
     rhs: &mut [f64],
     k: usize,
 ) -> Result<SolveTimings, SpdError> {
-    let detail = |e: &dyn std::fmt::Debug| format!("{e:?}");
-    let mut t = SolveTimings::default();
     assert_eq!(rhs.len(), n * k);
-    if n == 0 {
-        return Ok(t);
-    }
+    let (chol, mut t, a) = Cholesky::factor_timed(n, lower)?;
+    let b = rhs.to_vec();
     let clock = Instant::now();
-    let a = SparseColMat::<u32, f64>::try_new_from_triplets(n, n, lower)
-        .map_err(|e| SpdError::Matrix { detail: detail(&e) })?;
-    t.matrix = clock.elapsed().as_secs_f64();
-
-    let clock = Instant::now();
-    let symbolic = factorize_symbolic_cholesky(
-        a.symbolic(),
-        Side::Lower,
-        SymmetricOrdering::Amd,
-        Default::default(),
-    )
-    .map_err(|e| SpdError::Symbolic { detail: detail(&e) })?;
-    t.symbolic = clock.elapsed().as_secs_f64();
-    t.factor_nnz = symbolic.len_val();
-
-    // faer's kernels split work across threads by blocks of the output, never by a reduction
-    // dimension, so the factor is the same for any thread count (tests/fem.rs checks it bitwise).
-    let par = Par::rayon(0);
-    let clock = Instant::now();
-    let mut values = vec![0.0f64; symbolic.len_val()];
-    let mut mem = MemBuffer::try_new(
-        symbolic
-            .factorize_numeric_llt_scratch::<f64>(par, Default::default())
-            .or(symbolic.solve_in_place_scratch::<f64>(k, par)),
-    )
-    .map_err(|e| SpdError::Workspace { detail: detail(&e) })?;
-    let llt = symbolic
-        .factorize_numeric_llt(
-            &mut values,
-            a.as_ref(),
-            Side::Lower,
-            LltRegularization::default(),
-            par,
-            MemStack::new(&mut mem),
-            Default::default(),
-        )
-        .map_err(|e| match e {
-            faer::linalg::cholesky::llt::factor::LltError::NonPositivePivot { index } => {
-                SpdError::NonPositivePivot { index }
-            }
-        })?;
-    t.numeric = clock.elapsed().as_secs_f64();
-
-    let clock = Instant::now();
-    let b = MatMut::from_column_major_slice_mut(rhs, n, k);
-    llt.solve_in_place_with_conj(Conj::No, b, par, MemStack::new(&mut mem));
+    chol.solve_in_place(rhs);
     t.solve = clock.elapsed().as_secs_f64();
+    t.residual = relative_residual(&a, &b, rhs, k);
+    Ok(t)
+}
+
+/// The rigid-body modes of the unknowns (row-major, `Space::<D>::RIGID_MODES` per unknown) in
+/// the frame centred on the nodes and scaled by their extent, and the blocks of unknowns (one
+/// per node that has any).
+fn rigid_body_modes<const D: usize>(
+    nodes: &[[f64; D]],
+    dofs: &[NodeDofs<D>],
+    n: usize,
+) -> (Vec<f64>, Vec<usize>)
+where
+    Space<D>: Dim<D>,
+{
+    let k = Space::<D>::RIGID_MODES;
+    let mut centre = [0.0; D];
+    let (mut lo, mut hi) = ([f64::MAX; D], [f64::MIN; D]);
+    for x in nodes {
+        for i in 0..D {
+            centre[i] += x[i] / nodes.len() as f64;
+            lo[i] = lo[i].min(x[i]);
+            hi[i] = hi[i].max(x[i]);
+        }
+    }
+    let scale = (0..D).map(|i| hi[i] - lo[i]).fold(0.0, f64::max).max(1e-300);
+    let mut b = vec![0.0; n * k];
+    let mut offsets = vec![0usize];
+    for (v, dv) in dofs.iter().enumerate() {
+        if dv.n_free == 0 {
+            continue;
+        }
+        let x: [f64; D] = std::array::from_fn(|i| (nodes[v][i] - centre[i]) / scale);
+        for j in 0..dv.n_free as usize {
+            let row = dv.first as usize + j;
+            Space::<D>::rigid_row(&dv.dirs[j], &x, &mut b[row * k..(row + 1) * k]);
+        }
+        offsets.push(dv.first as usize + dv.n_free as usize);
+    }
+    debug_assert_eq!(*offsets.last().unwrap(), n);
+    (b, offsets)
+}
+
+/// Solves the stiffness system K q = f in place (`rhs` is f on entry, q on return) with the
+/// solver `options` asks for; `nodes` and `dofs` (the supports' change of unknowns) give the
+/// rigid-body modes and the node blocks of the multigrid. Errors are those of `fem::solve`:
+/// a singular stiffness is the user's supports, a CG that does not converge the user's
+/// `[solver]` settings.
+pub fn solve_stiffness<const D: usize>(
+    n: usize,
+    lower: &[Triplet<u32, u32, f64>],
+    rhs: &mut [f64],
+    nodes: &[[f64; D]],
+    dofs: &[NodeDofs<D>],
+    options: &SolverOptions,
+) -> Result<SolveTimings, Error>
+where
+    Space<D>: Dim<D>,
+{
+    let amg = match options.kind {
+        SolverKind::Auto => n > auto_cholesky_limit(D),
+        SolverKind::Cholesky => false,
+        SolverKind::Amg => true,
+    };
+    let result = if amg {
+        solve_amg(n, lower, rhs, nodes, dofs, options, &AmgParams::default())
+    } else {
+        solve_spd(n, lower, rhs, 1)
+    };
+    result.map_err(|source| {
+        let (message, input) = match source {
+            SpdError::NonPositivePivot { .. } => (
+                format!("rigid-body motion is free: the stiffness matrix is singular ({source} of {n}); add supports"),
+                true,
+            ),
+            SpdError::NotConverged { .. } => (
+                format!("the AMG-preconditioned conjugate gradient did not converge: {source}; raise [solver] max_iterations or tolerance, or set kind = \"cholesky\""),
+                true,
+            ),
+            _ if amg => (format!("AMG-preconditioned conjugate gradient: {source}"), false),
+            _ => (format!("sparse Cholesky: {source}"), false),
+        };
+        Error::LinearSolve { message, input, source }
+    })
+}
+
+/// [`solve_stiffness`] by CG with smoothed-aggregation AMG, with the hierarchy's `params`.
+pub fn solve_amg<const D: usize>(
+    n: usize,
+    lower: &[Triplet<u32, u32, f64>],
+    rhs: &mut [f64],
+    nodes: &[[f64; D]],
+    dofs: &[NodeDofs<D>],
+    options: &SolverOptions,
+    params: &AmgParams,
+) -> Result<SolveTimings, SpdError>
+where
+    Space<D>: Dim<D>,
+{
+    let mut t = SolveTimings {
+        kind: SolverKind::Amg,
+        ..Default::default()
+    };
+    let clock = Instant::now();
+    let a = Csr::from_lower_triplets(n, lower).map_err(|detail| SpdError::Matrix { detail })?;
+    t.matrix = clock.elapsed().as_secs_f64();
+    let clock = Instant::now();
+    let (b, offsets) = rigid_body_modes(nodes, dofs, n);
+    let h = Hierarchy::new(a, offsets, b, Space::<D>::RIGID_MODES, params)?;
+    t.numeric = clock.elapsed().as_secs_f64();
+    t.levels = h.sizes.len();
+    t.operator_complexity = h.operator_complexity();
+    t.factor_nnz = h.coarse_factor_nnz();
+    let clock = Instant::now();
+    let f = rhs.to_vec();
+    let mut w = h.workspace();
+    let out = pcg(
+        h.finest(),
+        &f,
+        rhs,
+        options.tolerance,
+        options.max_iterations,
+        |r, z| h.vcycle(r, z, &mut w),
+    );
+    t.solve = clock.elapsed().as_secs_f64();
+    t.iterations = out.iterations;
+    t.residual = out.residual;
+    if !out.converged {
+        return Err(SpdError::NotConverged {
+            tolerance: options.tolerance,
+            iterations: out.iterations,
+            residual: out.residual,
+        });
+    }
     Ok(t)
 }
 

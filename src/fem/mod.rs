@@ -6,11 +6,13 @@
 // Small fixed-size matrix kernels read best with explicit indices.
 #![allow(clippy::needless_range_loop)]
 
+pub mod amg;
 mod assembly;
 pub mod constraints;
 pub mod element;
 pub mod linsolve;
 mod loads;
+pub mod pcg;
 
 #[cfg(test)]
 #[allow(dead_code)]
@@ -235,13 +237,26 @@ pub fn solve<const D: usize>(mesh: &Mesh<D>, problem: &Problem<D>) -> Result<Sol
 where
     Space<D>: HasElement<D>,
 {
-    solve_with::<D, <Space<D> as HasElement<D>>::Element>(mesh, problem)
+    solve_with_options(mesh, problem, &linsolve::SolverOptions::default())
+}
+
+/// [`solve`] with the linear solver `options` ask for (`[solver]`, `--solver`).
+pub fn solve_with_options<const D: usize>(
+    mesh: &Mesh<D>,
+    problem: &Problem<D>,
+    options: &linsolve::SolverOptions,
+) -> Result<Solution<D>, Error>
+where
+    Space<D>: HasElement<D>,
+{
+    solve_with::<D, <Space<D> as HasElement<D>>::Element>(mesh, problem, options)
 }
 
 /// [`solve`] with the element `E`.
 fn solve_with<const D: usize, E: Element<D>>(
     mesh: &Mesh<D>,
     problem: &Problem<D>,
+    options: &linsolve::SolverOptions,
 ) -> Result<Solution<D>, Error>
 where
     Space<D>: Dim<D>,
@@ -257,16 +272,8 @@ where
     let (triplets, mut rhs) = assembly::assemble::<D, E>(mesh, problem, &d, &dofs, &force, n);
     let assembly = clock.elapsed().as_secs_f64();
 
-    let linear = linsolve::solve_spd(n, &triplets, &mut rhs, 1).map_err(|source| {
-        let (message, input) = match source {
-            linsolve::SpdError::NonPositivePivot { .. } => (
-                format!("rigid-body motion is free: the stiffness matrix is singular ({source} of {n}); add supports"),
-                true,
-            ),
-            _ => (format!("sparse Cholesky: {source}"), false),
-        };
-        Error::LinearSolve { message, input, source }
-    })?;
+    let linear =
+        linsolve::solve_stiffness(n, &triplets, &mut rhs, &mesh.nodes, &dofs, options)?;
     drop(triplets);
 
     let clock = Instant::now();
