@@ -4,6 +4,7 @@
 use bubblemesh::app::problem::Problem;
 use bubblemesh::app::{self, write_meshes};
 use bubblemesh::estimate::Recovery;
+use bubblemesh::fem::linsolve::SolverKind;
 use bubblemesh::io::{self, AnyMesh, MeshData, MshVersion, WriteOptions};
 use bubblemesh::mesher::MeshOutput;
 use bubblemesh::{demos, Error, Result};
@@ -95,6 +96,9 @@ enum Cmd {
         /// Stress recovery: spr (default) or l2.
         #[arg(long, default_value = "spr")]
         recovery: String,
+        /// The linear solver: auto, cholesky or amg (over [solver] kind).
+        #[arg(long, value_name = "KIND")]
+        solver: Option<String>,
         /// Print the summary as one JSON object.
         #[arg(long)]
         json: bool,
@@ -271,8 +275,9 @@ fn run(cli: Cli) -> Result<()> {
             mesh,
             output,
             recovery: rec,
+            solver,
             json,
-        } => solve(&problem, &mesh, &output, &rec, json, &common),
+        } => solve(&problem, &mesh, &output, &rec, solver.as_deref(), json, &common),
         Cmd::Adapt {
             problem,
             out_dir,
@@ -438,11 +443,17 @@ fn solve(
     mesh: &Path,
     output: &[PathBuf],
     rec: &str,
+    solver: Option<&str>,
     json: bool,
     common: &Common,
 ) -> Result<()> {
     let rec = recovery(rec)?;
-    let p = read_problem(problem, common)?;
+    let mut p = read_problem(problem, common)?;
+    if let Some(k) = solver {
+        p.solver.kind = SolverKind::from_name(k).ok_or_else(|| {
+            Error::input(format!("--solver {k}: must be auto, cholesky or amg"))
+        })?;
+    }
     let (m, _) = io::read_mesh::<2>(mesh)?;
     let solved = app::solve_problem(&p, &m, rec)?;
     let (sol, est, s) = (&solved.solution, &solved.estimate, solved.seconds);
@@ -452,7 +463,9 @@ fn solve(
         outln!(
             "{}",
             serde_json::json!({"nodes": m.nodes.len(), "elements": m.n_elements(), "seconds": s,
-                "eta": est.eta, "dofs": sol.dofs, "energy_norm": est.energy_norm, "error_norm": est.error_norm})
+                "eta": est.eta, "dofs": sol.dofs, "energy_norm": est.energy_norm, "error_norm": est.error_norm,
+                "solver": sol.timings.linear.kind.name(), "iterations": sol.timings.linear.iterations,
+                "residual": sol.timings.linear.residual})
         );
     } else if !common.quiet {
         outln!(

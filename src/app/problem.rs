@@ -3,6 +3,7 @@
 //! Unknown keys are errors that name the key and its line; relative paths are taken from the
 //! problem file's folder.
 
+use crate::fem::linsolve::{SolverKind, SolverOptions};
 use crate::fem::{self, BcKind, BoundaryCondition, Field, Material, PlaneModel};
 use crate::geometry::{Domain2, Domain3};
 
@@ -32,6 +33,8 @@ struct Raw {
     load: Option<RawLoad>,
     #[serde(default)]
     adapt: Option<RawAdapt>,
+    #[serde(default)]
+    solver: Option<RawSolver>,
 }
 
 #[derive(Deserialize)]
@@ -104,6 +107,14 @@ struct RawAdapt {
     order: Option<u32>,
 }
 
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSolver {
+    kind: Option<String>,
+    tolerance: Option<f64>,
+    max_iterations: Option<usize>,
+}
+
 /// The adaptive loop's target (`[adapt]`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct AdaptParams {
@@ -159,6 +170,8 @@ pub struct Problem {
     pub has_elasticity: bool,
     /// The adaptive target.
     pub adapt: AdaptParams,
+    /// The linear solver of the stiffness system (`[solver]`).
+    pub solver: SolverOptions,
 }
 
 fn line_of(text: &str, offset: usize) -> usize {
@@ -263,6 +276,7 @@ impl Problem {
             )
         };
         let adapt = adapt_params(raw.adapt)?;
+        let solver = solver_options(raw.solver)?;
         Ok(Problem {
             path: PathBuf::new(),
             dimension,
@@ -274,6 +288,7 @@ impl Problem {
             elasticity3,
             has_elasticity,
             adapt,
+            solver,
         })
     }
 
@@ -513,6 +528,25 @@ fn adapt_params(a: Option<RawAdapt>) -> Result<AdaptParams> {
         }
     }
     Ok(adapt)
+}
+
+/// The linear solver: the defaults with what `[solver]` sets, checked.
+fn solver_options(s: Option<RawSolver>) -> Result<SolverOptions> {
+    let mut options = SolverOptions::default();
+    let Some(s) = s else {
+        return Ok(options);
+    };
+    if let Some(k) = s.kind {
+        options.kind = SolverKind::from_name(&k).ok_or_else(|| {
+            Error::input(format!(
+                "solver.kind = \"{k}\": must be auto, cholesky or amg"
+            ))
+        })?;
+    }
+    options.tolerance = s.tolerance.unwrap_or(options.tolerance);
+    options.max_iterations = s.max_iterations.unwrap_or(options.max_iterations);
+    options.validate("solver.")?;
+    Ok(options)
 }
 
 fn field<const D: usize>(v: &toml::Value, at: &str) -> Result<Field<D>> {
