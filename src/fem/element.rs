@@ -10,8 +10,7 @@
 use super::{Field, Material, PlaneModel};
 use crate::mesh::dim::{Array, Dim, Space};
 
-/// The linear element of dimension `D`: T3 for `D = 2` (T4 for `D = 3` is an impl of
-/// [`Element<3>`] and one line of [`HasElement`]).
+/// The linear element of dimension `D`: T3 for `D = 2`, T4 (`fem::tet4`) for `D = 3`.
 pub trait HasElement<const D: usize>: Dim<D>
 where
     Space<D>: Dim<D>,
@@ -22,6 +21,10 @@ where
 
 impl HasElement<2> for Space<2> {
     type Element = T3;
+}
+
+impl HasElement<3> for Space<3> {
+    type Element = super::tet4::T4;
 }
 
 /// The Voigt stress of dimension `D`.

@@ -11,6 +11,7 @@ pub mod constraints;
 pub mod element;
 pub mod linsolve;
 mod loads;
+pub mod tet4;
 
 #[cfg(test)]
 #[allow(dead_code)]

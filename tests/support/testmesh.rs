@@ -165,3 +165,122 @@ pub fn lshape_problem() -> (Material, Arc<dyn ExactSolution>, Problem2) {
     );
     (m, ex, p)
 }
+
+/// A box `[lo, hi]` of `n[0] × n[1] × n[2]` cells, each cut into the six tetrahedra of Kuhn's
+/// triangulation around its diagonal (the same cut in every cell, so faces match), all
+/// positively oriented. Interior nodes move by up to `perturb` times the cell size (fixed-seed
+/// pseudo-random shift). Boundary triangles face outward (counter-clockwise seen from outside)
+/// with the box markers of the problem-file format: 1 x=min, 2 x=max, 3 y=min, 4 y=max,
+/// 5 z=min, 6 z=max.
+pub fn cuboid(n: [usize; 3], lo: [f64; 3], hi: [f64; 3], perturb: f64, seed: u64) -> Mesh<3> {
+    let h: [f64; 3] = std::array::from_fn(|k| (hi[k] - lo[k]) / n[k] as f64);
+    let mut rng = seed
+        .wrapping_mul(6364136223846793005)
+        .wrapping_add(1442695040888963407);
+    let mut next = move || {
+        rng = rng
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((rng >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+    };
+    let id = |i: usize, j: usize, k: usize| ((k * (n[1] + 1) + j) * (n[0] + 1) + i) as u32;
+    let mut nodes = Vec::with_capacity((n[0] + 1) * (n[1] + 1) * (n[2] + 1));
+    for k in 0..=n[2] {
+        for j in 0..=n[1] {
+            for i in 0..=n[0] {
+                let c = [i, j, k];
+                let mut p: [f64; 3] = std::array::from_fn(|a| lo[a] + c[a] as f64 * h[a]);
+                if perturb > 0.0 && (0..3).all(|a| c[a] > 0 && c[a] < n[a]) {
+                    for a in 0..3 {
+                        p[a] += perturb * h[a] * next();
+                    }
+                }
+                nodes.push(p);
+            }
+        }
+    }
+    let volume = |t: &[u32; 4]| {
+        let [a, b, c, d] = t.map(|v| nodes[v as usize]);
+        let u: [f64; 3] = std::array::from_fn(|k| b[k] - a[k]);
+        let v: [f64; 3] = std::array::from_fn(|k| c[k] - a[k]);
+        let w: [f64; 3] = std::array::from_fn(|k| d[k] - a[k]);
+        u[0] * (v[1] * w[2] - v[2] * w[1]) - u[1] * (v[0] * w[2] - v[2] * w[0])
+            + u[2] * (v[0] * w[1] - v[1] * w[0])
+    };
+    let perms = [
+        [0, 1, 2],
+        [0, 2, 1],
+        [1, 0, 2],
+        [1, 2, 0],
+        [2, 0, 1],
+        [2, 1, 0],
+    ];
+    let mut elements = Vec::with_capacity(24 * n[0] * n[1] * n[2]);
+    for k in 0..n[2] {
+        for j in 0..n[1] {
+            for i in 0..n[0] {
+                for p in perms {
+                    // The path 000 → 111 of the cell stepping along the axes in the order p.
+                    let mut c = [i, j, k];
+                    let mut t = [id(c[0], c[1], c[2]); 4];
+                    for s in 0..3 {
+                        c[p[s]] += 1;
+                        t[s + 1] = id(c[0], c[1], c[2]);
+                    }
+                    if volume(&t) < 0.0 {
+                        t.swap(2, 3);
+                    }
+                    elements.extend_from_slice(&t);
+                }
+            }
+        }
+    }
+    // Boundary triangles: faces of one tetrahedron only, oriented away from its fourth vertex.
+    let mut faces: std::collections::BTreeMap<[u32; 3], ([u32; 3], u32, u32)> = Default::default();
+    for t in elements.chunks_exact(4) {
+        for o in 0..4 {
+            // The face opposite vertex o, counter-clockwise seen from outside (its normal
+            // (b − a) × (c − a) points away from o).
+            let f = match o {
+                0 => [t[1], t[2], t[3]],
+                1 => [t[0], t[3], t[2]],
+                2 => [t[0], t[1], t[3]],
+                _ => [t[0], t[2], t[1]],
+            };
+            let mut key = f;
+            key.sort_unstable();
+            faces.entry(key).or_insert((f, t[o], 0)).2 += 1;
+        }
+    }
+    let tol: [f64; 3] = h.map(|c| 0.25 * c);
+    let mut boundary = Vec::new();
+    let mut boundary_markers = Vec::new();
+    for (f, _, count) in faces.values() {
+        if *count != 1 {
+            continue;
+        }
+        let c: [f64; 3] =
+            std::array::from_fn(|k| f.iter().map(|&v| nodes[v as usize][k]).sum::<f64>() / 3.0);
+        let marker = (0..3)
+            .find_map(|a| {
+                if (c[a] - lo[a]).abs() < tol[a] {
+                    Some(2 * a as i32 + 1)
+                } else if (c[a] - hi[a]).abs() < tol[a] {
+                    Some(2 * a as i32 + 2)
+                } else {
+                    None
+                }
+            })
+            .unwrap_or(0);
+        boundary.extend_from_slice(f);
+        boundary_markers.push(marker);
+    }
+    let n_el = elements.len() / 4;
+    Mesh {
+        nodes,
+        elements,
+        element_tags: vec![1; n_el],
+        boundary,
+        boundary_markers,
+    }
+}
