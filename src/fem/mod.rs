@@ -13,6 +13,7 @@ pub mod element;
 pub mod linsolve;
 mod loads;
 pub mod pcg;
+pub mod tet4;
 
 #[cfg(test)]
 #[allow(dead_code)]
