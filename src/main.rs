@@ -277,7 +277,15 @@ fn run(cli: Cli) -> Result<()> {
             recovery: rec,
             solver,
             json,
-        } => solve(&problem, &mesh, &output, &rec, solver.as_deref(), json, &common),
+        } => solve(
+            &problem,
+            &mesh,
+            &output,
+            &rec,
+            solver.as_deref(),
+            json,
+            &common,
+        ),
         Cmd::Adapt {
             problem,
             out_dir,
@@ -450,9 +458,8 @@ fn solve(
     let rec = recovery(rec)?;
     let mut p = read_problem(problem, common)?;
     if let Some(k) = solver {
-        p.solver.kind = SolverKind::from_name(k).ok_or_else(|| {
-            Error::input(format!("--solver {k}: must be auto, cholesky or amg"))
-        })?;
+        p.solver.kind = SolverKind::from_name(k)
+            .ok_or_else(|| Error::input(format!("--solver {k}: must be auto, cholesky or amg")))?;
     }
     let (m, _) = io::read_mesh::<2>(mesh)?;
     let solved = app::solve_problem(&p, &m, rec)?;

@@ -129,7 +129,14 @@ pub fn cube(n: usize, perturb: f64) -> System {
     let body = [1.0, 0.5, -2.0];
     let mut lower = Vec::with_capacity(n * n * n * 6 * 78);
     let mut rhs = vec![0.0; n_dofs];
-    let perms = [[0, 1, 2], [0, 2, 1], [1, 0, 2], [1, 2, 0], [2, 0, 1], [2, 1, 0]];
+    let perms = [
+        [0, 1, 2],
+        [0, 2, 1],
+        [1, 0, 2],
+        [1, 2, 0],
+        [2, 0, 1],
+        [2, 1, 0],
+    ];
     for k in 0..n {
         for j in 0..n {
             for i in 0..n {

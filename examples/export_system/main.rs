@@ -39,7 +39,9 @@ fn export(cells: usize, dir: &Path) {
     let free: Vec<u32> = (0..s.nodes.len() as u32)
         .filter(|&v| s.dofs[v as usize].n_free > 0)
         .collect();
-    write(&dir.join("indptr.u64"), &a.ptr, |x| (x as u64).to_le_bytes());
+    write(&dir.join("indptr.u64"), &a.ptr, |x| {
+        (x as u64).to_le_bytes()
+    });
     write(&dir.join("indices.u32"), &a.col, u32::to_le_bytes);
     write(&dir.join("data.f64"), &a.val, f64::to_le_bytes);
     write(&dir.join("rhs.f64"), &s.rhs, f64::to_le_bytes);
@@ -111,9 +113,9 @@ fn solve(dir: &Path, kind: &str, runs: usize) {
         };
         let total = clock.elapsed().as_secs_f64();
         // A checksum of the solution, to see the same bytes on any thread count.
-        let sum: u64 = x.iter().fold(0u64, |h, v| {
-            (h ^ v.to_bits()).wrapping_mul(0x100_0000_01b3)
-        });
+        let sum: u64 = x
+            .iter()
+            .fold(0u64, |h, v| (h ^ v.to_bits()).wrapping_mul(0x100_0000_01b3));
         println!(
             "{{\"solver\": \"bubblemesh-{kind}\", \"run\": {run}, \"unknowns\": {n}, \"setup_s\": {:.3}, \"solve_s\": {:.3}, \"total_s\": {total:.3}, \"iterations\": {}, \"residual\": {:.3e}, \"levels\": {}, \"operator_complexity\": {:.3}, \"factor_nnz\": {}, \"threads\": {}, \"hash\": \"{sum:016x}\"}}",
             t.matrix + t.symbolic + t.numeric,

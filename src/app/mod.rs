@@ -110,9 +110,8 @@ pub struct Solved {
 /// `solve` command without the files). Errors of the solve name the problem file.
 pub fn solve_problem(problem: &Problem, mesh: &Mesh2, recovery: Recovery) -> Result<Solved> {
     let t = Instant::now();
-    let solution =
-        fem::solve_with_options(mesh, &problem.elasticity, &problem.solver)
-            .map_err(|e| e.context(problem.path.display()))?;
+    let solution = fem::solve_with_options(mesh, &problem.elasticity, &problem.solver)
+        .map_err(|e| e.context(problem.path.display()))?;
     let estimate = estimate::estimate(mesh, &problem.elasticity.material, &solution, recovery)?;
     Ok(Solved {
         solution,

@@ -157,7 +157,9 @@ pub enum SpdError {
         detail: String,
     },
     /// CG did not reach the tolerance within the iteration bound.
-    #[error("relative residual {residual:.3e} after {iterations} iterations, tolerance {tolerance:e}")]
+    #[error(
+        "relative residual {residual:.3e} after {iterations} iterations, tolerance {tolerance:e}"
+    )]
     NotConverged {
         /// The tolerance asked for.
         tolerance: f64,
@@ -335,7 +337,10 @@ where
             hi[i] = hi[i].max(x[i]);
         }
     }
-    let scale = (0..D).map(|i| hi[i] - lo[i]).fold(0.0, f64::max).max(1e-300);
+    let scale = (0..D)
+        .map(|i| hi[i] - lo[i])
+        .fold(0.0, f64::max)
+        .max(1e-300);
     let mut b = vec![0.0; n * k];
     let mut offsets = vec![0usize];
     for (v, dv) in dofs.iter().enumerate() {

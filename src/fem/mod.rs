@@ -273,8 +273,7 @@ where
     let (triplets, mut rhs) = assembly::assemble::<D, E>(mesh, problem, &d, &dofs, &force, n);
     let assembly = clock.elapsed().as_secs_f64();
 
-    let linear =
-        linsolve::solve_stiffness(n, &triplets, &mut rhs, &mesh.nodes, &dofs, options)?;
+    let linear = linsolve::solve_stiffness(n, &triplets, &mut rhs, &mesh.nodes, &dofs, options)?;
     drop(triplets);
 
     let clock = Instant::now();

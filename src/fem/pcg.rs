@@ -53,12 +53,8 @@ pub fn pcg(
             break;
         }
         let alpha = rz / pq;
-        x.par_iter_mut()
-            .zip(&p)
-            .for_each(|(x, p)| *x += alpha * p);
-        r.par_iter_mut()
-            .zip(&q)
-            .for_each(|(r, q)| *r -= alpha * q);
+        x.par_iter_mut().zip(&p).for_each(|(x, p)| *x += alpha * p);
+        r.par_iter_mut().zip(&q).for_each(|(r, q)| *r -= alpha * q);
         iterations += 1;
         rel = dot(&r, &r).sqrt() / b_norm;
         if rel <= tolerance {

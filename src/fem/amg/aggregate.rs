@@ -77,7 +77,8 @@ pub(crate) fn strong_graph(a: &Csr, blocks: &Blocks, theta: f64) -> (Vec<usize>,
     let lists: Vec<Vec<Vec<u32>>> = row_tasks(nb)
         .into_par_iter()
         .map(|task| {
-            let (mut acc, mut mark, mut touched) = (vec![0.0; nb], vec![usize::MAX; nb], Vec::new());
+            let (mut acc, mut mark, mut touched) =
+                (vec![0.0; nb], vec![usize::MAX; nb], Vec::new());
             let t2 = theta * theta;
             task.map(|b| {
                 block_norms(
@@ -139,10 +140,7 @@ pub(crate) fn aggregate(ptr: &[usize], adj: &[u32]) -> (Vec<u32>, usize) {
         if agg[i] != FREE {
             continue;
         }
-        if let Some(&j) = adj[ptr[i]..ptr[i + 1]]
-            .iter()
-            .find(|&&j| pass1[j as usize])
-        {
+        if let Some(&j) = adj[ptr[i]..ptr[i + 1]].iter().find(|&&j| pass1[j as usize]) {
             agg[i] = agg[j as usize];
         }
     }
@@ -322,7 +320,11 @@ mod tests {
         for i in 0..6 {
             let (c, v) = t.row(i);
             for m in 0..3 {
-                let s: f64 = c.iter().zip(v).map(|(&j, &q)| q * bc[j as usize * 3 + m]).sum();
+                let s: f64 = c
+                    .iter()
+                    .zip(v)
+                    .map(|(&j, &q)| q * bc[j as usize * 3 + m])
+                    .sum();
                 assert!((s - b[i * 3 + m]).abs() < 1e-12, "row {i} mode {m}");
             }
         }

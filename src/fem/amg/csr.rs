@@ -245,32 +245,32 @@ impl Csr {
         let parts: Vec<(Vec<usize>, Vec<u32>, Vec<f64>)> = row_tasks(self.n_rows)
             .into_par_iter()
             .map(|rows| {
-                    let (mut acc, mut mark) = (vec![f64::NAN; n_cols], vec![usize::MAX; n_cols]);
-                    let mut lens = Vec::with_capacity(rows.len());
-                    let (mut cols, mut vals) = (Vec::new(), Vec::new());
-                    let mut row_cols: Vec<u32> = Vec::new();
-                    for i in rows {
-                        row_cols.clear();
-                        let (ac, av) = self.row(i);
-                        for (&k, &a) in ac.iter().zip(av) {
-                            let (bc, bv) = b.row(k as usize);
-                            for (&j, &bkj) in bc.iter().zip(bv) {
-                                let j = j as usize;
-                                if mark[j] != i {
-                                    mark[j] = i;
-                                    acc[j] = a * bkj;
-                                    row_cols.push(j as u32);
-                                } else {
-                                    acc[j] += a * bkj;
-                                }
+                let (mut acc, mut mark) = (vec![f64::NAN; n_cols], vec![usize::MAX; n_cols]);
+                let mut lens = Vec::with_capacity(rows.len());
+                let (mut cols, mut vals) = (Vec::new(), Vec::new());
+                let mut row_cols: Vec<u32> = Vec::new();
+                for i in rows {
+                    row_cols.clear();
+                    let (ac, av) = self.row(i);
+                    for (&k, &a) in ac.iter().zip(av) {
+                        let (bc, bv) = b.row(k as usize);
+                        for (&j, &bkj) in bc.iter().zip(bv) {
+                            let j = j as usize;
+                            if mark[j] != i {
+                                mark[j] = i;
+                                acc[j] = a * bkj;
+                                row_cols.push(j as u32);
+                            } else {
+                                acc[j] += a * bkj;
                             }
                         }
-                        row_cols.sort_unstable();
-                        lens.push(row_cols.len());
-                        cols.extend_from_slice(&row_cols);
-                        vals.extend(row_cols.iter().map(|&j| acc[j as usize]));
                     }
-                    (lens, cols, vals)
+                    row_cols.sort_unstable();
+                    lens.push(row_cols.len());
+                    cols.extend_from_slice(&row_cols);
+                    vals.extend(row_cols.iter().map(|&j| acc[j as usize]));
+                }
+                (lens, cols, vals)
             })
             .collect();
         let nnz = parts.iter().map(|p| p.1.len()).sum();

@@ -180,10 +180,7 @@ impl Hierarchy {
         self.cycle(l + 1, w);
         let (xf, xc) = w.x.split_at_mut(l + 1);
         lv.p.spmv(&xc[0], &mut w.d[l]);
-        xf[l]
-            .par_iter_mut()
-            .zip(&w.d[l])
-            .for_each(|(x, e)| *x += e);
+        xf[l].par_iter_mut().zip(&w.d[l]).for_each(|(x, e)| *x += e);
         self.relax(lv, l, w, false);
     }
 
