@@ -225,7 +225,8 @@ fn auto_picks_cholesky_for_small_systems() {
     assert_eq!(s.timings.linear.iterations, 0);
 }
 
-const BASE: &str = "dimension = 2\n[geometry]\nouter = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]]\n[size]\nh = 0.5\n";
+const BASE: &str =
+    "dimension = 2\n[geometry]\nouter = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]]\n[size]\nh = 0.5\n";
 
 fn parse(extra: &str) -> bubblemesh::Result<Problem> {
     Problem::parse(&format!("{BASE}{extra}"), Path::new("p.toml"))

@@ -101,7 +101,7 @@ pub fn auto_cholesky_limit(d: usize) -> usize {
 }
 
 const AUTO_CHOLESKY_2D: usize = 2_000_000;
-const AUTO_CHOLESKY_3D: usize = 60_000;
+const AUTO_CHOLESKY_3D: usize = 15_000;
 
 /// Seconds spent in each phase of a sparse solve, and how it ended.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
