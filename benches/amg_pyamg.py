@@ -9,6 +9,12 @@ medians reported.
 
   python3 benches/amg_pyamg.py DIR [--runs 3] [--tol 1e-8] [--cholesky] [--threads 2]
   python3 benches/amg_pyamg.py DIR --one pyamg        (one pyamg run, one JSON line)
+
+Measured 2026-12-15 on the shared 2-core machine (load 7-15, nice 10; tol 1e-8, pyamg 5.4.1):
+  1.06e6 unknowns (cube 70): bubblemesh 26.3 + 50.3 s, 29 it, 2.80 GiB, 36.8 s CPU;
+                             pyamg     76.3 + 54.7 s, 28 it, 2.50 GiB, 71.2 s CPU.
+  1.05e5 unknowns (cube 32): bubblemesh 1.8 + 3.4 s, 25 it, 276 MiB; pyamg 10.8 + 7.5 s, 24 it,
+                             319 MiB; Cholesky 36.9 + 0.4 s (factor 1.7e8 non-zeros).
 """
 import argparse
 import json
