@@ -35,6 +35,18 @@ struct Common {
     /// No progress bar and no summary line.
     #[arg(long, global = true)]
     quiet: bool,
+    /// Refuse a problem whose size field asks for more elements than this, estimated before
+    /// meshing (default 5e7: what fits in 24 GiB).
+    #[arg(long, global = true, value_name = "N", value_parser = max_elements)]
+    max_elements: Option<f64>,
+}
+
+/// `--max-elements`: a positive count (`1e7` or `10000000`).
+fn max_elements(s: &str) -> std::result::Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(n) if n >= 1.0 && n.is_finite() => Ok(n),
+        _ => Err(format!("'{s}' is not a positive element count")),
+    }
 }
 
 #[derive(Subcommand)]
@@ -187,7 +199,7 @@ fn recovery(s: &str) -> Result<Recovery> {
 }
 
 fn read_problem(path: &Path, common: &Common) -> Result<Problem> {
-    let mut p = Problem::read(path)?;
+    let mut p = Problem::read_limited(path, common.max_elements)?;
     apply_common(&mut p, common);
     Ok(p)
 }
@@ -489,7 +501,11 @@ fn demo(
         out!("{text}");
         return Ok(());
     }
-    let mut p = Problem::parse(text, Path::new(&format!("demo {name}")))?;
+    let mut p = Problem::parse_limited(
+        text,
+        Path::new(&format!("demo {name}")),
+        common.max_elements,
+    )?;
     apply_common(&mut p, common);
     let dir = out_dir.unwrap_or_else(|| PathBuf::from(format!("demo-{name}")));
     adapt(&p, &dir, Recovery::Spr, progress, common.quiet)
@@ -538,7 +554,41 @@ fn adapt(p: &Problem, dir: &Path, rec: Recovery, progress: &Progress, quiet: boo
     Ok(())
 }
 
+/// Makes SIGINT (Ctrl-C) and SIGTERM stop the program cleanly ([`io::exit_interrupted`]: no
+/// temporary file left, exit code 128 + the signal). Called first, before any thread starts:
+/// the signals are blocked in every thread and taken by one thread waiting in `sigwait`, which
+/// then runs ordinary code, free of async-signal-safety limits.
+#[cfg(unix)]
+fn stop_cleanly_on_interrupt() {
+    // SAFETY: the set is a local initialised by sigemptyset before use; sigwait gets valid
+    // pointers to a set and an int owned by its thread.
+    unsafe {
+        let mut set: libc::sigset_t = std::mem::zeroed();
+        libc::sigemptyset(&mut set);
+        libc::sigaddset(&mut set, libc::SIGINT);
+        libc::sigaddset(&mut set, libc::SIGTERM);
+        if libc::pthread_sigmask(libc::SIG_BLOCK, &set, std::ptr::null_mut()) != 0 {
+            return;
+        }
+        std::thread::spawn(move || {
+            let mut sig: libc::c_int = 0;
+            if libc::sigwait(&set, &mut sig) == 0 {
+                let name = if sig == libc::SIGINT {
+                    "SIGINT"
+                } else {
+                    "SIGTERM"
+                };
+                io::exit_interrupted(name, 128 + sig);
+            }
+        });
+    }
+}
+
+#[cfg(not(unix))]
+fn stop_cleanly_on_interrupt() {}
+
 fn main() {
+    stop_cleanly_on_interrupt();
     let cli = Cli::parse();
     match run(cli) {
         Ok(()) => {}

@@ -112,7 +112,7 @@ fn cube(lo: [f64; 3], hi: [f64; 3], base: usize) -> (Vec<[f64; 3]>, Vec<Vec<usiz
 
 #[test]
 fn the_referee_cases_read() {
-    let dir = Path::new("/work/shared/referee/cases");
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/referee/cases");
     for (case, volume, facets) in [("cube", 1.0, 6), ("lblock", 0.375, 8)] {
         let p = dir.join(format!("{case}.toml"));
         if !p.exists() {
@@ -472,7 +472,7 @@ fn tetgen_poly_with_holed_facets_in_any_orientation() {
 #[test]
 fn inside_test_is_exact_on_a_lattice_through_edges() {
     // the L-block's corners lie on the lattice, so many rays from lattice points graze edges
-    let p = Path::new("/work/shared/referee/cases/lblock.toml");
+    let p = Path::new("lblock.toml");
     let text = "dimension = 3\n[geometry]\nextrude = { outer = [[0.0, 0.0], [1.0, 0.0], [1.0, 0.5], [0.5, 0.5], [0.5, 1.0], [0.0, 1.0]], height = 0.5 }\n[size]\nh = 0.1\n";
     let pr = Problem::parse(text, p).unwrap();
     let d = pr.domain3().unwrap();

@@ -174,7 +174,10 @@ fn medit_and_msh_text_is_what_gmsh_users_expect() {
     write_mesh(&p, &m, &MeshData::none()).unwrap();
     let s = std::fs::read_to_string(&p).unwrap();
     assert!(
-        s.starts_with("$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Entities\n0 2 1 0\n"),
+        s.starts_with(
+            "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$PhysicalNames\n3\n2 1 \"domain_1\"\n\
+             1 3 \"marker_3\"\n1 4 \"marker_4\"\n$EndPhysicalNames\n$Entities\n0 2 1 0\n"
+        ),
         "{s}"
     );
     assert!(
@@ -212,7 +215,7 @@ fn msh_with_sparse_node_tags_and_foreign_elements() {
 #[test]
 #[ignore]
 fn dump_triangle_files_for_inspection() {
-    let d = Path::new("/tmp/iot");
+    let d = &std::env::temp_dir().join("iot");
     write_mesh(
         &d.join("t2.node"),
         &grid2(3, 2, 1.0, 1.0, 0.0),

@@ -34,6 +34,7 @@ fn malformed_files_name_file_and_line() {
     let d = tempfile::tempdir().unwrap();
     let d = d.path();
     let head = "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n";
+    let bin_head = "$MeshFormat\n4.1 1 8\n\u{1}\0\0\0\n$EndMeshFormat\n";
     let cases: Vec<(&str, String, &str)> = vec![
         (
             "short.msh",
@@ -48,7 +49,17 @@ fn malformed_files_name_file_and_line() {
         (
             "bin.msh",
             "$MeshFormat\n4.1 1 8\n$EndMeshFormat\n".into(),
-            "bin.msh:2: binary .msh files are not supported; save as ASCII (Gmsh: -save_all -format msh41)",
+            "bin.msh: byte 20: expected the integer 1 in 4 bytes after the version line (a big-endian or damaged binary file)",
+        ),
+        (
+            "trunc.msh",
+            format!("{bin_head}$Nodes\n\u{1}\0\0\0\0\0\0\0"),
+            "trunc.msh: byte 55: unexpected end of file inside binary data",
+        ),
+        (
+            "huge.msh",
+            format!("{bin_head}$Nodes\n\u{7f}{}", "\0".repeat(31)),
+            "huge.msh: byte 79: 127 node blocks announced, the rest of the file holds at most 0",
         ),
         (
             "ver.msh",

@@ -7,7 +7,7 @@ use bubblemesh::io::MeshData;
 use bubblemesh::mesh::quality::{
     element_angles, element_q, element_tau, percentile_sorted, QualityReport,
 };
-use io_support::{grid2, grid3, python, referee};
+use io_support::{grid2, grid3, python, referee_dir};
 
 fn near(a: f64, b: f64, tol: f64) -> bool {
     (a - b).abs() <= tol * b.abs().max(1.0)
@@ -220,15 +220,8 @@ fn check_against_referee(ours: &QualityReport, theirs: &serde_json::Value, dim: 
 #[test]
 fn agrees_with_the_referee() {
     let Some(py) = python() else { return };
-    let script = referee();
-    if !script.exists() {
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "referee.py missing at {}",
-            script.display()
-        );
-        return;
-    }
+    let Some(referee) = referee_dir() else { return };
+    let script = referee.join("referee.py");
     let d = tempfile::tempdir().unwrap();
     let run = |path: &std::path::Path, expr: &str| -> serde_json::Value {
         let out = std::process::Command::new(&py)

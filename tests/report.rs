@@ -83,7 +83,7 @@ fn plots() {
 #[test]
 #[ignore]
 fn dump_pictures_for_inspection() {
-    let d = std::path::Path::new("/tmp/iot");
+    let d = &std::env::temp_dir().join("iot");
     std::fs::create_dir_all(d).unwrap();
     let m = grid2(20, 10, 2.0, 1.0, 0.6);
     std::fs::write(d.join("q2.svg"), svg_mesh_quality(&m)).unwrap();

@@ -159,6 +159,9 @@ pub struct Problem {
     pub has_elasticity: bool,
     /// The adaptive target.
     pub adapt: AdaptParams,
+    /// The elements the size field asks for, estimated before grading (see
+    /// [`crate::size::count`]); checked against the element limit when read.
+    pub estimated_elements: f64,
 }
 
 fn line_of(text: &str, offset: usize) -> usize {
@@ -170,14 +173,25 @@ fn line_of(text: &str, offset: usize) -> usize {
 }
 
 impl Problem {
-    /// Reads and checks a problem file.
+    /// Reads and checks a problem file, under the default element limit.
     pub fn read(path: &Path) -> Result<Problem> {
+        Problem::read_limited(path, None)
+    }
+
+    /// [`Problem::read`] under an element limit (`--max-elements`; `None`: the default,
+    /// [`DEFAULT_MAX_ELEMENTS`]).
+    pub fn read_limited(path: &Path, max_elements: Option<f64>) -> Result<Problem> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-        Problem::parse(&text, path)
+        Problem::parse_limited(&text, path, max_elements)
     }
 
     /// Parses a problem from its text; `path` names it in errors and anchors relative paths.
     pub fn parse(text: &str, path: &Path) -> Result<Problem> {
+        Problem::parse_limited(text, path, None)
+    }
+
+    /// [`Problem::parse`] under an element limit, as [`Problem::read_limited`].
+    pub fn parse_limited(text: &str, path: &Path, max_elements: Option<f64>) -> Result<Problem> {
         let file = path.display().to_string();
         let toml_error = |e: toml::de::Error, key: String| {
             let msg = e.message().trim().replace('\n', " ");
@@ -199,25 +213,29 @@ impl Problem {
             toml_error(e.into_inner(), key)
         })?;
         let base = path.parent().map(Path::to_path_buf).unwrap_or_default();
-        let mut p = Problem::build(raw, &base).map_err(|e| e.context(&file))?;
+        let mut p = Problem::build(raw, &base, max_elements).map_err(|e| e.context(&file))?;
         p.path = path.to_path_buf();
         Ok(p)
     }
 
-    fn build(raw: Raw, base: &Path) -> Result<Problem> {
+    fn build(raw: Raw, base: &Path, max_elements: Option<f64>) -> Result<Problem> {
         let dimension = dimension_of(raw.dimension)?;
         let (size, grading) = size_field(raw.size, base, dimension)?;
         let packing = packing_params(raw.packing, grading)?;
-        let (domain, size) = if dimension == 2 {
+        let (domain, size, estimated_elements) = if dimension == 2 {
             let domain = domain_2d(raw.geometry, base)?;
+            let estimate = crate::size::count::estimated_elements_2d(&domain, &size);
+            check_max_elements(estimate, max_elements)?;
             // h is looked at only inside the domain and on its boundary; sampling it costs a
             // few cells per bubble, so the bubble limit bounds the cells too.
             let size = size.graded_2d(&domain, grading, packing.max_bubbles.saturating_mul(4))?;
-            (Domain::D2(domain), size)
+            (Domain::D2(domain), size, estimate)
         } else {
             let domain = domain_3d(raw.geometry, base)?;
+            let estimate = crate::size::count::estimated_elements_3d(&domain, &size);
+            check_max_elements(estimate, max_elements)?;
             let size = size.graded_3d(&domain, grading, packing.max_bubbles.saturating_mul(4))?;
-            (Domain::D3(domain), size)
+            (Domain::D3(domain), size, estimate)
         };
         let has_elasticity = raw.material.is_some() || !raw.bc.is_empty();
         let material = material_of(raw.material)?;
@@ -274,6 +292,7 @@ impl Problem {
             elasticity3,
             has_elasticity,
             adapt,
+            estimated_elements,
         })
     }
 
@@ -293,6 +312,30 @@ impl Problem {
             Domain::D2(_) => None,
         }
     }
+}
+
+/// The element limit when `--max-elements` is not given: what fits in 24 GiB with room for the
+/// peaks and the solve, at the resident bytes per element measured at 10^6 elements
+/// (`/usr/bin/time -v`, `mesh`): 2D 270 B per triangle, 3D 260 B per tetrahedron; 5e7 such
+/// elements take 13 GiB.
+pub const DEFAULT_MAX_ELEMENTS: f64 = 5.0e7;
+
+/// Refuses a size field whose estimated element count is beyond the limit, before the
+/// grading and the packing, which would cost time and memory in proportion to it.
+fn check_max_elements(estimate: f64, max: Option<f64>) -> Result<()> {
+    let (max, flag) = match max {
+        Some(m) => (m, format!("--max-elements {m}")),
+        None => (
+            DEFAULT_MAX_ELEMENTS,
+            format!("the default limit {DEFAULT_MAX_ELEMENTS:.1e} (--max-elements)"),
+        ),
+    };
+    if !(estimate <= max) {
+        return Err(Error::input(format!(
+            "size: h asks for about {estimate:.2e} elements, more than {flag}; raise h or the limit"
+        )));
+    }
+    Ok(())
 }
 
 /// The dimension, 2 or 3.

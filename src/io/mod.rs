@@ -1,24 +1,25 @@
 //! File formats: mesh writers picked by extension (`.msh`, `.vtu`, `.mesh`, `.node`/`.ele`;
 //! the `.svg` picture is `report`'s, written by `app`), mesh readers (`.msh`, `.vtu`, `.mesh`, `.node`/`.ele`), geometry inputs (`.poly`,
-//! OFF, STL), and [`write_atomic`], which every writer uses so that no partial file is left.
+//! OFF, STL), and [`write_atomic`], which every writer uses so that no partial file is left, not
+//! even when the run is interrupted ([`exit_interrupted`]).
 
+mod atomic;
 mod lines;
 pub mod medit;
 pub mod msh;
+mod msh_binary;
 pub mod surface;
 pub mod triangle;
 mod vtk_binary;
 pub mod vtu;
 
 use std::collections::HashMap;
-use std::fs::File;
-use std::io::{BufWriter, Write};
-use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::path::Path;
 
 use crate::error::{Error, Result};
 use crate::mesh::Mesh;
 
+pub use atomic::{exit_interrupted, write_atomic};
 pub use msh::MshVersion;
 pub use surface::{read_off, read_poly3, read_stl, Facet, Poly3File, SurfaceFile};
 pub use triangle::{read_node, read_poly, NodePoints, PolyFile};
@@ -120,40 +121,6 @@ impl MeshData {
 pub struct WriteOptions {
     /// The `.msh` version (4.1 unless asked).
     pub msh_version: MshVersion,
-}
-
-static TEMP_COUNTER: AtomicUsize = AtomicUsize::new(0);
-
-/// Writes `path` through `fill` atomically: the bytes go to a temporary file in the same
-/// directory, renamed over `path` only when `fill` and the flush succeed; on any error the
-/// temporary file is removed and `path` is untouched.
-pub fn write_atomic(
-    path: &Path,
-    fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
-) -> Result<()> {
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    let name = path
-        .file_name()
-        .ok_or_else(|| Error::input(format!("{}: not a file name", path.display())))?;
-    let tmp = dir.join(format!(
-        ".{}.tmp{}-{}",
-        name.to_string_lossy(),
-        std::process::id(),
-        TEMP_COUNTER.fetch_add(1, Ordering::Relaxed)
-    ));
-    let file = File::create(&tmp).map_err(|e| Error::io(path, e))?;
-    let mut w = BufWriter::with_capacity(1 << 16, file);
-    let result = fill(&mut w).and_then(|()| w.flush()).and_then(|()| {
-        drop(w);
-        std::fs::rename(&tmp, path)
-    });
-    result.map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        Error::io(path, e)
-    })
 }
 
 /// Writes `text` (an SVG picture, a JSON report) to `path` atomically.

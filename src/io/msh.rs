@@ -1,13 +1,15 @@
 //! Gmsh `.msh` files, ASCII 4.1 (the default) and 2.2: domain elements with physical group =
-//! element tag, boundary edges / triangles with physical group = marker, `$NodeData` and
-//! `$ElementData` for the mesh data. Domain elements are numbered first (1..=n_elements).
+//! element tag, boundary edges / triangles with physical group = marker, each group named in
+//! `$PhysicalNames` (`domain_1`, `marker_3`), `$NodeData` and `$ElementData` for the mesh data.
+//! Domain elements are numbered first (1..=n_elements). Reading also takes binary files
+//! (`msh_binary`).
 
 use std::collections::HashMap;
 use std::io::Write;
 use std::path::Path;
 
 use super::lines::{parse_one, Lines};
-use super::{distinct, read_text, write_atomic, xyz, DataArray, MeshData, RawCells, RawMesh};
+use super::{distinct, write_atomic, xyz, DataArray, MeshData, RawCells, RawMesh};
 use crate::error::{Error, Result};
 use crate::mesh::Mesh;
 
@@ -22,7 +24,7 @@ pub enum MshVersion {
 }
 
 /// More values per node or element than any field of ours (a 3x3 tensor has 9).
-const MAX_COMPONENTS: usize = 64;
+pub(super) const MAX_COMPONENTS: usize = 64;
 
 /// Gmsh element type codes.
 const GMSH_POINT: u32 = 15;
@@ -30,7 +32,7 @@ const GMSH_LINE: u32 = 1;
 const GMSH_TRIANGLE: u32 = 2;
 const GMSH_TETRAHEDRON: u32 = 4;
 
-fn nodes_of_type(t: u32) -> Option<usize> {
+pub(super) fn nodes_of_type(t: u32) -> Option<usize> {
     match t {
         GMSH_POINT => Some(1),
         GMSH_LINE => Some(2),
@@ -127,6 +129,28 @@ fn element_id<const D: usize>(mesh: &Mesh<D>, g: &Group, i: usize) -> usize {
     }
 }
 
+/// The name of a group: `domain_T` for the domain elements of tag T, `marker_M` for the
+/// boundary elements of marker M.
+pub fn group_name(boundary: bool, tag: i32) -> String {
+    if boundary {
+        format!("marker_{tag}")
+    } else {
+        format!("domain_{tag}")
+    }
+}
+
+/// `$PhysicalNames`: one name per group but the unmarked boundary (marker 0), which has no
+/// group in MSH 2.2 and whose name Gmsh would give to physical group 1 in 4.1.
+fn physical_names(w: &mut dyn Write, groups: &[Group]) -> std::io::Result<()> {
+    let named: Vec<&Group> = groups.iter().filter(|g| g.physical != 0).collect();
+    writeln!(w, "$PhysicalNames\n{}", named.len())?;
+    for g in named {
+        let name = group_name(g.boundary, g.physical);
+        writeln!(w, "{} {} \"{name}\"", g.dim, g.physical)?;
+    }
+    writeln!(w, "$EndPhysicalNames")
+}
+
 fn write_v41<const D: usize>(
     w: &mut dyn Write,
     mesh: &Mesh<D>,
@@ -134,6 +158,7 @@ fn write_v41<const D: usize>(
 ) -> std::io::Result<()> {
     writeln!(w, "$MeshFormat\n4.1 0 8\n$EndMeshFormat")?;
     let groups = groups(mesh);
+    physical_names(w, &groups)?;
     let (mut lo, mut hi) = ([0.0f64; 3], [0.0f64; 3]);
     if let Some(p) = mesh.nodes.first() {
         lo = xyz(p);
@@ -208,6 +233,8 @@ fn write_v22<const D: usize>(
     data: &MeshData,
 ) -> std::io::Result<()> {
     writeln!(w, "$MeshFormat\n2.2 0 8\n$EndMeshFormat")?;
+    let groups = groups(mesh);
+    physical_names(w, &groups)?;
     let n = mesh.nodes.len();
     writeln!(w, "$Nodes\n{n}")?;
     for (i, p) in mesh.nodes.iter().enumerate() {
@@ -215,7 +242,6 @@ fn write_v22<const D: usize>(
         writeln!(w, "{} {x} {y} {z}", i + 1)?;
     }
     writeln!(w, "$EndNodes")?;
-    let groups = groups(mesh);
     writeln!(w, "$Elements\n{}", mesh.n_elements() + mesh.n_boundary())?;
     for g in &groups {
         for &i in &g.members {
@@ -330,8 +356,18 @@ pub fn read_msh<const D: usize>(path: &Path) -> Result<(Mesh<D>, MeshData)> {
 }
 
 pub(super) fn read_msh_raw(path: &Path) -> Result<RawMesh> {
-    let text = read_text(path)?;
-    parse_msh(&path.display().to_string(), &text)
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    let name = path.display().to_string();
+    if super::msh_binary::is_binary(&bytes) {
+        return super::msh_binary::parse(&name, &bytes);
+    }
+    let text = String::from_utf8(bytes).map_err(|e| {
+        Error::input(format!(
+            "{name}: byte {}: not UTF-8 text, and not a binary .msh file",
+            e.utf8_error().valid_up_to()
+        ))
+    })?;
+    parse_msh(&name, &text)
 }
 
 struct MshReader<'a> {
@@ -394,8 +430,13 @@ fn parse_msh(name: &str, text: &str) -> Result<RawMesh> {
     if !saw_nodes {
         return Err(Error::input(format!("{name}: no $Nodes section")));
     }
-    // 4.1 groups elements by entity; their ids give back the order they were written in.
-    for block in &mut r.raw.cells {
+    in_written_order(&mut r.raw);
+    Ok(r.raw)
+}
+
+/// 4.1 groups elements by entity; their ids give back the order they were written in.
+pub(super) fn in_written_order(raw: &mut RawMesh) {
+    for block in &mut raw.cells {
         let k = block.nodes_per;
         let mut order: Vec<usize> = (0..block.ids.len()).collect();
         order.sort_by_key(|&i| block.ids[i]);
@@ -408,7 +449,6 @@ fn parse_msh(name: &str, text: &str) -> Result<RawMesh> {
             block.ids = order.iter().map(|&i| block.ids[i]).collect();
         }
     }
-    Ok(r.raw)
 }
 
 impl<'a> MshReader<'a> {
@@ -450,9 +490,7 @@ impl<'a> MshReader<'a> {
             }
         };
         if t[1] != "0" {
-            return Err(self.lines.err(
-                "binary .msh files are not supported; save as ASCII (Gmsh: -save_all -format msh41)",
-            ));
+            return Err(self.lines.err("file-type must be 0 (ASCII) or 1 (binary)"));
         }
         self.version = Some(version);
         self.end("MeshFormat")

@@ -3,6 +3,7 @@
 //! optionally graded so that |grad h| stays under a bound, as Gmsh's and mmg's `hgrad` do.
 
 pub mod background;
+pub mod count;
 pub mod expr;
 pub mod features;
 pub mod features3;

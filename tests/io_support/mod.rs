@@ -1,6 +1,6 @@
 //! Meshes and tools shared by the io, quality and report tests: structured meshes with boundary
-//! markers, sample mesh data, and the referee's Python (required when `CI` is set, skipped
-//! otherwise).
+//! markers, sample mesh data, the project's test Python and the optional referee (each skipped
+//! with a message when absent; the Python is required when `CI` is set).
 
 #![allow(dead_code)]
 
@@ -180,26 +180,41 @@ pub fn data_for<const D: usize>(m: &Mesh<D>) -> MeshData {
     }
 }
 
-/// The referee venv's Python: `$BUBBLEMESH_REFEREE_PYTHON` (set by `.ci/run`), else the
-/// default venv; `None` (skip) when neither exists, a failure when `CI` is set.
+/// Tells the test log what was skipped and why: written to stderr directly, since the test
+/// harness captures `eprintln!` of passing tests.
+pub fn skip(why: &str) {
+    use std::io::Write;
+    let _ = writeln!(std::io::stderr(), "skipped: {why}");
+}
+
+/// The project's test Python (numpy, meshio, gmsh; `scripts/test-env.sh` makes it):
+/// `$BUBBLEMESH_PYTHON` (set by `.ci/run`), else the venv that script makes by default under
+/// the user's cache directory; `None` (skip, with a message) when neither exists, a failure
+/// when `CI` is set.
 pub fn python() -> Option<PathBuf> {
-    if let Some(p) = std::env::var_os("BUBBLEMESH_REFEREE_PYTHON") {
+    if let Some(p) = std::env::var_os("BUBBLEMESH_PYTHON") {
         let p = PathBuf::from(p);
         assert!(
             p.exists(),
-            "BUBBLEMESH_REFEREE_PYTHON={} does not exist",
+            "BUBBLEMESH_PYTHON={} does not exist",
             p.display()
         );
         return Some(p);
     }
-    let p = PathBuf::from("/root/.cache/referee-venv/bin/python");
-    if p.exists() {
-        Some(p)
-    } else if std::env::var_os("CI").is_some() {
-        panic!("CI is set but the referee venv {} is missing", p.display());
-    } else {
-        eprintln!("skipped: no referee venv at {}", p.display());
-        None
+    let cache = std::env::var_os("XDG_CACHE_HOME")
+        .filter(|c| !c.is_empty())
+        .map(PathBuf::from)
+        .or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".cache")));
+    let p = cache.map(|c| c.join("bubblemesh-test-venv/bin/python"));
+    match p {
+        Some(p) if p.exists() => Some(p),
+        _ if std::env::var_os("CI").is_some() => {
+            panic!("CI is set but there is no test Python: run scripts/test-env.sh")
+        }
+        _ => {
+            skip("no test Python (BUBBLEMESH_PYTHON, or the venv of scripts/test-env.sh)");
+            None
+        }
     }
 }
 
@@ -219,7 +234,18 @@ pub fn run_python(py: &PathBuf, script: &str, args: &[&str]) -> String {
     String::from_utf8(out.stdout).expect("utf-8")
 }
 
-/// The referee script.
-pub fn referee() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/referee/referee.py")
+/// The independent referee's folder (its `referee.py`, `cases/`), outside the repository and
+/// optional: `$BUBBLEMESH_REFEREE`, else `../shared/referee` beside the repository; `None`
+/// (skip, with a message) when absent.
+pub fn referee_dir() -> Option<PathBuf> {
+    let dir = match std::env::var_os("BUBBLEMESH_REFEREE") {
+        Some(d) => PathBuf::from(d),
+        None => PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/referee"),
+    };
+    if dir.join("referee.py").exists() {
+        Some(dir)
+    } else {
+        skip(&format!("no referee at {}", dir.display()));
+        None
+    }
 }
