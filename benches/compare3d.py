@@ -30,6 +30,7 @@ import argparse
 import json
 import math
 import os
+import tempfile
 import statistics
 import subprocess
 import sys
@@ -177,7 +178,7 @@ def main():
     ap.add_argument("--meshers", default=",".join(MESHERS))
     ap.add_argument("--reps", type=int, default=1)
     ap.add_argument("--bin", default=os.environ.get("BIN", os.path.join(ROOT, "target", "release", "bubblemesh")))
-    ap.add_argument("--out", default="/tmp/compare3d")
+    ap.add_argument("--out", default=os.path.join(tempfile.gettempdir(), "compare3d"))
     ap.add_argument("--json", default="", help="also write every row to this file")
     a = ap.parse_args()
     a.py = os.environ.get("PY", sys.executable)

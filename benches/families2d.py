@@ -29,6 +29,7 @@ import hashlib
 import json
 import math
 import os
+import tempfile
 import random
 import statistics
 import subprocess
@@ -199,7 +200,7 @@ def main():
     ap.add_argument("--families", default="referee,random,blobs,steep,notch,thin")
     ap.add_argument("--random", type=int, default=100, help="random star polygons")
     ap.add_argument("--count", type=int, default=8, help="random blobs")
-    ap.add_argument("--out", default="/tmp/families2d")
+    ap.add_argument("--out", default=os.path.join(tempfile.gettempdir(), "families2d"))
     ap.add_argument("--bin", default=os.environ.get("BIN", os.path.join(ROOT, "target", "release", "bubblemesh")))
     ap.add_argument("--base", default="", help="a second bubblemesh binary, run alternately")
     ap.add_argument("--json", default="", help="write every row here")

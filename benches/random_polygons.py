@@ -7,13 +7,14 @@ Usage (from the crate root, after `cargo build --release`):
 
 Case s (1..COUNT, default 40) is a star polygon of 5-30 vertices at random radii 0.3-1, half
 of them with a small star-shaped hole, and h uniform (0.02, 0.05 or 0.1) or graded with the
-distance from the centre; the problem files go to DIR (default /tmp/random_polygons). Prints
+distance from the centre; the problem files go to DIR (default random_polygons in the temporary folder). Prints
 per case the worst and mean radius ratio q of both meshers and whether bubblemesh's mesh
 conforms (check.py), then the medians.
 """
 import json
 import math
 import os
+import tempfile
 import random
 import statistics
 import subprocess
@@ -56,7 +57,7 @@ def quality(mesh, prob):
 
 def main():
     count = int(sys.argv[1]) if len(sys.argv) > 1 else 40
-    out = sys.argv[2] if len(sys.argv) > 2 else "/tmp/random_polygons"
+    out = sys.argv[2] if len(sys.argv) > 2 else os.path.join(tempfile.gettempdir(), "random_polygons")
     os.makedirs(out, exist_ok=True)
     rows = []
     for s in range(1, count + 1):

@@ -18,6 +18,7 @@ import hashlib
 import json
 import math
 import os
+import tempfile
 import random
 import re
 import subprocess
@@ -94,7 +95,7 @@ def hash_tree(out, d):
 
 
 def main():
-    out = os.path.abspath(sys.argv[1] if len(sys.argv) > 1 else "/tmp/same_bytes")
+    out = os.path.abspath(sys.argv[1] if len(sys.argv) > 1 else os.path.join(tempfile.gettempdir(), "same_bytes"))
     os.makedirs(out, exist_ok=True)
     problems = {}
     if os.path.isdir(CASES):

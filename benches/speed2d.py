@@ -16,6 +16,7 @@ import argparse
 import json
 import math
 import os
+import tempfile
 import statistics
 import subprocess
 import sys
@@ -87,7 +88,7 @@ def main():
     ap.add_argument("--bin", default=os.environ.get("BIN", os.path.join(ROOT, "target", "release", "bubblemesh")))
     ap.add_argument("--base", default="")
     ap.add_argument("--no-gmsh", action="store_true")
-    ap.add_argument("--out", default="/tmp/speed2d")
+    ap.add_argument("--out", default=os.path.join(tempfile.gettempdir(), "speed2d"))
     ap.add_argument("--max-vertices", type=int, default=100000, help="largest circle polygon")
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)

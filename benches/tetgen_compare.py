@@ -3,11 +3,11 @@
 
 Usage (from the crate root):
     cargo build --release --example d3_timing
-    /root/.cache/referee-venv/bin/python benches/tetgen_compare.py [N] [REPS] [KIND]
+    $PY benches/tetgen_compare.py [N] [REPS] [KIND]      # PY=$(../shared/referee/setup.sh): meshpy
 
 KIND is `random` (default: N points in the unit cube, numpy seed 1), `sphere` (N points of a
 Fibonacci lattice on the unit sphere) or `grid` (the integer points of a cube of about N points).
-Writes the points to /tmp/d3_KIND_N.node, then alternates REPS runs of the Rust example
+Writes the points to d3_KIND_N.node in the temporary folder, then alternates REPS runs of the Rust example
 (`d3_timing node FILE 1`, one tetrahedralization per process, file reading excluded) with REPS
 runs of TetGen `build(mi, options=Options('Q'))` (only `build` timed, after `set_points`).
 Prints the medians of wall time and of CPU time (process time, all threads: on a shared
@@ -19,6 +19,7 @@ import re
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 
 import numpy as np
@@ -43,7 +44,7 @@ elif kind == "grid":
     n = len(pts)
 else:
     sys.exit(f"unknown kind {kind!r}: random, sphere or grid")
-path = f"/tmp/d3_{kind}_{n}.node"
+path = os.path.join(tempfile.gettempdir(), f"d3_{kind}_{n}.node")
 with open(path, "w") as f:
     f.write(f"{n} 3 0 0\n")
     for i, p in enumerate(pts):
