@@ -258,9 +258,19 @@ fn lshape() -> String {
         .replace("max_steps = 8", "max_steps = 3")
 }
 
+/// The cube of the paper's 4.3 at h = 10, adapted for two steps.
+fn cube() -> String {
+    bubblemesh::demos::demo("cube3d")
+        .unwrap()
+        .replace("h = 8.0", "h = 10.0")
+}
+
 /// One command run for the reproducibility test: a name, its arguments (in a fresh folder
-/// holding `l2.toml`, `c3.toml` and `ref2.msh`), and the files or folders it writes. Adding a
-/// command (the 3D solve and adapt) is one line.
+/// holding the problems `l2.toml` and `c3.toml` and their meshes `ref2.msh` and `ref3.msh`),
+/// and the files or folders it writes. The 3D solve and adapt, when they land, are one line
+/// each:
+///     ("solve 3D", &["solve", "c3.toml", "--mesh", "ref3.msh", "-o", "s.vtu"], &["s.vtu"]),
+///     ("adapt 3D", &["adapt", "c3.toml", "--out-dir", "a"], &["a"]),
 type Case = (
     &'static str,
     &'static [&'static str],
@@ -307,23 +317,26 @@ fn contents(path: &Path) -> Vec<(PathBuf, Vec<u8>)> {
 #[test]
 fn same_bytes_for_1_2_and_4_threads_and_across_processes() {
     let d = tempfile::tempdir().unwrap();
-    let cube = format!("{CUBE}[size]\nh = 0.2\n");
     let setup = |dir: &Path| {
         std::fs::create_dir_all(dir).unwrap();
         std::fs::write(dir.join("l2.toml"), lshape()).unwrap();
-        std::fs::write(dir.join("c3.toml"), &cube).unwrap();
+        std::fs::write(dir.join("c3.toml"), cube()).unwrap();
     };
     let base = d.path().join("base");
     setup(&base);
-    let o = bm(&base, &["mesh", "l2.toml", "-o", "ref2.msh", "--quiet"]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    for (p, m) in [("l2.toml", "ref2.msh"), ("c3.toml", "ref3.msh")] {
+        let o = bm(&base, &["mesh", p, "-o", m, "--quiet"]);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
     for (name, args, outputs) in CASES {
         let mut first: Option<Vec<(PathBuf, Vec<u8>)>> = None;
         // 1 thread twice: two processes must agree as well as two thread counts
         for (run, threads) in ["1", "2", "4", "1"].into_iter().enumerate() {
             let dir = d.path().join(format!("{}-{run}", name.replace(' ', "_")));
             setup(&dir);
-            std::fs::copy(base.join("ref2.msh"), dir.join("ref2.msh")).unwrap();
+            for m in ["ref2.msh", "ref3.msh"] {
+                std::fs::copy(base.join(m), dir.join(m)).unwrap();
+            }
             let o = bm_command(&dir, args)
                 .arg("--quiet")
                 .env("RAYON_NUM_THREADS", threads)
