@@ -38,6 +38,7 @@ import argparse
 import json
 import math
 import os
+import tempfile
 import statistics
 import subprocess
 import sys
@@ -221,7 +222,7 @@ def main():
     ap.add_argument("--bin", default=os.environ.get("BIN", os.path.join(ROOT, "target", "release", "bubblemesh")))
     ap.add_argument("--base", default="", help="a second bubblemesh binary, the mesher 'base' (before/after)")
     ap.add_argument("--timeout", type=int, default=120, help="seconds before a bubblemesh run is stopped")
-    ap.add_argument("--out", default="/tmp/compare3d")
+    ap.add_argument("--out", default=os.path.join(tempfile.gettempdir(), "compare3d"))
     ap.add_argument("--json", default="", help="also write every row to this file")
     a = ap.parse_args()
     a.py = os.environ.get("PY", sys.executable)
