@@ -5,6 +5,7 @@ use bubblemesh::app::problem::Problem;
 use bubblemesh::app::{self, write_meshes};
 use bubblemesh::estimate::Recovery;
 use bubblemesh::io::{self, AnyMesh, MeshData, MshVersion, WriteOptions};
+use bubblemesh::mesh::dim::Space;
 use bubblemesh::mesher::MeshOutput;
 use bubblemesh::{demos, Error, Result};
 use clap::{Args, Parser, Subcommand};
@@ -443,11 +444,32 @@ fn solve(
 ) -> Result<()> {
     let rec = recovery(rec)?;
     let p = read_problem(problem, common)?;
-    let (m, _) = io::read_mesh::<2>(mesh)?;
-    let solved = app::solve_problem(&p, &m, rec)?;
+    if p.dimension == 3 {
+        let (m, _) = io::read_mesh::<3>(mesh)?;
+        solve_on(&p, &m, output, rec, json, common)
+    } else {
+        let (m, _) = io::read_mesh::<2>(mesh)?;
+        solve_on(&p, &m, output, rec, json, common)
+    }
+}
+
+/// The `solve` command's work on a mesh of the problem's dimension.
+fn solve_on<const D: usize>(
+    p: &Problem,
+    m: &bubblemesh::Mesh<D>,
+    output: &[PathBuf],
+    rec: Recovery,
+    json: bool,
+    common: &Common,
+) -> Result<()>
+where
+    Space<D>: app::ProblemDim<D>,
+{
+    let solved = app::solve_problem(p, m, rec)?;
     let (sol, est, s) = (&solved.solution, &solved.estimate, solved.seconds);
-    let data = app::solution_data(&p.elasticity, sol, est, None);
-    write_meshes(output, &m, &data, WriteOptions::default())?;
+    let elasticity = <Space<D> as app::ProblemDim<D>>::elasticity(p);
+    let data = app::solution_data(elasticity, sol, est, None);
+    write_meshes(output, m, &data, WriteOptions::default())?;
     if json {
         outln!(
             "{}",

@@ -1,6 +1,7 @@
 //! The Zienkiewicz–Zhu estimator against exact errors: effectivity θ = ‖e‖_est / ‖e‖_exact of
 //! both recoveries under uniform refinement (smooth field on regular and perturbed meshes, and
-//! the L-shape), the default's θ near 1 on the finest mesh, and the adapt sizes it leads to.
+//! the L-shape), the default's θ near 1 on the finest mesh, and the adapt sizes it leads to; in
+//! 3D, both recoveries on a bubble mesh of the cube.
 
 use bubblemesh::adapt::{new_element_sizes, refinement_indices, SizeParams};
 use bubblemesh::estimate::{estimate, Recovery};
@@ -187,4 +188,63 @@ fn graded_lshape_recovers_the_optimal_rate() {
     println!("graded L-shape: rate {rate:.4}");
     assert!((rate + 0.5).abs() < 0.1, "rate {rate}");
     assert!((0.85..1.15).contains(&t2), "theta {t2}");
+}
+
+/// The smooth 3D field on a bubble mesh of the unit cube (the box markers): both recoveries'
+/// effectivity, SPR's within 3 % of 1; the refinement index of eq. 14 averages η/η̄ in the
+/// mean square, and the new sizes of a mesh twice as accurate as needed are larger.
+#[test]
+fn three_d_effectivity_on_a_bubble_mesh_of_the_cube() {
+    let domain = bubblemesh::geometry::Domain3::cuboid([0.0; 3], [1.0; 3]).unwrap();
+    let size = bubblemesh::size::SizeField::uniform(0.1).unwrap();
+    let params = bubblemesh::packing::PackingParams::default();
+    let mesh = bubblemesh::mesher::mesh_3d(&domain, &size, &params, |_| {})
+        .unwrap()
+        .mesh;
+    let m = Material {
+        young: 1.0e3,
+        poisson: 0.3,
+        ..Default::default()
+    };
+    let ex = exact::Manufactured3::new(&m);
+    let p = exact::problem3(
+        ex,
+        m,
+        &[1, 3, 5],
+        &[
+            (2, [1.0, 0.0, 0.0]),
+            (4, [0.0, 1.0, 0.0]),
+            (6, [0.0, 0.0, 1.0]),
+        ],
+    );
+    let sol = solve(&mesh, &p).unwrap();
+    let exact = exact::energy_error3(&mesh, &m, &sol, &ex);
+    let mut thetas = Vec::new();
+    for recovery in [Recovery::Spr, Recovery::L2Projection] {
+        let est = estimate(&mesh, &m, &sol, recovery).unwrap();
+        let theta = est.error_norm / exact.error_norm;
+        println!(
+            "3D cube {recovery:?}: dofs={} eta={:.4} exact rel={:.4} theta={theta:.4}",
+            sol.dofs,
+            est.eta,
+            exact.relative()
+        );
+        thetas.push(theta);
+    }
+    assert!((0.97..=1.03).contains(&thetas[0]), "SPR {}", thetas[0]);
+    assert!((0.9..=1.1).contains(&thetas[1]), "L2 {}", thetas[1]);
+    let est = estimate(&mesh, &m, &sol, Recovery::Spr).unwrap();
+    let target = 2.0 * est.eta;
+    let xi = refinement_indices(&est, target);
+    let ms = xi.iter().map(|x| x * x).sum::<f64>() / xi.len() as f64;
+    // Σ ξ² / M = ‖e‖² / (η̄² (‖u‖² + ‖e‖²)) = (η / η̄)².
+    let want = (est.eta / target).powi(2);
+    assert!((ms - want).abs() < 1e-12 * want.max(1.0), "{ms} {want}");
+    let h = new_element_sizes(&mesh, &est, target, &SizeParams::default());
+    let h0: f64 = (0..mesh.n_elements())
+        .map(|e| bubblemesh::adapt::element_size(&mesh, e))
+        .sum::<f64>()
+        / mesh.n_elements() as f64;
+    let h1 = h.iter().sum::<f64>() / h.len() as f64;
+    assert!(h1 > h0, "mean size {h1} not above {h0}");
 }

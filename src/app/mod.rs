@@ -11,13 +11,15 @@ pub use adapt_dir::adapt_to_dir;
 
 use crate::adapt::adaptive::{adapt_2d, AdaptReport, AdaptSettings, Step};
 use crate::estimate::{self, ErrorEstimate, Recovery};
+use crate::fem::element::{Element, HasElement};
 use crate::fem::{self, Solution};
 use crate::geometry::Domain3;
 use crate::io::{self, MeshData, WriteOptions};
+use crate::mesh::dim::{Dim, Space};
 use crate::mesh::quality::QualityReport;
 use crate::mesher::{self, MeshOutput};
 use crate::size::Expr;
-use crate::{adapt, report, Error, Mesh, Mesh2, Result};
+use crate::{adapt, report, Error, Mesh, Result};
 pub use problem::{Domain, Problem};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -85,34 +87,74 @@ pub fn write_svg(path: &Path, svg: &str) -> Result<()> {
     io::write_text(path, svg)
 }
 
-/// The refusal of a 3D problem by what is 2D only so far: the solver and the adaptive loop.
+/// The refusal of a 3D problem by what is 2D only so far: the adaptive loop.
 fn not_3d(problem: &Problem) -> Result<()> {
     match problem.domain {
         problem::Domain::D2(_) => Ok(()),
         problem::Domain::D3(_) => Err(Error::Unsupported(
-            "dimension = 3: the 3D solver and adaptive loop are not built yet (`bubblemesh mesh` meshes it)".into(),
+            "dimension = 3: the 3D adaptive loop is not built yet (`bubblemesh mesh` meshes it, `bubblemesh solve` solves on a mesh)".into(),
         )),
     }
 }
 
 /// A solved mesh: the finite-element solution and its error estimate.
 #[derive(Clone, Debug)]
-pub struct Solved {
+pub struct Solved<const D: usize = 2>
+where
+    Space<D>: Dim<D>,
+{
     /// Displacements, stresses and the energy norm.
-    pub solution: Solution,
+    pub solution: Solution<D>,
     /// The Zienkiewicz-Zhu estimate: element errors and eta.
-    pub estimate: ErrorEstimate,
+    pub estimate: ErrorEstimate<D>,
     /// Seconds of computation (solve and estimate).
     pub seconds: f64,
 }
 
-/// Solves the problem's elasticity on `mesh` and estimates the error with `recovery` (the
-/// `solve` command without the files). Errors of the solve name the problem file.
-pub fn solve_problem(problem: &Problem, mesh: &Mesh2, recovery: Recovery) -> Result<Solved> {
+/// The dimensions a problem file's elasticity comes in: `Problem::elasticity` (2D) or
+/// `Problem::elasticity3` (3D).
+pub trait ProblemDim<const D: usize>: HasElement<D>
+where
+    Space<D>: Dim<D>,
+{
+    /// The elasticity problem of `problem` in dimension `D`.
+    fn elasticity(problem: &Problem) -> &fem::Problem<D>;
+}
+
+impl ProblemDim<2> for Space<2> {
+    fn elasticity(problem: &Problem) -> &fem::Problem<2> {
+        &problem.elasticity
+    }
+}
+
+impl ProblemDim<3> for Space<3> {
+    fn elasticity(problem: &Problem) -> &fem::Problem<3> {
+        &problem.elasticity3
+    }
+}
+
+/// Solves the problem's elasticity on `mesh` (2D or 3D, as the problem's dimension) and
+/// estimates the error with `recovery` (the `solve` command without the files). Errors of the
+/// solve name the problem file.
+pub fn solve_problem<const D: usize>(
+    problem: &Problem,
+    mesh: &Mesh<D>,
+    recovery: Recovery,
+) -> Result<Solved<D>>
+where
+    Space<D>: ProblemDim<D>,
+{
+    if problem.dimension != D {
+        return Err(Error::input(format!(
+            "{}: dimension = {}, but the mesh is {D}D",
+            problem.path.display(),
+            problem.dimension
+        )));
+    }
     let t = Instant::now();
-    let solution =
-        fem::solve(mesh, &problem.elasticity).map_err(|e| e.context(problem.path.display()))?;
-    let estimate = estimate::estimate(mesh, &problem.elasticity.material, &solution, recovery)?;
+    let elasticity = <Space<D> as ProblemDim<D>>::elasticity(problem);
+    let solution = fem::solve(mesh, elasticity).map_err(|e| e.context(problem.path.display()))?;
+    let estimate = estimate::estimate(mesh, &elasticity.material, &solution, recovery)?;
     Ok(Solved {
         solution,
         estimate,
@@ -261,32 +303,43 @@ fn bare_mesh<const D: usize>(nodes: Vec<[f64; D]>, elements: Vec<u32>) -> Mesh<D
     }
 }
 
-/// The fields of a solved mesh for `.vtu` and `.msh` output: displacement, stress, von Mises
-/// stress, the element error and (when given) the target size at the nodes.
-pub fn solution_data(
-    problem: &fem::Problem2,
-    sol: &fem::Solution,
-    est: &estimate::ErrorEstimate,
+/// The fields of a solved mesh for `.vtu` and `.msh` output: displacement, stress (in the
+/// order of `Dim::OUTPUT_ORDER`), von Mises stress, the element error and (when given) the
+/// target size at the nodes.
+pub fn solution_data<const D: usize>(
+    problem: &fem::Problem<D>,
+    sol: &fem::Solution<D>,
+    est: &estimate::ErrorEstimate<D>,
     size: Option<&[f64]>,
-) -> io::MeshData {
+) -> io::MeshData
+where
+    Space<D>: HasElement<D>,
+{
     use io::DataArray;
+    type E<const D: usize> = <Space<D> as HasElement<D>>::Element;
     let vm: Vec<f64> = sol
         .stress
         .iter()
-        .map(|&s| fem::von_mises(s, &problem.material))
+        .map(|s| E::<D>::von_mises(s, &problem.material))
         .collect();
     let mut point_data = vec![DataArray::new(
         "displacement",
-        2,
-        sol.displacement.iter().flat_map(|u| [u[0], u[1]]).collect(),
+        D,
+        sol.displacement.iter().flatten().copied().collect(),
     )];
     if let Some(h) = size {
         point_data.push(DataArray::scalar("size", h.to_vec()));
     }
+    let order = <Space<D> as Dim<D>>::OUTPUT_ORDER;
+    let stress = sol
+        .stress
+        .iter()
+        .flat_map(|s| order.iter().map(move |&k| s[k]))
+        .collect();
     io::MeshData {
         point_data,
         cell_data: vec![
-            DataArray::new("stress", 3, sol.stress.iter().flatten().copied().collect()),
+            DataArray::new("stress", order.len(), stress),
             DataArray::scalar("von_mises", vm),
             DataArray::scalar("error", est.element_errors.clone()),
         ],

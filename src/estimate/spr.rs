@@ -2,7 +2,7 @@
 //! of elements around each interior vertex, fit σ ≈ a + b ξ + c η (+ d ζ) to the element
 //! stresses at the centroids (their superconvergent points) by least squares; interior nodes
 //! take their own patch's value, boundary nodes the mean of the fits of the interior patches
-//! that contain them.
+//! that contain them (in 3D, failing those, of the interior patches one ring further out).
 
 // Small fixed-size matrix kernels read best with explicit indices.
 #![allow(clippy::needless_range_loop)]
@@ -121,6 +121,58 @@ fn sub<const D: usize>(a: [f64; D], b: [f64; D]) -> [f64; D] {
     std::array::from_fn(|k| a[k] - b[k])
 }
 
+/// The mean of the interior fits found on the nearest ring (2 up to `Dim::SPR_REACH`) of
+/// neighbours of `v` that has any, evaluated at `v`, in node order.
+fn far_fits<const D: usize>(
+    mesh: &Mesh<D>,
+    adj: &NodeElements,
+    fits: &[Option<Fit<D>>],
+    v: usize,
+) -> Option<Voigt<D>>
+where
+    Space<D>: Dim<D>,
+{
+    let neighbours = |ring: &[u32]| {
+        let mut next: Vec<u32> = ring
+            .iter()
+            .flat_map(|&w| adj.of(w as usize))
+            .flat_map(|&e| mesh.element(e as usize).iter().copied())
+            .collect();
+        next.sort_unstable();
+        next.dedup();
+        next
+    };
+    let mut seen = neighbours(&[v as u32]);
+    let mut ring = seen.clone();
+    for _ in 2..=Space::<D>::SPR_REACH {
+        let next: Vec<u32> = neighbours(&ring)
+            .into_iter()
+            .filter(|w| seen.binary_search(w).is_err())
+            .collect();
+        let found: Vec<&Fit<D>> = next
+            .iter()
+            .filter_map(|&w| fits[w as usize].as_ref())
+            .collect();
+        if !found.is_empty() {
+            let mut s = Voigt::<D>::default();
+            for f in &found {
+                let e = f.eval(mesh.nodes[v]);
+                for k in 0..Space::<D>::VOIGT {
+                    s[k] += e[k];
+                }
+            }
+            for k in 0..Space::<D>::VOIGT {
+                s[k] /= found.len() as f64;
+            }
+            return Some(s);
+        }
+        seen.extend_from_slice(&next);
+        seen.sort_unstable();
+        ring = next;
+    }
+    None
+}
+
 pub(super) fn recover<const D: usize>(mesh: &Mesh<D>, stress: &[Voigt<D>]) -> Vec<Voigt<D>>
 where
     Space<D>: Dim<D>,
@@ -160,10 +212,22 @@ where
             }
         }
     }
+    let far: Vec<Option<Voigt<D>>> = (0..n)
+        .into_par_iter()
+        .map(|v| {
+            if fits[v].is_some() || count[v] > 0 {
+                None
+            } else {
+                far_fits(mesh, &adj, &fits, v)
+            }
+        })
+        .collect();
     (0..n)
         .map(|v| {
             if let Some(f) = &fits[v] {
                 f.eval(mesh.nodes[v])
+            } else if let Some(s) = far[v] {
+                s
             } else if count[v] > 0 {
                 let mut s = sum[v];
                 for k in 0..voigt {

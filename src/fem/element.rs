@@ -55,6 +55,8 @@ where
     fn thickness(m: &Material) -> f64 {
         m.thickness
     }
+    /// The von Mises stress of an element stress (in 2D with the plane model's σzz).
+    fn von_mises(s: &Voigt<D>, m: &Material) -> f64;
     /// The element stiffness of the element with nodes `x`, thickness included.
     fn stiffness(x: &[[f64; D]], d: &Self::VoigtMatrix, thickness: f64) -> Self::Matrix;
     /// The (constant) stress D B u of nodal displacements `u`.
@@ -111,6 +113,10 @@ impl Element<2> for T3 {
 
     fn compliance_matrix(m: &Material) -> [[f64; 3]; 3] {
         compliance_matrix(m)
+    }
+
+    fn von_mises(s: &[f64; 3], m: &Material) -> f64 {
+        super::von_mises(*s, m)
     }
 
     fn stiffness(x: &[[f64; 2]], d: &[[f64; 3]; 3], thickness: f64) -> [[f64; 6]; 6] {

@@ -101,6 +101,13 @@ pub fn strain_3d(x: &[[f64; 3]], u: &[[f64; 3]]) -> [f64; 6] {
     e
 }
 
+/// The von Mises stress of (σxx, σyy, σzz, σyz, σzx, σxy):
+/// (½ ((σxx − σyy)² + (σyy − σzz)² + (σzz − σxx)²) + 3 (σyz² + σzx² + σxy²))^½.
+pub fn von_mises_3d(s: &[f64; 6]) -> f64 {
+    let (a, b, c) = (s[0] - s[1], s[1] - s[2], s[2] - s[0]);
+    (0.5 * (a * a + b * b + c * c) + 3.0 * (s[3] * s[3] + s[4] * s[4] + s[5] * s[5])).sqrt()
+}
+
 /// D·ε over six components.
 pub fn apply_3d(d: &[[f64; 6]; 6], e: &[f64; 6]) -> [f64; 6] {
     std::array::from_fn(|i| {
@@ -139,6 +146,10 @@ impl Element<3> for T4 {
     /// A body has no thickness in 3D.
     fn thickness(_: &Material) -> f64 {
         1.0
+    }
+
+    fn von_mises(s: &[f64; 6], _: &Material) -> f64 {
+        von_mises_3d(s)
     }
 
     /// V Bᵀ D B, with D B formed once.
@@ -275,6 +286,18 @@ mod tests {
                 assert!((p - if i == j { 1.0 } else { 0.0 }).abs() < 1e-14);
             }
         }
+    }
+
+    #[test]
+    fn von_mises_of_uniaxial_shear_and_hydrostatic_states() {
+        assert!((von_mises_3d(&[0.0, 0.0, -3.0, 0.0, 0.0, 0.0]) - 3.0).abs() < 1e-15);
+        // Pure shear τ on any plane: √3 τ.
+        for k in 3..6 {
+            let mut s = [0.0; 6];
+            s[k] = 2.0;
+            assert!((von_mises_3d(&s) - 2.0 * 3f64.sqrt()).abs() < 1e-14);
+        }
+        assert_eq!(von_mises_3d(&[5.0, 5.0, 5.0, 0.0, 0.0, 0.0]), 0.0);
     }
 
     #[test]

@@ -42,8 +42,16 @@ impl<const N: usize> Array for [f64; N] where [f64; N]: Default {}
 pub trait Dim<const D: usize>: Copy + Send + Sync + 'static {
     /// Stress and strain components in Voigt order: 3 (xx, yy, xy) or 6 (xx, yy, zz, yz, zx, xy).
     const VOIGT: usize;
+    /// The Voigt components in the order output files list them: sxx syy sxy (2D), sxx syy
+    /// szz sxy syz sxz (3D).
+    const OUTPUT_ORDER: &'static [usize];
     /// Rigid-body motions: 3 (two translations, one rotation) or 6.
     const RIGID_MODES: usize;
+    /// How many rings of neighbours a boundary node searches for interior patch fits in the
+    /// patch recovery: 1 in 2D (the patches that contain it); 2 in 3D, where the nodes on the
+    /// edges and corners of a coarse mesh often have boundary neighbours only and their own
+    /// patch (a few tetrahedra, centroids nearly coplanar) extrapolates wildly.
+    const SPR_REACH: usize;
     /// Nodes of a linear element: 3 (triangle) or 4 (tetrahedron).
     const NODES_PER_ELEMENT: usize;
     /// The element measure's name in messages: "area" or "volume".
@@ -133,7 +141,9 @@ pub fn dot<const D: usize>(a: &[f64; D], b: &[f64; D]) -> f64 {
 
 impl Dim<2> for Space<2> {
     const VOIGT: usize = 3;
+    const OUTPUT_ORDER: &'static [usize] = &[0, 1, 2];
     const RIGID_MODES: usize = 3;
+    const SPR_REACH: usize = 1;
     const NODES_PER_ELEMENT: usize = 3;
     const MEASURE: &'static str = "area";
     const ORIENTATION: &'static str = "counter-clockwise";
@@ -242,7 +252,9 @@ impl Dim<2> for Space<2> {
 
 impl Dim<3> for Space<3> {
     const VOIGT: usize = 6;
+    const OUTPUT_ORDER: &'static [usize] = &[0, 1, 2, 5, 3, 4];
     const RIGID_MODES: usize = 6;
+    const SPR_REACH: usize = 2;
     const NODES_PER_ELEMENT: usize = 4;
     const MEASURE: &'static str = "volume";
     const ORIENTATION: &'static str = "positively oriented";

@@ -1,6 +1,7 @@
 //! Closed-form elasticity solutions and the exact energy-norm error ‖u − u_h‖ of eq. 8 by
 //! quadrature, to measure convergence rates and estimator effectivities: a smooth manufactured
-//! field and the Szabo–Babuska L-shape (Williams mode I eigenfunction at a 270° re-entrant corner).
+//! field and the Szabo–Babuska L-shape (Williams mode I eigenfunction at a 270° re-entrant corner)
+//! in 2D, a smooth manufactured field on tetrahedra in 3D.
 //! A test helper, written against `bubblemesh::` paths so that the integration tests, the
 //! benches and the crate's own unit tests (through `extern crate self as bubblemesh`) share it.
 
@@ -8,7 +9,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use bubblemesh::fem::{
-    element, BcKind, BoundaryCondition, Field, Material, PlaneModel, Problem2, Solution,
+    element, BcKind, BoundaryCondition, Field, Material, PlaneModel, Problem, Problem2, Solution,
 };
 use bubblemesh::mesh::Mesh;
 use rayon::prelude::*;
@@ -378,5 +379,194 @@ impl ExactSolution for LShapeMode1 {
 
     fn singular_point(&self) -> Option<[f64; 2]> {
         Some(self.corner)
+    }
+}
+
+/// A smooth manufactured field in 3D, u_i = A_i sin(k_i · x + φ_i), with its stress
+/// (Voigt order xx, yy, zz, yz, zx, xy) and the body force b = −div σ =
+/// −((λ + μ) ∇(div u) + μ Δu) that makes it exact for an isotropic material.
+#[derive(Clone, Copy, Debug)]
+pub struct Manufactured3 {
+    lambda: f64,
+    mu: f64,
+    /// Amplitudes A_i.
+    pub amplitude: [f64; 3],
+    /// Wave vectors k_i.
+    pub wave: [[f64; 3]; 3],
+    /// Phases φ_i.
+    pub phase: [f64; 3],
+}
+
+impl Manufactured3 {
+    /// The field for `material` with about one wavelength on a unit cube.
+    pub fn new(material: &Material) -> Self {
+        let (e, nu) = (material.young, material.poisson);
+        Manufactured3 {
+            lambda: e * nu / ((1.0 + nu) * (1.0 - 2.0 * nu)),
+            mu: e / (2.0 * (1.0 + nu)),
+            amplitude: [1.0e-2, 0.8e-2, 0.6e-2],
+            wave: [[2.0, 1.0, 0.5], [0.5, 2.5, 1.0], [1.0, 0.5, 2.0]],
+            phase: [0.3, -0.2, 0.7],
+        }
+    }
+
+    fn angle(&self, i: usize, x: [f64; 3]) -> f64 {
+        let k = self.wave[i];
+        k[0] * x[0] + k[1] * x[1] + k[2] * x[2] + self.phase[i]
+    }
+
+    /// Displacement at `x`.
+    pub fn displacement(&self, x: [f64; 3]) -> [f64; 3] {
+        std::array::from_fn(|i| self.amplitude[i] * self.angle(i, x).sin())
+    }
+
+    /// The displacement gradient ∂u_i/∂x_j.
+    pub fn gradient(&self, x: [f64; 3]) -> [[f64; 3]; 3] {
+        std::array::from_fn(|i| {
+            let c = self.amplitude[i] * self.angle(i, x).cos();
+            self.wave[i].map(|k| k * c)
+        })
+    }
+
+    /// Stress (σxx, σyy, σzz, σyz, σzx, σxy) at `x`.
+    pub fn stress(&self, x: [f64; 3]) -> [f64; 6] {
+        let g = self.gradient(x);
+        let tr = g[0][0] + g[1][1] + g[2][2];
+        let (l, m) = (self.lambda, self.mu);
+        [
+            l * tr + 2.0 * m * g[0][0],
+            l * tr + 2.0 * m * g[1][1],
+            l * tr + 2.0 * m * g[2][2],
+            m * (g[1][2] + g[2][1]),
+            m * (g[0][2] + g[2][0]),
+            m * (g[0][1] + g[1][0]),
+        ]
+    }
+
+    /// The body force b = −div σ.
+    pub fn body_force(&self, x: [f64; 3]) -> [f64; 3] {
+        // ∂_j ∂_l u_i = −A_i k_ij k_il sin θ_i.
+        let s: [f64; 3] = std::array::from_fn(|i| self.amplitude[i] * self.angle(i, x).sin());
+        std::array::from_fn(|j| {
+            let grad_div: f64 = (0..3)
+                .map(|i| -s[i] * self.wave[i][i] * self.wave[i][j])
+                .sum();
+            let k = self.wave[j];
+            let lap = -s[j] * (k[0] * k[0] + k[1] * k[1] + k[2] * k[2]);
+            -((self.lambda + self.mu) * grad_div + self.mu * lap)
+        })
+    }
+
+    /// The traction σ n on a boundary piece of outward unit normal `n`.
+    pub fn traction(&self, x: [f64; 3], n: [f64; 3]) -> [f64; 3] {
+        voigt_times_normal(&self.stress(x), &n)
+    }
+}
+
+/// σ n for a Voigt stress (xx, yy, zz, yz, zx, xy).
+pub fn voigt_times_normal(s: &[f64; 6], n: &[f64; 3]) -> [f64; 3] {
+    [
+        s[0] * n[0] + s[5] * n[1] + s[4] * n[2],
+        s[5] * n[0] + s[1] * n[1] + s[3] * n[2],
+        s[4] * n[0] + s[3] * n[1] + s[2] * n[2],
+    ]
+}
+
+/// A 3D problem whose solution is `exact`: its displacement on the markers `supports`, its
+/// tractions on the `(marker, outward unit normal)` pieces, and its body force.
+pub fn problem3(
+    exact: Manufactured3,
+    material: Material,
+    supports: &[i32],
+    loaded: &[(i32, [f64; 3])],
+) -> Problem<3> {
+    let mut bcs: Vec<BoundaryCondition<3>> = supports
+        .iter()
+        .map(|&marker| BoundaryCondition {
+            marker,
+            kind: BcKind::Displacement(std::array::from_fn(|i| {
+                let f: Field<3> = Arc::new(move |x| exact.displacement(x)[i]);
+                Some(f)
+            })),
+        })
+        .collect();
+    bcs.extend(loaded.iter().map(|&(marker, n)| BoundaryCondition {
+        marker,
+        kind: BcKind::Traction(std::array::from_fn(|i| {
+            let f: Field<3> = Arc::new(move |x| exact.traction(x, n)[i]);
+            f
+        })),
+    }));
+    Problem {
+        material,
+        bcs,
+        body_force: Some(std::array::from_fn(|i| {
+            let f: Field<3> = Arc::new(move |x| exact.body_force(x)[i]);
+            f
+        })),
+    }
+}
+
+/// Gauss–Legendre points and weights on [0, 1], four of them.
+const GAUSS4: [(f64, f64); 4] = [
+    (0.069_431_844_202_973_71, 0.173_927_422_568_726_9),
+    (0.330_009_478_207_571_9, 0.326_072_577_431_273_1),
+    (0.669_990_521_792_428_1, 0.326_072_577_431_273_1),
+    (0.930_568_155_797_026_3, 0.173_927_422_568_726_9),
+];
+
+/// ∫ f over the tetrahedron `x` by the collapsed (Duffy) product of four-point Gauss rules:
+/// ξ = u, η = (1 − u) v, ζ = (1 − u)(1 − v) w with Jacobian 6 V (1 − u)² (1 − v); 64 points,
+/// exact for polynomials of degree 5.
+pub fn integrate_tet(x: [[f64; 3]; 4], f: &dyn Fn([f64; 3]) -> f64) -> f64 {
+    let e = [1, 2, 3].map(|a| [0, 1, 2].map(|k| x[a][k] - x[0][k]));
+    let det = e[0][0] * (e[1][1] * e[2][2] - e[1][2] * e[2][1])
+        - e[0][1] * (e[1][0] * e[2][2] - e[1][2] * e[2][0])
+        + e[0][2] * (e[1][0] * e[2][1] - e[1][1] * e[2][0]);
+    let mut sum = 0.0;
+    for (u, wu) in GAUSS4 {
+        for (v, wv) in GAUSS4 {
+            for (w, ww) in GAUSS4 {
+                let l = [u, (1.0 - u) * v, (1.0 - u) * (1.0 - v) * w];
+                let p: [f64; 3] = std::array::from_fn(|k| {
+                    x[0][k] + l[0] * e[0][k] + l[1] * e[1][k] + l[2] * e[2][k]
+                });
+                sum += wu * wv * ww * (1.0 - u) * (1.0 - u) * (1.0 - v) * f(p);
+            }
+        }
+    }
+    sum * det.abs()
+}
+
+/// The exact energy-norm error of a 3D solution (eq. 8) and the exact energy norm, element by
+/// element.
+pub fn energy_error3(
+    mesh: &Mesh<3>,
+    material: &Material,
+    solution: &Solution<3>,
+    exact: &Manufactured3,
+) -> ExactError {
+    let c = bubblemesh::fem::tet4::compliance_matrix_3d(material);
+    let (errs, norms): (Vec<f64>, Vec<f64>) = (0..mesh.n_elements())
+        .into_par_iter()
+        .map(|e| {
+            let t = mesh.element(e);
+            let x = [0, 1, 2, 3].map(|a| mesh.nodes[t[a] as usize]);
+            let sh = solution.stress[e];
+            let err = integrate_tet(x, &|p| {
+                let s = exact.stress(p);
+                let d: [f64; 6] = std::array::from_fn(|k| s[k] - sh[k]);
+                element::voigt_quadratic_form::<3, _>(&c, &d)
+            });
+            let nrm = integrate_tet(x, &|p| {
+                element::voigt_quadratic_form::<3, _>(&c, &exact.stress(p))
+            });
+            (err.max(0.0).sqrt(), nrm)
+        })
+        .unzip();
+    ExactError {
+        error_norm: errs.iter().map(|e| e * e).sum::<f64>().sqrt(),
+        energy_norm: norms.iter().sum::<f64>().sqrt(),
+        element_errors: errs,
     }
 }
