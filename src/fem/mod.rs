@@ -1,7 +1,7 @@
 //! Linear elasticity, L u = Sᵀ D S u = f of the paper's eq. 4-5 discretised by u_h = N ū (eq. 7),
 //! written once over the dimension (`mesh::dim`) with the element formulas behind
-//! [`element::Element`] (T3 in 2D, plane stress or plane strain): supports, loads, parallel
-//! assembly, sparse Cholesky, element stresses and the energy norm.
+//! [`element::Element`] (T3 in 2D, plane stress or plane strain; T4 in 3D, [`tet4`]):
+//! supports, loads, parallel assembly, sparse Cholesky, element stresses and the energy norm.
 
 // Small fixed-size matrix kernels read best with explicit indices.
 #![allow(clippy::needless_range_loop)]
@@ -231,7 +231,9 @@ pub fn von_mises(s: [f64; 3], material: &Material) -> f64 {
 ///
 /// # Runtime
 /// Assembly is O(elements) and parallel; the Cholesky factorization of a 2D stiffness with AMD
-/// ordering costs about O(n^1.5) and dominates from ~10^5 unknowns on.
+/// ordering costs about O(n^1.5) and dominates from ~10^5 unknowns on. In 3D the factor grows
+/// like n^(4/3) and its work like n^2: about 1.4e8 non-zeros (1.4 GB peak) and 40 s of
+/// factorization at 9e4 unknowns on two cores.
 pub fn solve<const D: usize>(mesh: &Mesh<D>, problem: &Problem<D>) -> Result<Solution<D>, Error>
 where
     Space<D>: HasElement<D>,
