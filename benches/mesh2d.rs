@@ -32,7 +32,7 @@ fn lshape() -> (Domain2, SizeField) {
 }
 
 fn bench(c: &mut Criterion) {
-    let params = PackingParams::default();
+    let params = PackingParams::for_dimension(2);
     let mut g = c.benchmark_group("mesh2d");
     g.sample_size(10);
     let sq = square();

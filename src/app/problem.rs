@@ -207,7 +207,7 @@ impl Problem {
     fn build(raw: Raw, base: &Path) -> Result<Problem> {
         let dimension = dimension_of(raw.dimension)?;
         let (size, grading) = size_field(raw.size, base, dimension)?;
-        let packing = packing_params(raw.packing, grading)?;
+        let packing = packing_params(raw.packing, grading, dimension)?;
         let (domain, size) = if dimension == 2 {
             let domain = domain_2d(raw.geometry, base)?;
             // h is looked at only inside the domain and on its boundary; sampling it costs a
@@ -389,10 +389,10 @@ fn size_field(s: Option<RawSize>, base: &Path, dimension: usize) -> Result<(Size
 }
 
 /// The packing parameters: the defaults with the grading and what `[packing]` sets.
-fn packing_params(p: Option<RawPacking>, grading: f64) -> Result<PackingParams> {
+fn packing_params(p: Option<RawPacking>, grading: f64, dimension: usize) -> Result<PackingParams> {
     let mut packing = PackingParams {
         grading,
-        ..PackingParams::default()
+        ..PackingParams::for_dimension(dimension)
     };
     if let Some(p) = p {
         let pos = |v: Option<f64>, name: &str, d: f64| -> Result<f64> {
@@ -682,7 +682,7 @@ mod tests {
         assert_eq!(p.domain2().segments.len(), 4);
         assert_eq!(p.domain2().segments[2].marker, 3);
         assert_eq!(p.size.as_uniform(), Some(0.1));
-        assert_eq!(p.packing, PackingParams::default());
+        assert_eq!(p.packing, PackingParams::for_dimension(2));
         assert_eq!(p.adapt, AdaptParams::default());
     }
 

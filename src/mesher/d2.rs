@@ -181,7 +181,7 @@ mod tests {
         let wedge = vec![vec![[0.0, 0.0], [1.0, 0.0], [t.cos(), t.sin()]]];
         let markers = |l: &Vec<Vec<[f64; 2]>>| l.iter().map(|x| vec![1; x.len()]).collect();
         let expr = |s: &str| SizeField::expr(Expr::parse(s).unwrap());
-        let params = PackingParams::default();
+        let params = PackingParams::for_dimension(2);
         let graded = |l: &Vec<Vec<[f64; 2]>>, f: SizeField| {
             let d = Domain2::from_loops(l.clone(), markers(l)).unwrap();
             let f = f
@@ -207,7 +207,7 @@ mod tests {
     /// every boundary segment stays covered by edges with its marker, the area stays.
     #[test]
     fn the_quality_stage_keeps_conformity_and_never_lowers_the_worst_q() {
-        let params = PackingParams::default();
+        let params = PackingParams::for_dimension(2);
         for (k, (d, size)) in cases().into_iter().enumerate() {
             let mut b = packing::seed(&d, &size, &params).unwrap();
             let mut report = PackingReport::default();

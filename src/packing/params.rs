@@ -54,6 +54,18 @@ pub struct PackingParams {
 }
 
 impl PackingParams {
+    /// The defaults for dimension `d`: [`Default`] (the paper's values) with, in 2D, the time
+    /// step and pass length measured for the 2D packer ([`tunables::TIME_STEP_2D`],
+    /// [`tunables::ITERATIONS_2D`]).
+    pub fn for_dimension(d: usize) -> Self {
+        let mut p = PackingParams::default();
+        if d == 2 {
+            p.time_step = tunables::TIME_STEP_2D;
+            p.iterations = tunables::ITERATIONS_2D;
+        }
+        p
+    }
+
     /// The allowed neighbour counts [lower, upper] of a bubble in dimension `d`.
     pub fn neighbour_bounds(&self, d: usize) -> [usize; 2] {
         if d == 3 {

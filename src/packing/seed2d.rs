@@ -153,6 +153,25 @@ struct Leaf {
     uniform: bool,
 }
 
+/// A sample of a quadtree leaf's 3 x 3 grid: the point, whether it is inside, the point it
+/// stands for (itself, or the boundary point nearest to it), and h there (NaN: not looked up).
+#[derive(Clone, Copy)]
+struct GridSample {
+    p: [f64; 2],
+    q: [f64; 2],
+    inside: bool,
+    h: f64,
+}
+
+impl GridSample {
+    const UNKNOWN: GridSample = GridSample {
+        p: [f64::NAN; 2],
+        q: [f64::NAN; 2],
+        inside: false,
+        h: f64::NAN,
+    };
+}
+
 /// The leaves of a quadtree over the box, split until h varies by less than [`LEAF_VARIATION`]
 /// over a leaf (or the leaf is smaller than h), so that a lattice of one spacing fits each leaf,
 /// and while a leaf is wider than `max_side` h ([`LEAF_MAX_SIDE`] for seeding; unbounded for
@@ -170,9 +189,11 @@ fn quadtree_leaves(
     let spots: Vec<[f64; 2]> = samples.iter().map(|s| s.0).collect();
     let tree = KdTree::new(&spots);
 
-    let mut stack = vec![(lo, side, 0u32)];
+    // each leaf carries its parent's grid: four of its nine samples are the parent's (where
+    // the coordinates agree to the bit), which saves 4/9 of the inside tests and h look-ups
+    let mut stack = vec![(lo, side, 0u32, [GridSample::UNKNOWN; 9], 4usize)];
     let mut leaves = Vec::new();
-    while let Some((o, s, depth)) = stack.pop() {
+    while let Some((o, s, depth, parent, child)) = stack.pop() {
         // skip leaves that miss the domain's box
         if o[0] > hi[0] || o[1] > hi[1] {
             continue;
@@ -181,25 +202,45 @@ fn quadtree_leaves(
         let mut hmin = f64::INFINITY;
         let mut hmax: f64 = 0.0;
         let mut graded_unknown = false;
-        for k in 0..9 {
+        let mut grid = [GridSample::UNKNOWN; 9];
+        for (k, g) in grid.iter_mut().enumerate() {
             let p = [
                 o[0] + s * 0.5 * (k % 3) as f64,
                 o[1] + s * 0.5 * (k / 3) as f64,
             ];
+            // the parent's sample at this point, when this is a corner of the leaf
+            let (a, b) = (k % 3, k / 3);
+            let inherited = (a % 2 == 0 && b % 2 == 0 && child < 4)
+                .then(|| parent[(child % 2 + a / 2) + 3 * (child / 2 + b / 2)])
+                .filter(|g| g.p == p);
+            *g = match inherited {
+                Some(g) => g,
+                None => {
+                    let inside = domain.contains(p);
+                    let q = if inside {
+                        p
+                    } else {
+                        domain.closest_boundary_point(p).0
+                    };
+                    GridSample {
+                        p,
+                        q,
+                        inside,
+                        h: f64::NAN,
+                    }
+                }
+            };
             // a sample outside stands for the boundary point nearest to it, if that is in
             // the leaf: it sees the small sizes of a corner the leaf straddles
-            let q = if domain.contains(p) {
-                p
-            } else {
-                let (q, _) = domain.closest_boundary_point(p);
-                if q[0] < o[0] || q[0] > o[0] + s || q[1] < o[1] || q[1] > o[1] + s {
-                    continue;
-                }
-                q
-            };
-            let h = size.h_checked_near(&q, s)?;
-            hmin = hmin.min(h);
-            hmax = hmax.max(h);
+            let q = g.q;
+            if !g.inside && (q[0] < o[0] || q[0] > o[0] + s || q[1] < o[1] || q[1] > o[1] + s) {
+                continue;
+            }
+            if g.h.is_nan() {
+                g.h = size.h_checked_near(&q, s)?;
+            }
+            hmin = hmin.min(g.h);
+            hmax = hmax.max(g.h);
         }
         let c = [o[0] + 0.5 * s, o[1] + 0.5 * s];
         tree.within(&c, HALF_DIAGONAL * s, |j, _| {
@@ -229,12 +270,18 @@ fn quadtree_leaves(
                     [o[0] + t * (k % 2) as f64, o[1] + t * (k / 2) as f64],
                     t,
                     depth + 1,
+                    grid,
+                    k,
                 ));
             }
         } else {
-            let c = [o[0] + 0.5 * s, o[1] + 0.5 * s];
-            let hc = if domain.contains(c) {
-                size.h_near(&c, hmin)
+            // the centre is the grid's middle sample (o + s 0.5 = o + 0.5 s to the bit)
+            let centre = grid[4];
+            let hc = if centre.inside {
+                match centre.h.is_nan() {
+                    true => size.h_near(&centre.p, hmin),
+                    false => centre.h,
+                }
             } else {
                 hmin
             };

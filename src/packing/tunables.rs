@@ -43,6 +43,14 @@ pub const FINAL_PASS: usize = 2;
 /// kept.
 pub const ITERATIONS: usize = 30;
 
+/// The 2D default of `iterations`: half the paper's 30, at twice its time step
+/// ([`TIME_STEP_2D`]), so a pass spans the same time in half the steps (each step is four force
+/// evaluations). Measured (30 at 0.5 / 15 at 1.0 / 10 at 1.0) on graded_1e4: 120 / 60 / 40
+/// steps, mean q 0.9785 / 0.9787 / 0.9780, worst q 0.788 / 0.788 / 0.788, 9296 / 9292 / 9300
+/// triangles; the square at h = 0.02 90 / 45 steps, worst q 0.828 / 0.828; the referee L-shape
+/// 120 / 88 steps, 0.828 / 0.827.
+pub const ITERATIONS_2D: usize = 15;
+
 /// Allowed neighbour counts [lower, upper] of a bubble in 2D: the paper's 5-8 (its section
 /// 2.3, around the hexagonal lattice's 6).
 pub const NEIGHBOURS_2D: [usize; 2] = [5, 8];
@@ -54,6 +62,14 @@ pub const NEIGHBOURS_3D: [usize; 2] = [10, 18];
 /// Time step in units of 1 / omega0, omega0 = sqrt(k0 / m): on the prototype, steps from 0.2
 /// to 0.8 gave the same quality; 0.5 is in the middle.
 pub const TIME_STEP: f64 = 0.5;
+
+/// The 2D default of `time_step`. RK4 on the damped oscillator is stable while |lambda| dt stays
+/// under about 2.8; a hexagonal packing's stiffest mode has omega about 2.1 at k0 (up to 2.6
+/// where the force's slope reaches its steepest, 1.5 k0, at w = 0.63), so 1.0 keeps a margin and
+/// 1.5 does not: on graded_1e4 1.5 (10 steps a pass) lost 1000 triangles in 130 steps, 2.0 fell
+/// to a mean q of 0.93. 3D packings (about 14 neighbours, a stiffer lattice) keep [`TIME_STEP`].
+/// See [`ITERATIONS_2D`] for the measurements.
+pub const TIME_STEP_2D: f64 = 1.0;
 
 /// The restless tolerance: a bubble is at rest when |v| / r and |f| / r are both under it, and
 /// a pass is converged when every bubble is. A graded packing never comes to rest at 1e-3
