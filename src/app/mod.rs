@@ -9,11 +9,13 @@ pub mod problem;
 
 pub use adapt_dir::adapt_to_dir;
 
-use crate::adapt::adaptive::{adapt_2d, AdaptReport, AdaptSettings, Step};
+use crate::adapt::adaptive::{AdaptReport, AdaptSettings, Step};
 use crate::estimate::{self, ErrorEstimate, Recovery};
+use crate::fem::element::HasElement;
 use crate::fem::{self, Solution};
 use crate::geometry::Domain3;
 use crate::io::{self, MeshData, WriteOptions};
+use crate::mesh::dim::{Dim, Space};
 use crate::mesh::quality::QualityReport;
 use crate::mesher::{self, MeshOutput};
 use crate::size::Expr;
@@ -134,25 +136,53 @@ pub fn adapt_settings(problem: &Problem, recovery: Recovery) -> AdaptSettings {
     }
 }
 
+/// What sees each step of [`adapt_problem`] as it ends, in the problem's dimension: a method
+/// generic over `D`, so that one body writes triangles and tetrahedra.
+pub trait StepSink {
+    /// Called once per step with the problem's elasticity in dimension `D` and the step.
+    fn step<const D: usize>(&mut self, problem: &fem::Problem<D>, step: Step<'_, D>) -> Result<()>
+    where
+        Space<D>: HasElement<D>;
+}
+
+/// A sink that keeps nothing: the loop's report alone.
+impl StepSink for () {
+    fn step<const D: usize>(&mut self, _: &fem::Problem<D>, _: Step<'_, D>) -> Result<()>
+    where
+        Space<D>: HasElement<D>,
+    {
+        Ok(())
+    }
+}
+
 /// The adaptive loop on a problem (the `adapt` command without the files): mesh, solve,
-/// estimate, remesh until eta meets the target or `max_steps` is reached. `on_step` sees each
-/// step as it ends, before the next one starts.
+/// estimate, remesh until eta meets the target or `max_steps` is reached, in the problem's
+/// dimension. `sink` sees each step as it ends, before the next one starts.
 pub fn adapt_problem(
     problem: &Problem,
     recovery: Recovery,
     progress: impl FnMut(&str),
-    on_step: impl FnMut(Step<'_>) -> Result<()>,
+    sink: &mut impl StepSink,
 ) -> Result<AdaptReport> {
-    not_3d(problem)?;
-    adapt_2d(
-        problem.domain2(),
-        problem.size.clone(),
-        &problem.packing,
-        &problem.elasticity,
-        &adapt_settings(problem, recovery),
-        progress,
-        on_step,
-    )
+    let settings = adapt_settings(problem, recovery);
+    match &problem.domain {
+        Domain::D2(d) => {
+            let fem = &problem.elasticity;
+            adapt::adaptive::adapt(
+                d,
+                problem.size.clone(),
+                &problem.packing,
+                fem,
+                &settings,
+                progress,
+                |s| sink.step(fem, s),
+            )
+        }
+        Domain::D3(_) => {
+            not_3d(problem)?;
+            Err(Error::internal("unreachable"))
+        }
+    }
 }
 
 /// What `write_mesh` writes, as an error message lists them.
@@ -261,34 +291,60 @@ fn bare_mesh<const D: usize>(nodes: Vec<[f64; D]>, elements: Vec<u32>) -> Mesh<D
     }
 }
 
-/// The fields of a solved mesh for `.vtu` and `.msh` output: displacement, stress, von Mises
-/// stress, the element error and (when given) the target size at the nodes.
-pub fn solution_data(
-    problem: &fem::Problem2,
-    sol: &fem::Solution,
-    est: &estimate::ErrorEstimate,
+/// The fields of a solved mesh for `.vtu` and `.msh` output: displacement, stress (2D: sxx syy
+/// sxy; 3D: sxx syy szz sxy syz sxz), von Mises stress, the element error and (when given) the
+/// target size at the nodes.
+pub fn solution_data<const D: usize>(
+    problem: &fem::Problem<D>,
+    sol: &fem::Solution<D>,
+    est: &estimate::ErrorEstimate<D>,
     size: Option<&[f64]>,
-) -> io::MeshData {
+) -> io::MeshData
+where
+    Space<D>: Dim<D>,
+{
     use io::DataArray;
     let vm: Vec<f64> = sol
         .stress
         .iter()
-        .map(|&s| fem::von_mises(s, &problem.material))
+        .map(|s| von_mises_voigt::<D>(s.as_ref(), &problem.material))
         .collect();
     let mut point_data = vec![DataArray::new(
         "displacement",
-        2,
-        sol.displacement.iter().flat_map(|u| [u[0], u[1]]).collect(),
+        D,
+        sol.displacement.iter().flatten().copied().collect(),
     )];
     if let Some(h) = size {
         point_data.push(DataArray::scalar("size", h.to_vec()));
     }
+    let order: &[usize] = if D == 2 { &[0, 1, 2] } else { &STRESS_OUT_3D };
     io::MeshData {
         point_data,
         cell_data: vec![
-            DataArray::new("stress", 3, sol.stress.iter().flatten().copied().collect()),
+            DataArray::new(
+                "stress",
+                order.len(),
+                sol.stress
+                    .iter()
+                    .flat_map(|s| order.iter().map(|&k| s.as_ref()[k]))
+                    .collect(),
+            ),
             DataArray::scalar("von_mises", vm),
             DataArray::scalar("error", est.element_errors.clone()),
         ],
     }
+}
+
+/// The files' 3D stress order (sxx syy szz sxy syz sxz) from the Voigt order of `mesh::dim`
+/// (xx, yy, zz, yz, zx, xy).
+const STRESS_OUT_3D: [usize; 6] = [0, 1, 2, 5, 3, 4];
+
+/// The von Mises stress of a Voigt stress: the in-plane one of [`fem::von_mises`] in 2D,
+/// (½ ((sxx − syy)² + (syy − szz)² + (szz − sxx)²) + 3 (syz² + szx² + sxy²))^½ in 3D.
+fn von_mises_voigt<const D: usize>(s: &[f64], material: &fem::Material) -> f64 {
+    if D == 2 {
+        return fem::von_mises([s[0], s[1], s[2]], material);
+    }
+    let (a, b, c) = (s[0] - s[1], s[1] - s[2], s[2] - s[0]);
+    (0.5 * (a * a + b * b + c * c) + 3.0 * (s[3] * s[3] + s[4] * s[4] + s[5] * s[5])).sqrt()
 }
