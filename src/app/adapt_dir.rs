@@ -30,6 +30,8 @@ pub fn adapt_to_dir(
 struct StepFiles<'a> {
     dir: &'a Path,
     distributions: Vec<(String, Vec<f64>)>,
+    /// 3D: the view of every step's picture, the one that shows most of step 0's error.
+    eye: Option<[f64; 3]>,
 }
 
 impl StepSink for StepFiles<'_> {
@@ -46,11 +48,24 @@ impl StepSink for StepFiles<'_> {
         );
         io::write_mesh(&self.dir.join(format!("step_{k}.msh")), step.mesh, &data)?;
         io::write_mesh(&self.dir.join(format!("step_{k}.vtu")), step.mesh, &data)?;
-        let title = format!(
-            "step {k}: element error, eta = {:.2} %",
-            100.0 * step.report.eta
-        );
-        let svg = report::svg_mesh_scalar(step.mesh, &step.estimate.element_errors, &title, true);
+        let errors = &step.estimate.element_errors;
+        let title = if D == 2 {
+            format!(
+                "step {k}: element error, eta = {:.2} %",
+                100.0 * step.report.eta
+            )
+        } else {
+            format!(
+                "step {k}: boundary faces coloured by their tetrahedron's error, eta = {:.2} %",
+                100.0 * step.report.eta
+            )
+        };
+        if self.eye.is_none() {
+            self.eye = report::oblique_view(step.mesh, errors);
+        }
+        let mut pic = report::scalar_picture(step.mesh, errors, &title, true);
+        pic.eye = self.eye;
+        let svg = report::svg_mesh_with(step.mesh, errors, &pic);
         io::write_text(&self.dir.join(format!("step_{k}_error.svg")), &svg)?;
         self.distributions
             .push((format!("step {k}"), step.estimate.element_errors.clone()));
@@ -68,6 +83,7 @@ fn write_adaptive_run(
     let mut files = StepFiles {
         dir: out_dir,
         distributions: Vec::new(),
+        eye: None,
     };
     let report = adapt_problem(problem, recovery, progress, &mut files)?;
     let json = serde_json::to_string_pretty(&report).map_err(|e| Error::internal(e.to_string()))?;

@@ -29,7 +29,13 @@ pub struct MeshPicture {
     pub range: Option<(f64, f64)>,
     /// A logarithmic colour scale (non-positive values are drawn grey).
     pub log_scale: bool,
+    /// 3D: the direction towards the eye (z up on the screen where it can be); the default
+    /// oblique view [`DEFAULT_EYE`] when `None`. See [`oblique_view`].
+    pub eye: Option<[f64; 3]>,
 }
+
+/// The default view of a 3D boundary: from -x, -y and above.
+pub const DEFAULT_EYE: [f64; 3] = [-1.0, -1.7, 1.2];
 
 /// The mesh with each element coloured by `values` (one per element), with a colour bar;
 /// `log_scale` for quantities that span decades such as the element error.
@@ -39,6 +45,21 @@ pub fn svg_mesh_scalar<const D: usize>(
     title: &str,
     log_scale: bool,
 ) -> String {
+    svg_mesh_with(
+        mesh,
+        values,
+        &scalar_picture(mesh, values, title, log_scale),
+    )
+}
+
+/// The picture settings of [`svg_mesh_scalar`]: the title, a caption with the counts and the
+/// values' range, the data's range on the colour bar, the default view.
+pub fn scalar_picture<const D: usize>(
+    mesh: &Mesh<D>,
+    values: &[f64],
+    title: &str,
+    log_scale: bool,
+) -> MeshPicture {
     let finite: Vec<f64> = values
         .iter()
         .copied()
@@ -56,14 +77,68 @@ pub fn svg_mesh_scalar<const D: usize>(
         tick_label(lo),
         tick_label(hi)
     );
-    let pic = MeshPicture {
+    MeshPicture {
         title: title.to_string(),
         caption,
         label: String::new(),
         range: None,
         log_scale,
-    };
-    svg_mesh_with(mesh, values, &pic)
+        eye: None,
+    }
+}
+
+/// Of the eight oblique views (the default one and its mirror images through the coordinate
+/// planes), the one whose visible boundary faces show the most of `values` (each face's
+/// element value times its area on the screen): where the error of a 3D mesh is. `None` in 2D.
+/// Ties go to the earlier view, the default first.
+pub fn oblique_view<const D: usize>(mesh: &Mesh<D>, values: &[f64]) -> Option<[f64; 3]> {
+    if D != 3 {
+        return None;
+    }
+    let m3 = as_mesh3(mesh);
+    // each face's normal scaled by twice its area, and its element
+    let faces: Vec<([f64; 3], usize)> = boundary_faces(&m3)
+        .into_iter()
+        .map(|(f, t)| {
+            let v = f.map(|i| m3.nodes[i as usize]);
+            (cross(sub(v[1], v[0]), sub(v[2], v[0])), t)
+        })
+        .collect();
+    let mut best: Option<([f64; 3], f64)> = None;
+    for sz in [1.0, -1.0] {
+        for (sx, sy) in [(1.0, 1.0), (-1.0, 1.0), (1.0, -1.0), (-1.0, -1.0)] {
+            let eye = [
+                sx * DEFAULT_EYE[0],
+                sy * DEFAULT_EYE[1],
+                sz * DEFAULT_EYE[2],
+            ];
+            let e = normalize(eye);
+            let shown: f64 = faces
+                .iter()
+                .map(|(n, t)| {
+                    let v = values
+                        .get(*t)
+                        .copied()
+                        .filter(|v| v.is_finite())
+                        .unwrap_or(0.0);
+                    v * dot(*n, e).max(0.0)
+                })
+                .sum();
+            if best.is_none_or(|(_, b)| shown > b) {
+                best = Some((eye, shown));
+            }
+        }
+    }
+    best.map(|(e, _)| e)
+}
+
+/// The 3D mesh of a `Mesh<D>` known to be 3D (elements alone).
+fn as_mesh3<const D: usize>(mesh: &Mesh<D>) -> Mesh<3> {
+    Mesh::<3> {
+        nodes: mesh.nodes.iter().map(|p| [p[0], p[1], p[2]]).collect(),
+        elements: mesh.elements.clone(),
+        ..Mesh::default()
+    }
 }
 
 /// The mesh shaded by element quality q, captioned with nodes, elements, mean q and min q.
@@ -94,6 +169,7 @@ pub fn svg_mesh_quality<const D: usize>(mesh: &Mesh<D>) -> String {
         label: "q".into(),
         range: Some((bottom.min(0.9), 1.0)),
         log_scale: false,
+        eye: None,
     };
     svg_mesh_with(mesh, &q, &pic)
 }
@@ -169,7 +245,7 @@ pub fn svg_mesh_with<const D: usize>(mesh: &Mesh<D>, values: &[f64], pic: &MeshP
     let faces = if D == 2 {
         plane_faces(mesh, values, &scale)
     } else {
-        front_faces(mesh, values, &scale)
+        front_faces(mesh, values, &scale, pic.eye.unwrap_or(DEFAULT_EYE))
     };
     let frame = Frame::fit(&faces);
     let outline = outlined(&faces, frame.scale);
@@ -270,16 +346,26 @@ fn plane_faces<const D: usize>(mesh: &Mesh<D>, values: &[f64], scale: &Scale) ->
 
 /// The boundary faces of a 3D mesh that face the eye, projected to the view plane, lit, and
 /// sorted far to near.
-fn front_faces<const D: usize>(mesh: &Mesh<D>, values: &[f64], scale: &Scale) -> Vec<Face> {
-    let m3 = Mesh::<3> {
-        nodes: mesh.nodes.iter().map(|p| [p[0], p[1], p[2]]).collect(),
-        elements: mesh.elements.clone(),
-        ..Mesh::default()
+fn front_faces<const D: usize>(
+    mesh: &Mesh<D>,
+    values: &[f64],
+    scale: &Scale,
+    eye: [f64; 3],
+) -> Vec<Face> {
+    let m3 = as_mesh3(mesh);
+    let eye = normalize(eye);
+    // z up on the screen, unless the eye looks along z
+    let up_hint = if eye[2].abs() > 0.99 {
+        [0.0, 1.0, 0.0]
+    } else {
+        [0.0, 0.0, 1.0]
     };
-    let eye = normalize([-1.0, -1.7, 1.2]);
-    let right = normalize(cross([0.0, 0.0, 1.0], eye));
+    let right = normalize(cross(up_hint, eye));
     let up = cross(eye, right);
-    let light = normalize([-0.6, -1.2, 1.8]);
+    // the light comes from the eye's side of each axis, as in the default view
+    let light = normalize(std::array::from_fn(|k| {
+        [0.6, 1.2, 1.8][k] * if eye[k] < 0.0 { -1.0 } else { 1.0 }
+    }));
     let mut faces: Vec<Face> = Vec::new();
     for (f, t) in boundary_faces(&m3) {
         let v = f.map(|i| m3.nodes[i as usize]);

@@ -8,7 +8,10 @@ mod mesh_svg;
 mod plots;
 
 pub use histograms::svg_relax_histograms;
-pub use mesh_svg::{svg_mesh_quality, svg_mesh_scalar, svg_mesh_with, MeshPicture};
+pub use mesh_svg::{
+    oblique_view, scalar_picture, svg_mesh_quality, svg_mesh_scalar, svg_mesh_with, MeshPicture,
+    DEFAULT_EYE,
+};
 pub use plots::{svg_convergence, svg_error_distribution};
 
 use std::fmt::Write;

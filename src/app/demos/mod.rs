@@ -14,12 +14,12 @@ pub const DEMOS: &[(&str, &str, &str)] = &[
     ),
     (
         "cube3d",
-        "4.3: cube 40 x 40 x 40 (`mesh` works; `demo` waits for the 3D solver)",
+        "4.3: cube 40 x 40 x 40, traction on the left side, bottom fixed; one refinement",
         include_str!("cube3d.toml"),
     ),
     (
         "lshape3d",
-        "4.4: the L-shape extruded by 40 (`mesh` works; `demo` waits for the 3D solver)",
+        "4.4: the L-shape of 4.2 extruded by 40, its loads and supports, bottom on rollers",
         include_str!("lshape3d.toml"),
     ),
 ];
