@@ -66,9 +66,14 @@ fn corner_estimate(m: &Mesh3) -> ErrorEstimate<3> {
 fn size_update_on_tets_refines_where_the_error_is_and_remeshes() {
     let domain = Domain3::cuboid([0.0; 3], [1.0; 3]).unwrap();
     let packing = PackingParams::default();
-    let m0 = bubblemesh::mesh_3d(&domain, &SizeField::uniform(0.25).unwrap(), &packing, |_| {})
-        .unwrap()
-        .mesh;
+    let m0 = bubblemesh::mesh_3d(
+        &domain,
+        &SizeField::uniform(0.25).unwrap(),
+        &packing,
+        |_| {},
+    )
+    .unwrap()
+    .mesh;
     let est = corner_estimate(&m0);
     let settings = AdaptSettings {
         target_error: 0.5 * est.eta,

@@ -178,9 +178,17 @@ pub fn adapt_problem(
                 |s| sink.step(fem, s),
             )
         }
-        Domain::D3(_) => {
-            not_3d(problem)?;
-            Err(Error::internal("unreachable"))
+        Domain::D3(d) => {
+            let fem = &problem.elasticity3;
+            adapt::adaptive::adapt(
+                d,
+                problem.size.clone(),
+                &problem.packing,
+                fem,
+                &settings,
+                progress,
+                |s| sink.step(fem, s),
+            )
         }
     }
 }
