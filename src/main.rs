@@ -109,6 +109,9 @@ enum Cmd {
         /// Stress recovery: spr (default) or l2.
         #[arg(long, default_value = "spr")]
         recovery: String,
+        /// At most this many meshes (overrides [adapt] max_steps).
+        #[arg(long)]
+        max_steps: Option<usize>,
     },
     /// The paper's examples, embedded: runs adapt on them.
     Demo {
@@ -123,6 +126,9 @@ enum Cmd {
         /// Print the demo's problem file instead of running it.
         #[arg(long)]
         print: bool,
+        /// At most this many meshes (overrides the demo's max_steps).
+        #[arg(long)]
+        max_steps: Option<usize>,
     },
 }
 
@@ -277,8 +283,10 @@ fn run(cli: Cli) -> Result<()> {
             problem,
             out_dir,
             recovery: rec,
+            max_steps,
         } => {
-            let p = read_problem(&problem, &common)?;
+            let mut p = read_problem(&problem, &common)?;
+            set_max_steps(&mut p, max_steps)?;
             adapt(&p, &out_dir, recovery(&rec)?, &progress, common.quiet)
         }
         Cmd::Demo {
@@ -286,7 +294,8 @@ fn run(cli: Cli) -> Result<()> {
             out_dir,
             list,
             print,
-        } => demo(name, out_dir, list, print, &common, &progress),
+            max_steps,
+        } => demo(name, out_dir, list, print, max_steps, &common, &progress),
     }
 }
 
@@ -466,11 +475,24 @@ fn solve(
     Ok(())
 }
 
+/// `--max-steps N`: at most N meshes instead of the problem's [adapt] max_steps.
+fn set_max_steps(p: &mut Problem, max_steps: Option<usize>) -> Result<()> {
+    match max_steps {
+        Some(0) => Err(Error::input("--max-steps 0: need at least 1")),
+        Some(n) => {
+            p.adapt.max_steps = n;
+            Ok(())
+        }
+        None => Ok(()),
+    }
+}
+
 fn demo(
     name: Option<String>,
     out_dir: Option<PathBuf>,
     list: bool,
     print: bool,
+    max_steps: Option<usize>,
     common: &Common,
     progress: &Progress,
 ) -> Result<()> {
@@ -491,6 +513,7 @@ fn demo(
     }
     let mut p = Problem::parse(text, Path::new(&format!("demo {name}")))?;
     apply_common(&mut p, common);
+    set_max_steps(&mut p, max_steps)?;
     let dir = out_dir.unwrap_or_else(|| PathBuf::from(format!("demo-{name}")));
     adapt(&p, &dir, Recovery::Spr, progress, common.quiet)
 }
@@ -503,26 +526,32 @@ fn adapt(p: &Problem, dir: &Path, rec: Recovery, progress: &Progress, quiet: boo
         return Ok(());
     }
     outln!(
-        "{:>4} {:>9} {:>9} {:>9} {:>9} {:>7} {:>8}",
+        "{:>4} {:>9} {:>9} {:>9} {:>9} {:>7} {:>8} {:>8} {:>8} {:>8}",
         "step",
         "nodes",
         "elements",
         "dofs",
         "eta %",
         "q_mean",
-        "seconds"
+        "pack s",
+        "join s",
+        "solve s",
+        "est. s"
     );
     for s in &report.steps {
-        let t = s.seconds.pack + s.seconds.triangulate + s.seconds.solve + s.seconds.estimate;
+        let t = &s.seconds;
         outln!(
-            "{:>4} {:>9} {:>9} {:>9} {:>9.3} {:>7.4} {:>8.3}",
+            "{:>4} {:>9} {:>9} {:>9} {:>9.3} {:>7.4} {:>8.2} {:>8.2} {:>8.2} {:>8.2}",
             s.step,
             s.nodes,
             s.elements,
             s.dofs,
             100.0 * s.eta,
             s.quality.q_mean,
-            t
+            t.pack,
+            t.triangulate,
+            t.solve,
+            t.estimate
         );
     }
     outln!(

@@ -87,10 +87,11 @@ pub fn scalar_picture<const D: usize>(
     }
 }
 
-/// Of the eight oblique views (the default one and its mirror images through the coordinate
-/// planes), the one whose visible boundary faces show the most of `values` (each face's
-/// element value times its area on the screen): where the error of a 3D mesh is. `None` in 2D.
-/// Ties go to the earlier view, the default first.
+/// Of the four oblique views from above (the default one and its mirror images through the
+/// planes x = 0 and y = 0), the one whose visible boundary faces show the most of `values`
+/// (each face's element value times its area on the screen): where the error of a 3D mesh
+/// is. Views from below are left out: with z up on the screen, a box seen from below reads as
+/// its inside corner. `None` in 2D. Ties go to the earlier view, the default first.
 pub fn oblique_view<const D: usize>(mesh: &Mesh<D>, values: &[f64]) -> Option<[f64; 3]> {
     if D != 3 {
         return None;
@@ -105,28 +106,22 @@ pub fn oblique_view<const D: usize>(mesh: &Mesh<D>, values: &[f64]) -> Option<[f
         })
         .collect();
     let mut best: Option<([f64; 3], f64)> = None;
-    for sz in [1.0, -1.0] {
-        for (sx, sy) in [(1.0, 1.0), (-1.0, 1.0), (1.0, -1.0), (-1.0, -1.0)] {
-            let eye = [
-                sx * DEFAULT_EYE[0],
-                sy * DEFAULT_EYE[1],
-                sz * DEFAULT_EYE[2],
-            ];
-            let e = normalize(eye);
-            let shown: f64 = faces
-                .iter()
-                .map(|(n, t)| {
-                    let v = values
-                        .get(*t)
-                        .copied()
-                        .filter(|v| v.is_finite())
-                        .unwrap_or(0.0);
-                    v * dot(*n, e).max(0.0)
-                })
-                .sum();
-            if best.is_none_or(|(_, b)| shown > b) {
-                best = Some((eye, shown));
-            }
+    for (sx, sy) in [(1.0, 1.0), (-1.0, 1.0), (1.0, -1.0), (-1.0, -1.0)] {
+        let eye = [sx * DEFAULT_EYE[0], sy * DEFAULT_EYE[1], DEFAULT_EYE[2]];
+        let e = normalize(eye);
+        let shown: f64 = faces
+            .iter()
+            .map(|(n, t)| {
+                let v = values
+                    .get(*t)
+                    .copied()
+                    .filter(|v| v.is_finite())
+                    .unwrap_or(0.0);
+                v * dot(*n, e).max(0.0)
+            })
+            .sum();
+        if best.is_none_or(|(_, b)| shown > b) {
+            best = Some((eye, shown));
         }
     }
     best.map(|(e, _)| e)
