@@ -9,7 +9,7 @@ pub mod problem;
 
 pub use adapt_dir::adapt_to_dir;
 
-use crate::adapt::adaptive::{adapt_2d, AdaptReport, AdaptSettings, Step};
+use crate::adapt::adaptive::{AdaptReport, AdaptSettings, Step};
 use crate::estimate::{self, ErrorEstimate, Recovery};
 use crate::fem::element::{Element, HasElement};
 use crate::fem::{self, Solution};
@@ -87,12 +87,13 @@ pub fn write_svg(path: &Path, svg: &str) -> Result<()> {
     io::write_text(path, svg)
 }
 
-/// The refusal of a 3D problem by what is 2D only so far: the adaptive loop.
+/// The refusal of a 3D problem by what returns triangles ([`mesh_problem`]).
 fn not_3d(problem: &Problem) -> Result<()> {
     match problem.domain {
         problem::Domain::D2(_) => Ok(()),
         problem::Domain::D3(_) => Err(Error::Unsupported(
-            "dimension = 3: the 3D adaptive loop is not built yet (`bubblemesh mesh` meshes it, `bubblemesh solve` solves on a mesh)".into(),
+            "dimension = 3: mesh_problem makes triangles; mesh_problem_any meshes a 3D problem"
+                .into(),
         )),
     }
 }
@@ -177,25 +178,61 @@ pub fn adapt_settings(problem: &Problem, recovery: Recovery) -> AdaptSettings {
     }
 }
 
+/// What sees each step of [`adapt_problem`] as it ends, in the problem's dimension: a method
+/// generic over `D`, so that one body writes triangles and tetrahedra.
+pub trait StepSink {
+    /// Called once per step with the problem's elasticity in dimension `D` and the step.
+    fn step<const D: usize>(&mut self, problem: &fem::Problem<D>, step: Step<'_, D>) -> Result<()>
+    where
+        Space<D>: HasElement<D>;
+}
+
+/// A sink that keeps nothing: the loop's report alone.
+impl StepSink for () {
+    fn step<const D: usize>(&mut self, _: &fem::Problem<D>, _: Step<'_, D>) -> Result<()>
+    where
+        Space<D>: HasElement<D>,
+    {
+        Ok(())
+    }
+}
+
 /// The adaptive loop on a problem (the `adapt` command without the files): mesh, solve,
-/// estimate, remesh until eta meets the target or `max_steps` is reached. `on_step` sees each
-/// step as it ends, before the next one starts.
+/// estimate, remesh until eta meets the target or `max_steps` is reached, in the problem's
+/// dimension. `sink` sees each step as it ends, before the next one starts.
 pub fn adapt_problem(
     problem: &Problem,
     recovery: Recovery,
     progress: impl FnMut(&str),
-    on_step: impl FnMut(Step<'_>) -> Result<()>,
+    sink: &mut impl StepSink,
 ) -> Result<AdaptReport> {
-    not_3d(problem)?;
-    adapt_2d(
-        problem.domain2(),
-        problem.size.clone(),
-        &problem.packing,
-        &problem.elasticity,
-        &adapt_settings(problem, recovery),
-        progress,
-        on_step,
-    )
+    let settings = adapt_settings(problem, recovery);
+    match &problem.domain {
+        Domain::D2(d) => {
+            let fem = &problem.elasticity;
+            adapt::adaptive::adapt(
+                d,
+                problem.size.clone(),
+                &problem.packing,
+                fem,
+                &settings,
+                progress,
+                |s| sink.step(fem, s),
+            )
+        }
+        Domain::D3(d) => {
+            let fem = &problem.elasticity3;
+            adapt::adaptive::adapt(
+                d,
+                problem.size.clone(),
+                &problem.packing,
+                fem,
+                &settings,
+                progress,
+                |s| sink.step(fem, s),
+            )
+        }
+    }
 }
 
 /// What `write_mesh` writes, as an error message lists them.
