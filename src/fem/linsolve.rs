@@ -178,10 +178,14 @@ pub struct Cholesky {
     values: Vec<f64>,
 }
 
-// faer's kernels split work across threads by blocks of the output, never by a reduction
-// dimension, so the factor is the same for any thread count (tests/fem.rs checks it bitwise).
+// faer splits the supernodal kernels by the parallelism it is given, and on 3D factors (large
+// supernodes) the split changes the rounding: a factor of 13.5k unknowns differed in the last
+// bits between 1 and 2 threads. A fixed split keeps the bytes whatever the pool's size; rayon
+// runs the pieces on as many threads as the pool has.
+const FACTOR_SPLIT: usize = 4;
+
 fn par() -> Par {
-    Par::rayon(0)
+    Par::rayon(FACTOR_SPLIT)
 }
 
 impl Cholesky {
