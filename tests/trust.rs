@@ -258,19 +258,18 @@ fn lshape() -> String {
         .replace("max_steps = 8", "max_steps = 3")
 }
 
-/// The cube of the paper's 4.3 at h = 10, adapted for two steps.
+/// The cube of the paper's 4.3 at h = 10, with a target of 15 % so that its second step stays
+/// small.
 fn cube() -> String {
     bubblemesh::demos::demo("cube3d")
         .unwrap()
         .replace("h = 8.0", "h = 10.0")
+        .replace("target_error = 0.005", "target_error = 0.15")
 }
 
 /// One command run for the reproducibility test: a name, its arguments (in a fresh folder
 /// holding the problems `l2.toml` and `c3.toml` and their meshes `ref2.msh` and `ref3.msh`),
-/// and the files or folders it writes. The 3D solve and adapt, when they land, are one line
-/// each:
-///     ("solve 3D", &["solve", "c3.toml", "--mesh", "ref3.msh", "-o", "s.vtu"], &["s.vtu"]),
-///     ("adapt 3D", &["adapt", "c3.toml", "--out-dir", "a"], &["a"]),
+/// and the files or folders it writes.
 type Case = (
     &'static str,
     &'static [&'static str],
@@ -298,6 +297,12 @@ const CASES: &[Case] = &[
         &["s.vtu"],
     ),
     ("adapt 2D", &["adapt", "l2.toml", "--out-dir", "a"], &["a"]),
+    (
+        "solve 3D",
+        &["solve", "c3.toml", "--mesh", "ref3.msh", "-o", "s.vtu"],
+        &["s.vtu"],
+    ),
+    ("adapt 3D", &["adapt", "c3.toml", "--out-dir", "a"], &["a"]),
 ];
 
 /// The bytes of `path` (a file, or every file of a folder but `report.json`, which holds the
