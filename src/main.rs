@@ -129,6 +129,9 @@ enum Cmd {
         /// At most this many meshes (overrides [adapt] max_steps).
         #[arg(long)]
         max_steps: Option<usize>,
+        /// The linear solver: auto, cholesky or amg (over [solver] kind).
+        #[arg(long, value_name = "KIND")]
+        solver: Option<String>,
     },
     /// The paper's examples, embedded: runs adapt on them.
     Demo {
@@ -310,9 +313,11 @@ fn run(cli: Cli) -> Result<()> {
             out_dir,
             recovery: rec,
             max_steps,
+            solver,
         } => {
             let mut p = read_problem(&problem, &common)?;
             set_max_steps(&mut p, max_steps)?;
+            set_solver(&mut p, solver.as_deref())?;
             adapt(&p, &out_dir, recovery(&rec)?, &progress, common.quiet)
         }
         Cmd::Demo {
@@ -479,10 +484,7 @@ fn solve(
 ) -> Result<()> {
     let rec = recovery(rec)?;
     let mut p = read_problem(problem, common)?;
-    if let Some(k) = solver {
-        p.solver.kind = SolverKind::from_name(k)
-            .ok_or_else(|| Error::input(format!("--solver {k}: must be auto, cholesky or amg")))?;
-    }
+    set_solver(&mut p, solver)?;
     if p.dimension == 3 {
         let (m, _) = io::read_mesh::<3>(mesh)?;
         solve_on(&p, &m, output, rec, json, common)
@@ -574,6 +576,15 @@ fn demo(
     set_max_steps(&mut p, max_steps)?;
     let dir = out_dir.unwrap_or_else(|| PathBuf::from(format!("demo-{name}")));
     adapt(&p, &dir, Recovery::Spr, progress, common.quiet)
+}
+
+/// `--solver KIND` over the problem's `[solver] kind`.
+fn set_solver(p: &mut Problem, solver: Option<&str>) -> Result<()> {
+    if let Some(k) = solver {
+        p.solver.kind = SolverKind::from_name(k)
+            .ok_or_else(|| Error::input(format!("--solver {k}: must be auto, cholesky or amg")))?;
+    }
+    Ok(())
 }
 
 /// Runs the adaptive loop into `dir` and prints the table of its steps.

@@ -81,6 +81,7 @@ fn settings(target: f64, max_steps: usize) -> AdaptSettings {
         sizes: SizeParams::default(),
         grading: bubblemesh::size::DEFAULT_GRADING,
         recovery: Recovery::Spr,
+        solver: Default::default(),
     }
 }
 
@@ -286,6 +287,7 @@ fn adapt_demo(name: &str, sizes: SizeParams) -> AdaptReport {
         },
         grading: pr.grading,
         recovery: Recovery::Spr,
+        solver: Default::default(),
     };
     adapt_2d(
         pr.domain2(),

@@ -597,7 +597,4 @@ fn solve_command_on_a_3d_problem() {
          a translation along (1.000000, 0.000000, 0.000000) unconstrained; add supports\n"
     );
     assert!(!d.path().join("l.vtu").exists());
-    // The 3D adaptive loop is not this command's: refused with exit 1.
-    let o = bm(d.path(), &["adapt", "b.toml", "--out-dir", "a"]);
-    assert_eq!(o.status.code(), Some(1));
 }

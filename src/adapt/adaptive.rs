@@ -6,6 +6,7 @@
 use super::sizes::{nodal_sizes, sizes_by_rule, SizeParams};
 use crate::estimate::{self, ErrorEstimate, Recovery};
 use crate::fem::element::HasElement;
+use crate::fem::linsolve::SolverOptions;
 use crate::fem::{self, Solution};
 use crate::geometry::{Domain2, Domain3};
 use crate::mesh::dim::{Dim, Space};
@@ -163,6 +164,8 @@ pub struct AdaptSettings {
     pub grading: f64,
     /// The stress recovery of the estimator.
     pub recovery: Recovery,
+    /// The linear solver of each step's stiffness system.
+    pub solver: SolverOptions,
 }
 
 /// The loop's outcome.
@@ -225,7 +228,7 @@ where
             mesh.n_elements()
         ));
         let t = Instant::now();
-        let solution = fem::solve(mesh, problem)?;
+        let solution = fem::solve_with_options(mesh, problem, &settings.solver)?;
         let t_solve = t.elapsed().as_secs_f64();
         progress(&format!(
             "step {step}: estimating ({} unknowns)",

@@ -175,6 +175,7 @@ pub fn adapt_settings(problem: &Problem, recovery: Recovery) -> AdaptSettings {
         },
         grading: problem.grading,
         recovery,
+        solver: problem.solver,
     }
 }
 
