@@ -180,7 +180,20 @@ fn sigint_leaves_no_partial_file() {
             stderr(&o),
             "bubblemesh: interrupted (SIGINT); no partial file left\n"
         );
-        assert_eq!(names(&dir), ["p.toml"], "after {delay_ms} ms");
+        // What is left is the problem and the outputs finished before the signal, in the order
+        // they are written, each whole: no temporary file, no half of one.
+        let left: Vec<String> = names(&dir).into_iter().filter(|n| n != "p.toml").collect();
+        let order = ["m.msh", "m.vtu", "m.mesh"];
+        assert!(
+            left.len() < order.len()
+                && left
+                    .iter()
+                    .all(|n| order[..left.len()].contains(&n.as_str())),
+            "after {delay_ms} ms: {left:?}"
+        );
+        for f in &left {
+            bubblemesh::io::read_mesh::<2>(&dir.join(f)).unwrap();
+        }
         interrupted += 1;
     }
     assert!(interrupted > 0);
