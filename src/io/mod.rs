@@ -261,6 +261,26 @@ struct RawMesh {
 }
 
 impl RawMesh {
+    /// Appends a cell of `nodes.len()` nodes to the block of its kind (a new block the first
+    /// time that kind is met), with its tag and the file's id.
+    fn push_cell(&mut self, nodes: &[u32], tag: i32, id: u64) {
+        let k = nodes.len();
+        let pos = match self.cells.iter().position(|c| c.nodes_per == k) {
+            Some(p) => p,
+            None => {
+                self.cells.push(RawCells {
+                    nodes_per: k,
+                    ..RawCells::default()
+                });
+                self.cells.len() - 1
+            }
+        };
+        let block = &mut self.cells[pos];
+        block.conn.extend_from_slice(nodes);
+        block.tags.push(tag);
+        block.ids.push(id);
+    }
+
     fn into_mesh<const D: usize>(self, path: &Path) -> Result<(Mesh<D>, MeshData)> {
         let name = path.display();
         self.check_dimension::<D>(&name)?;

@@ -9,7 +9,7 @@ use std::io::Write;
 use std::path::Path;
 
 use super::lines::{parse_one, Lines};
-use super::{distinct, write_atomic, xyz, DataArray, MeshData, RawCells, RawMesh};
+use super::{distinct, write_atomic, xyz, DataArray, MeshData, RawMesh};
 use crate::error::{Error, Result};
 use crate::mesh::Mesh;
 
@@ -608,18 +608,7 @@ impl<'a> MshReader<'a> {
         for (c, &t) in conn.iter_mut().zip(nodes) {
             *c = self.node(t)?;
         }
-        let pos = self.raw.cells.iter().position(|c| c.nodes_per == k);
-        let pos = pos.unwrap_or_else(|| {
-            self.raw.cells.push(RawCells {
-                nodes_per: k,
-                ..RawCells::default()
-            });
-            self.raw.cells.len() - 1
-        });
-        let block = &mut self.raw.cells[pos];
-        block.conn.extend_from_slice(&conn[..k]);
-        block.tags.push(tag);
-        block.ids.push(id);
+        self.raw.push_cell(&conn[..k], tag, id);
         Ok(())
     }
 

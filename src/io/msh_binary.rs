@@ -5,7 +5,7 @@
 use std::collections::HashMap;
 
 use super::msh::{in_written_order, nodes_of_type, MAX_COMPONENTS};
-use super::{DataArray, RawCells, RawMesh};
+use super::{DataArray, RawMesh};
 use crate::error::{Error, Result};
 
 /// Nodes of every Gmsh element type up to 31, so that blocks of types we do not mesh with
@@ -284,20 +284,7 @@ impl<'a> Bin<'a> {
                 .get(t)
                 .ok_or_else(|| self.err(format!("element {id} refers to undefined node {t}")))?;
         }
-        let pos = match self.raw.cells.iter().position(|c| c.nodes_per == k) {
-            Some(p) => p,
-            None => {
-                self.raw.cells.push(RawCells {
-                    nodes_per: k,
-                    ..RawCells::default()
-                });
-                self.raw.cells.len() - 1
-            }
-        };
-        let block = &mut self.raw.cells[pos];
-        block.conn.extend_from_slice(&conn[..k]);
-        block.tags.push(tag);
-        block.ids.push(id);
+        self.raw.push_cell(&conn[..k], tag, id);
         Ok(())
     }
 
