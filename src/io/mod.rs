@@ -281,6 +281,37 @@ impl RawMesh {
         block.ids.push(id);
     }
 
+    /// Stores one `$NodeData` or `$ElementData` section of a Gmsh file: `c` components per row,
+    /// the rows' node or element ids in `ids`, the values in `rows`; `nodes` (node data only)
+    /// holds the node index of each row. A later step of the same field replaces the earlier
+    /// one.
+    fn store_gmsh_data(
+        &mut self,
+        name: String,
+        c: usize,
+        ids: Vec<u64>,
+        rows: Vec<f64>,
+        nodes: Option<Vec<u32>>,
+    ) {
+        if let Some(nodes) = nodes {
+            let mut values = vec![f64::NAN; self.points.len() * c];
+            for (i, &n) in nodes.iter().enumerate() {
+                let n = n as usize;
+                values[n * c..(n + 1) * c].copy_from_slice(&rows[i * c..(i + 1) * c]);
+            }
+            self.point_data.retain(|a| a.name != name);
+            self.point_data.push(DataArray::new(name, c, values));
+        } else {
+            let cell_ids = self.cell_data_ids.get_or_insert_with(Vec::new);
+            if let Some(k) = self.cell_data.iter().position(|a| a.name == name) {
+                self.cell_data.remove(k);
+                cell_ids.remove(k);
+            }
+            self.cell_data.push(DataArray::new(name, c, rows));
+            cell_ids.push(ids);
+        }
+    }
+
     fn into_mesh<const D: usize>(self, path: &Path) -> Result<(Mesh<D>, MeshData)> {
         let name = path.display();
         self.check_dimension::<D>(&name)?;

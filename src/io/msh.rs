@@ -379,8 +379,6 @@ struct MshReader<'a> {
     /// True while the node tags are 1..=n in order, so that `node_index` is not needed.
     dense: bool,
     raw: RawMesh,
-    /// Cell blocks by nodes-per-cell and tag, merged as they come.
-    cell_ids: Vec<Vec<u64>>,
 }
 
 fn parse_msh(name: &str, text: &str) -> Result<RawMesh> {
@@ -391,7 +389,6 @@ fn parse_msh(name: &str, text: &str) -> Result<RawMesh> {
         node_index: HashMap::new(),
         dense: true,
         raw: RawMesh::default(),
-        cell_ids: Vec::new(),
     };
     let mut saw_nodes = false;
     while let Some(l) = r.lines.next_line() {
@@ -695,29 +692,20 @@ impl<'a> MshReader<'a> {
             rows.extend_from_slice(&v[1..]);
         }
         self.end(section)?;
-        if nodal {
-            let mut values = vec![f64::NAN; self.raw.points.len() * c];
-            for (i, id) in ids.iter().enumerate() {
-                let Some(n) = self.node_of_tag(*id) else {
-                    return Err(self
-                        .lines
-                        .err(format!("${section} refers to undefined node {id}")));
-                };
-                let n = n as usize;
-                values[n * c..(n + 1) * c].copy_from_slice(&rows[i * c..(i + 1) * c]);
-            }
-            // A later step of the same field replaces the earlier one.
-            self.raw.point_data.retain(|a| a.name != name);
-            self.raw.point_data.push(DataArray::new(name, c, values));
-        } else {
-            if let Some(k) = self.raw.cell_data.iter().position(|a| a.name == name) {
-                self.raw.cell_data.remove(k);
-                self.cell_ids.remove(k);
-            }
-            self.raw.cell_data.push(DataArray::new(name, c, rows));
-            self.cell_ids.push(ids);
-            self.raw.cell_data_ids = Some(self.cell_ids.clone());
-        }
+        let nodes = match nodal {
+            true => Some(
+                ids.iter()
+                    .map(|&id| {
+                        self.node_of_tag(id).ok_or_else(|| {
+                            self.lines
+                                .err(format!("${section} refers to undefined node {id}"))
+                        })
+                    })
+                    .collect::<Result<Vec<u32>>>()?,
+            ),
+            false => None,
+        };
+        self.raw.store_gmsh_data(name, c, ids, rows, nodes);
         Ok(())
     }
 }

@@ -5,7 +5,7 @@
 use std::collections::HashMap;
 
 use super::msh::{in_written_order, nodes_of_type, MAX_COMPONENTS};
-use super::{DataArray, RawMesh};
+use super::RawMesh;
 use crate::error::{Error, Result};
 
 /// Nodes of every Gmsh element type up to 31, so that blocks of types we do not mesh with
@@ -38,7 +38,6 @@ struct Bin<'a> {
     physical: HashMap<(usize, i32), i32>,
     node_index: HashMap<u64, u32>,
     raw: RawMesh,
-    cell_ids: Vec<Vec<u64>>,
 }
 
 /// Reads a binary `.msh` file; `name` names it in errors ("m.msh: byte 120: ...").
@@ -51,7 +50,6 @@ pub(super) fn parse(name: &str, bytes: &[u8]) -> Result<RawMesh> {
         physical: HashMap::new(),
         node_index: HashMap::new(),
         raw: RawMesh::default(),
-        cell_ids: Vec::new(),
     };
     r.mesh_format()?;
     let mut saw_nodes = false;
@@ -377,26 +375,19 @@ impl<'a> Bin<'a> {
             }
         }
         self.end(section)?;
-        if nodal {
-            let mut values = vec![f64::NAN; self.raw.points.len() * c];
-            for (i, id) in ids.iter().enumerate() {
-                let Some(&n) = self.node_index.get(id) else {
-                    return Err(self.err(format!("${section} refers to undefined node {id}")));
-                };
-                let n = n as usize;
-                values[n * c..(n + 1) * c].copy_from_slice(&rows[i * c..(i + 1) * c]);
-            }
-            self.raw.point_data.retain(|a| a.name != name);
-            self.raw.point_data.push(DataArray::new(name, c, values));
-        } else {
-            if let Some(k) = self.raw.cell_data.iter().position(|a| a.name == name) {
-                self.raw.cell_data.remove(k);
-                self.cell_ids.remove(k);
-            }
-            self.raw.cell_data.push(DataArray::new(name, c, rows));
-            self.cell_ids.push(ids);
-            self.raw.cell_data_ids = Some(self.cell_ids.clone());
-        }
+        let nodes = match nodal {
+            true => Some(
+                ids.iter()
+                    .map(|id| {
+                        self.node_index.get(id).copied().ok_or_else(|| {
+                            self.err(format!("${section} refers to undefined node {id}"))
+                        })
+                    })
+                    .collect::<Result<Vec<u32>>>()?,
+            ),
+            false => None,
+        };
+        self.raw.store_gmsh_data(name, c, ids, rows, nodes);
         Ok(())
     }
 }

@@ -23,6 +23,22 @@ pub enum Mobility {
     Free,
 }
 
+impl Mobility {
+    /// The displacement `d` projected onto where the vertex may move.
+    pub fn project(self, d: [f64; 3]) -> [f64; 3] {
+        let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+        match self {
+            Mobility::Fixed => [0.0; 3],
+            Mobility::Line(e) => e.map(|x| x * dot(d, e)),
+            Mobility::Plane(u, w) => {
+                let (a, b) = (dot(d, u), dot(d, w));
+                std::array::from_fn(|i| a * u[i] + b * w[i])
+            }
+            Mobility::Free => d,
+        }
+    }
+}
+
 /// Options of [`perturb_slivers`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct PerturbOptions {
@@ -221,17 +237,7 @@ fn smooth_move(
         }
     }
     let here = points[v as usize];
-    let d: [f64; 3] = std::array::from_fn(|i| c[i] / n.max(1.0) - here[i]);
-    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-    match m {
-        Mobility::Fixed => [0.0; 3],
-        Mobility::Line(e) => e.map(|x| x * dot(d, e)),
-        Mobility::Plane(u, w) => {
-            let (a, b) = (dot(d, u), dot(d, w));
-            std::array::from_fn(|i| a * u[i] + b * w[i])
-        }
-        Mobility::Free => d,
-    }
+    m.project(std::array::from_fn(|i| c[i] / n.max(1.0) - here[i]))
 }
 
 /// Moves the vertices of the tets whose smallest dihedral angle is below `opts.threshold` (the

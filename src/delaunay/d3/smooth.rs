@@ -135,20 +135,6 @@ fn star_q(
     Some((worst, sum))
 }
 
-/// `d` projected onto where mobility `m` lets a vertex move.
-fn project(d: [f64; 3], m: Mobility) -> [f64; 3] {
-    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-    match m {
-        Mobility::Fixed => [0.0; 3],
-        Mobility::Line(e) => e.map(|x| x * dot(d, e)),
-        Mobility::Plane(u, w) => {
-            let (a, b) = (dot(d, u), dot(d, w));
-            std::array::from_fn(|i| a * u[i] + b * w[i])
-        }
-        Mobility::Free => d,
-    }
-}
-
 /// Smooths the mesh `points`/`tets` (positive tets) in place; returns the moves kept. The tets
 /// are unchanged; sequential in vertex order, so the result does not depend on the thread
 /// count.
@@ -226,9 +212,9 @@ pub fn smooth_quality(
                     wsum += a;
                 }
             }
-            let lap = project(std::array::from_fn(|i| c[i] / k - here[i]), m);
+            let lap = m.project(std::array::from_fn(|i| c[i] / k - here[i]));
             let odt = match wsum > 0.0 {
-                true => project(std::array::from_fn(|i| o[i] / wsum - here[i]), m),
+                true => m.project(std::array::from_fn(|i| o[i] / wsum - here[i])),
                 false => [0.0; 3],
             };
             let (mut best, mut best_at) = (sum0 + 1e-9 * star.len() as f64, None);
