@@ -20,16 +20,87 @@ pub struct Features<const D: usize = 2> {
     /// The box of each node's points.
     boxes: Vec<[[f64; D]; 2]>,
     grading: f64,
+    /// Lower bounds of the cap over the cells of a box (see [`Features::with_bounds`]).
+    grid: Option<LowerGrid<D>>,
 }
+
+/// A lower bound of the cones' minimum on each cell of a regular grid over a box: the minimum
+/// at the cell's centre less `grading` times the cell's half diagonal (the minimum of cones of
+/// slope `grading` changes no faster), a little less for rounding. Where h is at most a cell's
+/// bound, no cone can cap it and the weighted search is skipped: on graded_1e4 most look-ups lie
+/// far from the holes' features, and the search cost about 1.1k instructions each.
+#[derive(Clone, Debug)]
+struct LowerGrid<const D: usize> {
+    lo: [f64; D],
+    hi: [f64; D],
+    /// Cells per unit length along each axis.
+    scale: [f64; D],
+    n: [usize; D],
+    lower: Vec<f64>,
+}
+
+/// Cells of a [`LowerGrid`]: about 4096, whose construction (one search each) costs a few
+/// percent of the look-ups it saves on graded_1e4 (190k look-ups).
+const GRID_CELLS: f64 = 4096.0;
 
 impl<const D: usize> Features<D> {
     /// min(h, s_i + grading |p - p_i|) over the features i.
     #[inline]
     pub fn cap(&self, p: [f64; D], h: f64) -> f64 {
-        // A weighted nearest-point search: along a fine curve every sample is a feature, and
-        // a ball of radius h / grading would hold hundreds of them.
+        if let Some(g) = &self.grid {
+            if g.cell(&p).is_some_and(|c| h <= g.lower[c]) {
+                return h;
+            }
+        }
+        self.search(p, h)
+    }
+
+    /// The cap by a weighted nearest-point search: along a fine curve every sample is a
+    /// feature, and a ball of radius h / grading would hold hundreds of them.
+    #[inline]
+    fn search(&self, p: [f64; D], h: f64) -> f64 {
         self.tree
             .min_weighted(&p, &self.size, &self.minima, &self.boxes, self.grading, h)
+    }
+
+    /// These features with a grid of lower bounds over the box [lo, hi] where the caller will
+    /// look (the domain's box), so that [`Features::cap`] returns h at once where no feature
+    /// comes near it; the values are the same as without.
+    pub fn with_bounds(mut self, lo: [f64; D], hi: [f64; D]) -> Self {
+        let ext: [f64; D] = std::array::from_fn(|d| (hi[d] - lo[d]).max(0.0));
+        let vol: f64 = ext.iter().map(|e| e.max(1e-300)).product();
+        let side = (vol / GRID_CELLS).powf(1.0 / D as f64);
+        if !(side > 0.0 && side.is_finite()) {
+            return self;
+        }
+        let n: [usize; D] =
+            std::array::from_fn(|d| ((ext[d] / side).ceil() as usize).clamp(1, 4096));
+        let cell: [f64; D] = std::array::from_fn(|d| ext[d] / n[d] as f64);
+        let half_diag = 0.5 * cell.iter().map(|c| c * c).sum::<f64>().sqrt();
+        let total: usize = n.iter().product();
+        use rayon::prelude::*;
+        let lower: Vec<f64> = (0..total)
+            .into_par_iter()
+            .map(|k| {
+                let mut rest = k;
+                let c: [f64; D] = std::array::from_fn(|d| {
+                    let i = rest % n[d];
+                    rest /= n[d];
+                    lo[d] + (i as f64 + 0.5) * cell[d]
+                });
+                let m = self.search(c, f64::INFINITY);
+                // a margin for the rounding of the searches' sums, far above it
+                m * (1.0 - 1e-9) - self.grading * half_diag * (1.0 + 1e-9)
+            })
+            .collect();
+        self.grid = Some(LowerGrid {
+            lo,
+            hi,
+            scale: std::array::from_fn(|d| if cell[d] > 0.0 { 1.0 / cell[d] } else { 0.0 }),
+            n,
+            lower,
+        });
+        self
     }
 
     /// The cones of points `pts` with apex sizes `size`, graded at `grading` (the graded
@@ -42,12 +113,31 @@ impl<const D: usize> Features<D> {
             tree,
             size,
             grading,
+            grid: None,
         }
     }
 
     /// The smallest feature size (where h <= it, [`Features::cap`] returns at the tree's root).
     pub fn smallest(&self) -> f64 {
         self.minima[0]
+    }
+}
+
+impl<const D: usize> LowerGrid<D> {
+    /// The cell of a point of the box, or None outside it.
+    #[inline]
+    fn cell(&self, p: &[f64; D]) -> Option<usize> {
+        let mut k = 0;
+        let mut stride = 1;
+        for d in 0..D {
+            if !(p[d] >= self.lo[d] && p[d] <= self.hi[d]) {
+                return None;
+            }
+            let i = (((p[d] - self.lo[d]) * self.scale[d]) as usize).min(self.n[d] - 1);
+            k += i * stride;
+            stride *= self.n[d];
+        }
+        Some(k)
     }
 }
 
@@ -109,7 +199,10 @@ pub fn boundary_features(
     if pts.is_empty() {
         return Ok(None);
     }
-    Ok(Some(Features::from_points(&pts, sizes, grading)))
+    let (lo, hi) = domain.bounding_box();
+    Ok(Some(
+        Features::from_points(&pts, sizes, grading).with_bounds(lo, hi),
+    ))
 }
 
 /// The error of a boundary sampling that passed its `limit` at `at`: a feature of size `d`

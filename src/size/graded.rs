@@ -83,7 +83,12 @@ impl<const D: usize> Graded<D> {
     ) -> Result<Graded<D>> {
         let h = |p: &[f64; D]| expr.eval_at(p);
         let (pts, sizes) = steep_samples(&h, domain, grading, limit)?;
-        let cones = (!pts.is_empty()).then(|| Features::from_points(&pts, sizes, grading));
+        let (lo, hi) = domain.bounds();
+        // the grid of lower bounds in 2D only: 3D look-ups are not measured with it
+        let cones = (!pts.is_empty()).then(|| match D {
+            2 => Features::from_points(&pts, sizes, grading).with_bounds(lo, hi),
+            _ => Features::from_points(&pts, sizes, grading),
+        });
         Ok(Graded {
             expr,
             domain: Arc::new(domain.clone()),
