@@ -41,7 +41,8 @@ use crate::Result;
 /// the population is stable) or `population_controls` controls have run. A fixed number of
 /// controls had stopped long before a graded population settled; the report says how many ran,
 /// whether the population became stable, and what the last control did. A last pass of
-/// [`FINAL_PASS`](tunables::FINAL_PASS) times `iterations` steps then relaxes the stable
+/// `final_pass` times `iterations` steps ([`FINAL_PASS`](tunables::FINAL_PASS), in 2D
+/// [`FINAL_PASS_2D`](tunables::FINAL_PASS_2D)) then relaxes the stable
 /// control's few changes and settles the bubbles that are still restless, unless the last pass
 /// came to rest and nothing changed since.
 pub fn pack<const D: usize, G: PackingDomain<D>>(
@@ -105,7 +106,7 @@ pub fn pack_with<const D: usize, G: PackingDomain<D>>(
         // the population is settled: let its shape settle too, where it is still restless
         if !report.converged {
             progress("final relaxation pass");
-            let steps = tunables::FINAL_PASS * params.iterations;
+            let steps = params.final_pass * params.iterations;
             relax_pass(b, dom, size, params, steps, tri, report)?;
         }
     }

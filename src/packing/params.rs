@@ -15,6 +15,9 @@ pub struct PackingParams {
     pub population_controls: usize,
     /// RK4 steps per relaxation pass (a pass stops earlier once the bubbles are at rest).
     pub iterations: usize,
+    /// The last pass, after population control, runs at most this many times `iterations`
+    /// steps (not a problem file's key: [`PackingParams::for_dimension`] sets it).
+    pub final_pass: usize,
     /// Allowed neighbour counts [lower, upper] of a bubble in 2D (`packing.neighbors_2d`).
     pub neighbors: [usize; 2],
     /// Allowed neighbour counts [lower, upper] of a bubble in 3D (`packing.neighbors_3d`).
@@ -55,13 +58,14 @@ pub struct PackingParams {
 
 impl PackingParams {
     /// The defaults for dimension `d`: [`Default`] (the paper's values) with, in 2D, the time
-    /// step and pass length measured for the 2D packer ([`tunables::TIME_STEP_2D`],
-    /// [`tunables::ITERATIONS_2D`]).
+    /// step, pass length and final pass measured for the 2D packer ([`tunables::TIME_STEP_2D`],
+    /// [`tunables::ITERATIONS_2D`], [`tunables::FINAL_PASS_2D`]).
     pub fn for_dimension(d: usize) -> Self {
         let mut p = PackingParams::default();
         if d == 2 {
             p.time_step = tunables::TIME_STEP_2D;
             p.iterations = tunables::ITERATIONS_2D;
+            p.final_pass = tunables::FINAL_PASS_2D;
         }
         p
     }
@@ -82,6 +86,7 @@ impl Default for PackingParams {
             damping_ratio: tunables::DAMPING_RATIO,
             population_controls: tunables::POPULATION_CONTROLS,
             iterations: tunables::ITERATIONS,
+            final_pass: tunables::FINAL_PASS,
             neighbors: tunables::NEIGHBOURS_2D,
             neighbors_3d: tunables::NEIGHBOURS_3D,
             seed: tunables::SEED,

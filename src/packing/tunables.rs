@@ -36,6 +36,13 @@ pub const STABLE_FRACTION: f64 = 0.001;
 /// 0.772, graded_1e4 0.578 / 0.589 / 0.590 (mean q 0.9788 / 0.9794 / 0.9798), the plate the
 /// same; it costs graded_1e4 60 more of its 150 steps, the square only its restless rows.
 pub const FINAL_PASS: usize = 2;
+/// The 2D final pass, in `iterations`: one. With the quality stage after packing (which the
+/// measurements of [`FINAL_PASS`] predate) the second pass buys little: graded_1e4 60 -> 45
+/// steps, mean q 0.97866 -> 0.97801 (Gmsh 0.97747), worst q 0.788 both; on 19 cases of
+/// `benches/families2d.py` (the referee's square and L-shape, a blob, 16 random polygons) the
+/// median worst q 0.8257 -> 0.8252, the average mean q 0.98362 -> 0.98343, the referee square
+/// 0.828 both. 0 (no final pass): graded_1e4 mean q 0.97670. 3D keeps [`FINAL_PASS`].
+pub const FINAL_PASS_2D: usize = 1;
 
 /// RK4 steps per relaxation pass (a pass stops earlier once the bubbles are at rest): the
 /// paper's 30 (its Fig. 8). With the stability loop, 10 gave the same population and mean q
