@@ -7,10 +7,16 @@ in the boundary vertex count). The meshers run alternately, --reps times; median
 usage (from the crate root, after `cargo build --release`):
     PY=$(../shared/referee/setup.sh)
     $PY benches/speed2d.py [--cases graded,square,circles] [--reps 3] [--bin BIN] [--base BIN]
-                           [--no-gmsh] [--out DIR]
+                           [--no-gmsh] [--out DIR] [--callgrind]
 
+(--cases graded1e4, graded1e5 or graded1e6 picks one graded size.)
 Prints per case and mesher: elements, the median of bubblemesh's `seconds` and of its phases
 (seed, relax, triangulate) or Gmsh's seconds, and the ratios to Gmsh and to the base.
+
+--callgrind counts instructions instead (valgrind's callgrind, one run each, one thread), which
+a loaded machine does not change: bubblemesh's whole `mesh` run with RAYON_NUM_THREADS=1 (its
+reading and writing included), Gmsh's `gmsh.model.mesh.generate` alone (collection toggled on
+for that call only; one thread, gmsh_problem.py's default), so the ratio favours Gmsh by bubblemesh's fixed costs.
 """
 import argparse
 import json
@@ -58,8 +64,10 @@ SQUARE = "dimension = 2\n[geometry]\nouter = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]
 
 def cases(which):
     out = []
-    if "graded" in which:
-        out += [("graded 1e4", graded(8.0)), ("graded 1e5", graded(1.45)), ("graded 1e6", graded(0.46))]
+    for k, (name, scale) in enumerate((("graded 1e4", 8.0), ("graded 1e5", 1.45), ("graded 1e6", 0.46))):
+        # "graded" is all three, "graded1e4" one of them
+        if "graded" in which or name.replace(" ", "") in which:
+            out.append((name, graded(scale)))
     if "square" in which:
         out.append(("square h=0.004", SQUARE))
     if "circles" in which:
@@ -81,6 +89,42 @@ def gmsh(py, prob, mesh):
     return json.loads(p.stdout.strip().splitlines()[-1])
 
 
+def instructions(cmd, out, env=None, toggle=None):
+    """Instructions (callgrind's Ir) of one run of `cmd`, or of the calls of `toggle` in it."""
+    vg = ["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}"]
+    if toggle:
+        vg += ["--collect-atstart=no", f"--toggle-collect={toggle}"]
+    p = subprocess.run(vg + cmd, capture_output=True, text=True, env=env)
+    if p.returncode != 0:
+        return {"error": p.stderr.strip()[-200:]}
+    line = [x for x in open(out) if x.startswith("totals:")][0]
+    res = json.loads(p.stdout.strip().splitlines()[-1])
+    res["instructions"] = int(line.split()[1])
+    return res
+
+
+def callgrind_rows(a, py, name, prob):
+    """One row per mesher: elements and instructions, with the ratios to Gmsh and to the base."""
+    env = dict(os.environ, RAYON_NUM_THREADS="1")
+    base = prob[:-5]
+    runs = {"bubblemesh": instructions([a.bin, "mesh", prob, "-o", base + ".msh", "--json", "--quiet"],
+                                       base + ".cg", env)}
+    if a.base:
+        runs["base"] = instructions([a.base, "mesh", prob, "-o", base + "_base.msh", "--json", "--quiet"],
+                                    base + "_base.cg", env)
+    if not a.no_gmsh:
+        runs["gmsh"] = instructions([py, os.path.join(REF, "gmsh_problem.py"), prob, base + "_gmsh.msh"],
+                                    base + "_gmsh.cg", toggle="gmsh::model::mesh::generate*")
+    for k, r in runs.items():
+        if "error" in r:
+            print(f"| {name} | {k} | failed: {r['error']} ||||")
+            continue
+        ir = r["instructions"]
+        g = f"{ir / runs['gmsh']['instructions']:.2f}" if "gmsh" in runs and "error" not in runs["gmsh"] and k != "gmsh" else ""
+        b = f"{ir / runs['base']['instructions']:.3f}" if "base" in runs and "error" not in runs["base"] and k == "bubblemesh" else ""
+        print(f"| {name} | {k} | {r['elements']} | {ir / 1e9:.3f} G | {g} | {b} |", flush=True)
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--cases", default="graded,square,circles")
@@ -90,9 +134,20 @@ def main():
     ap.add_argument("--no-gmsh", action="store_true")
     ap.add_argument("--out", default=os.path.join(tempfile.gettempdir(), "speed2d"))
     ap.add_argument("--max-vertices", type=int, default=100000, help="largest circle polygon")
+    ap.add_argument("--callgrind", action="store_true", help="count instructions (one run each)")
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
     py = sys.executable
+    if a.callgrind:
+        print("| case | mesher | elements | instructions | / Gmsh | / base |")
+        print("|---|---|---|---|---|---|")
+        for name, text in cases(a.cases.split(",")):
+            if name.startswith("circle n=") and int(name.split("=")[1]) > a.max_vertices:
+                continue
+            prob = os.path.join(a.out, name.replace(" ", "_").replace("=", "") + ".toml")
+            open(prob, "w").write(text)
+            callgrind_rows(a, py, name, prob)
+        return
     print("| case | mesher | elements | seconds | seed | relax | triangulate | / Gmsh | / base |")
     print("|---|---|---|---|---|---|---|---|---|")
     for name, text in cases(a.cases.split(",")):
