@@ -27,13 +27,6 @@ const ROUNDS: usize = 4;
 /// square (0.828 -> 0.913); not compared with other bounds yet.
 const Q_SPLIT: f64 = 0.85;
 
-/// A free node's compass search stops once its step falls under this fraction of the node's
-/// shortest edge. Was 2e-3; 1e-2 saves two or three halvings (eight star evaluations each) of
-/// every search that no longer gains: on 19 cases of `benches/families2d.py` (the referee's
-/// square and L-shape, a blob, 16 random polygons) the median worst q 0.8252 -> 0.8256 and the
-/// average mean q 0.98343 -> 0.98338 (with `FINAL_PASS_2D` = 1 in both).
-const COMPASS_STOP: f64 = 1e-2;
-
 /// What the stage may do with a node.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) enum Kind {
@@ -564,7 +557,7 @@ impl Triangulation {
                         step = (1.5 * step).min(0.5 * shortest);
                     } else {
                         step *= 0.5;
-                        if step < COMPASS_STOP * shortest {
+                        if step < 2e-3 * shortest {
                             break;
                         }
                     }
