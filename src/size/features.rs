@@ -240,6 +240,37 @@ mod tests {
         assert!(h.with_features_2d(&d, 0.3, 1 << 20).unwrap().is_none());
     }
 
+    /// The grid of lower bounds only skips searches that could not lower h: the cap is the
+    /// same, bit for bit, with and without it, and the grid does skip where no feature is near.
+    #[test]
+    fn the_lower_grid_changes_no_value() {
+        let pts: Vec<[f64; 2]> = (0..300)
+            .map(|k| {
+                let a = k as f64 * 0.021;
+                [0.5 + 0.1 * a.cos(), 0.5 + 0.1 * a.sin()]
+            })
+            .collect();
+        let sizes: Vec<f64> = (0..300).map(|k| 0.002 + 0.00001 * k as f64).collect();
+        let plain = Features::from_points(&pts, sizes.clone(), 0.3);
+        let fast = Features::from_points(&pts, sizes, 0.3).with_bounds([0.0, 0.0], [1.0, 1.0]);
+        let grid = fast.grid.as_ref().unwrap();
+        let mut skipped = 0;
+        for i in 0..=120 {
+            for j in 0..=120 {
+                let p = [i as f64 / 120.0 - 0.05, j as f64 / 120.0 - 0.05];
+                for h in [0.001, 0.01, 0.03, 0.1] {
+                    assert_eq!(
+                        fast.cap(p, h).to_bits(),
+                        plain.cap(p, h).to_bits(),
+                        "{p:?} {h}"
+                    );
+                    skipped += grid.cell(&p).is_some_and(|c| h <= grid.lower[c]) as usize;
+                }
+            }
+        }
+        assert!(skipped > 10_000, "{skipped}");
+    }
+
     #[test]
     fn a_gap_caps_h_and_the_cap_grows_at_the_grading_limit() {
         // A square hole 0.01 from the bottom edge: the gap, and the hole's own 0.02 width.
