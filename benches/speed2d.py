@@ -141,20 +141,17 @@ def main():
     if a.callgrind:
         print("| case | mesher | elements | instructions | / Gmsh | / base |")
         print("|---|---|---|---|---|---|")
-        for name, text in cases(a.cases.split(",")):
-            if name.startswith("circle n=") and int(name.split("=")[1]) > a.max_vertices:
-                continue
-            prob = os.path.join(a.out, name.replace(" ", "_").replace("=", "") + ".toml")
-            open(prob, "w").write(text)
-            callgrind_rows(a, py, name, prob)
-        return
-    print("| case | mesher | elements | seconds | seed | relax | triangulate | / Gmsh | / base |")
-    print("|---|---|---|---|---|---|---|---|---|")
+    else:
+        print("| case | mesher | elements | seconds | seed | relax | triangulate | / Gmsh | / base |")
+        print("|---|---|---|---|---|---|---|---|---|")
     for name, text in cases(a.cases.split(",")):
         if name.startswith("circle n=") and int(name.split("=")[1]) > a.max_vertices:
             continue
         prob = os.path.join(a.out, name.replace(" ", "_").replace("=", "") + ".toml")
         open(prob, "w").write(text)
+        if a.callgrind:
+            callgrind_rows(a, py, name, prob)
+            continue
         runs = {"bubblemesh": [], "base": [], "gmsh": []}
         for _ in range(a.reps):
             runs["bubblemesh"].append(bm(a.bin, prob, prob[:-5] + ".msh"))
