@@ -6,6 +6,7 @@
 mod adapt_dir;
 pub mod demos;
 pub mod problem;
+mod sized;
 
 pub use adapt_dir::adapt_to_dir;
 
@@ -287,15 +288,27 @@ pub fn write_meshes<const D: usize>(
 /// The quality report of a mesh file; with `size` (an expression in x, y, z), also the edge
 /// lengths over h.
 pub fn quality_of_file(path: &Path, size: Option<&str>) -> Result<QualityReport> {
-    let expr = match size {
-        Some(s) => Some(Expr::parse(s).map_err(|e| Error::expression("--size", e))?),
-        None => None,
-    };
+    let expr = size_expr(size)?;
     let (m, _) = io::read_mesh_any(path)?;
     Ok(match &m {
         io::AnyMesh::Two(m) => quality_report(m, expr.as_ref()),
         io::AnyMesh::Three(m) => quality_report(m, expr.as_ref()),
     })
+}
+
+/// The quality report of `mesh`; with `size` (an expression in x, y, z), also the edge
+/// lengths over h.
+pub fn quality_of_mesh<const D: usize>(
+    mesh: &Mesh<D>,
+    size: Option<&str>,
+) -> Result<QualityReport> {
+    Ok(quality_report(mesh, size_expr(size)?.as_ref()))
+}
+
+/// The `--size` expression of a quality report, parsed.
+fn size_expr(size: Option<&str>) -> Result<Option<Expr>> {
+    size.map(|s| Expr::parse(s).map_err(|e| Error::expression("--size", e)))
+        .transpose()
 }
 
 /// The quality report of `mesh`, with h from `size` (an expression in x, y, z; z = 0 in 2D).
@@ -318,18 +331,28 @@ fn quality_report<const D: usize>(mesh: &Mesh<D>, size: Option<&Expr>) -> Qualit
 pub fn delaunay_of_file(path: &Path) -> Result<(io::AnyMesh, f64)> {
     let pts = io::read_node(path)?;
     let t = Instant::now();
-    if pts.dim == 2 {
-        let p = pts.points::<2>().unwrap_or_default();
-        let tris = crate::delaunay::d2::delaunay(&p).map_err(|e| e.context(path.display()))?;
-        let mesh = bare_mesh(p, tris.iter().flatten().copied().collect());
-        Ok((io::AnyMesh::Two(mesh), t.elapsed().as_secs_f64()))
+    let mesh = if pts.dim == 2 {
+        delaunay_2d(pts.points::<2>().unwrap_or_default()).map(io::AnyMesh::Two)
     } else {
-        let p = pts.points::<3>().unwrap_or_default();
-        let tet = crate::delaunay::d3::tetrahedralize(&p)
-            .map_err(|e| Error::from(e).context(path.display()))?;
-        let mesh = bare_mesh(tet.points, tet.tets.iter().flatten().copied().collect());
-        Ok((io::AnyMesh::Three(mesh), t.elapsed().as_secs_f64()))
-    }
+        delaunay_3d(pts.points::<3>().unwrap_or_default()).map(io::AnyMesh::Three)
+    };
+    let mesh = mesh.map_err(|e| e.context(path.display()))?;
+    Ok((mesh, t.elapsed().as_secs_f64()))
+}
+
+/// The Delaunay triangulation of a 2D point set over its convex hull (elements alone, tag 1).
+pub fn delaunay_2d(points: Vec<[f64; 2]>) -> Result<Mesh<2>> {
+    let tris = crate::delaunay::d2::delaunay(&points)?;
+    Ok(bare_mesh(points, tris.iter().flatten().copied().collect()))
+}
+
+/// The Delaunay tetrahedralization of a 3D point set over its convex hull (elements alone).
+pub fn delaunay_3d(points: Vec<[f64; 3]>) -> Result<Mesh<3>> {
+    let tet = crate::delaunay::d3::tetrahedralize(&points).map_err(Error::from)?;
+    Ok(bare_mesh(
+        tet.points,
+        tet.tets.iter().flatten().copied().collect(),
+    ))
 }
 
 /// A mesh of elements alone (tag 1, no boundary elements), as `delaunay` makes it.

@@ -337,7 +337,7 @@ pub const DEFAULT_MAX_ELEMENTS: f64 = 5.0e7;
 
 /// Refuses a size field whose estimated element count is beyond the limit, before the
 /// grading and the packing, which would cost time and memory in proportion to it.
-fn check_max_elements(estimate: f64, max: Option<f64>) -> Result<()> {
+pub(crate) fn check_max_elements(estimate: f64, max: Option<f64>) -> Result<()> {
     let (max, flag) = match max {
         Some(m) => (m, format!("--max-elements {m}")),
         None => (

@@ -1,0 +1,139 @@
+//! What every binding shares: running the library without the GIL while Ctrl-C and Python
+//! errors can still stop it, the library's errors as Python exceptions, numpy arrays both ways.
+
+use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use std::panic::{catch_unwind, resume_unwind, AssertUnwindSafe};
+use std::sync::Mutex;
+
+/// The payload of the unwind that stops the library when Python has an error to raise
+/// (Ctrl-C, or an exception in a callback): the error itself waits in the [`Slot`].
+struct Stop;
+
+/// A Python error raised in a callback while the library ran, to be raised when it returns.
+#[derive(Default)]
+pub struct Slot(Mutex<Option<PyErr>>);
+
+impl Slot {
+    /// Keeps `e` (the first one) for the caller.
+    pub fn put(&self, e: PyErr) {
+        let mut s = self.0.lock().unwrap_or_else(|p| p.into_inner());
+        s.get_or_insert(e);
+    }
+
+    fn take(&self) -> Option<PyErr> {
+        self.0.lock().unwrap_or_else(|p| p.into_inner()).take()
+    }
+}
+
+/// The library's error as Python sees it: bad input is a `ValueError` with the command line's
+/// one-line message; the rest (a bug, a numerical breakdown) a `RuntimeError`.
+pub fn py_err(e: bubblemesh::Error) -> PyErr {
+    if e.is_input() {
+        PyValueError::new_err(e.to_string())
+    } else {
+        PyRuntimeError::new_err(e.to_string())
+    }
+}
+
+/// Runs `work` without the GIL. It gets a progress callback that, between the library's
+/// stages, calls `progress(stage)` when given and checks for Ctrl-C; a Python error there (a
+/// `KeyboardInterrupt`, or the callback's own) unwinds out of the library and is raised here.
+/// Callbacks of `work` that meet a Python error put it in the [`Slot`] and fail; it is then
+/// raised instead of the library's error.
+pub fn detached<T: Send>(
+    py: Python<'_>,
+    progress: Option<&Py<PyAny>>,
+    work: impl FnOnce(&mut dyn FnMut(&str), &Slot) -> bubblemesh::Result<T> + Send,
+) -> PyResult<T> {
+    let slot = Slot::default();
+    let result = py.detach(|| {
+        let mut hear = |stage: &str| {
+            let failed = Python::attach(|py| {
+                py.check_signals()?;
+                if let Some(cb) = progress {
+                    cb.call1(py, (stage,))?;
+                }
+                Ok::<(), PyErr>(())
+            });
+            if let Err(e) = failed {
+                slot.put(e);
+                resume_unwind(Box::new(Stop));
+            }
+        };
+        catch_unwind(AssertUnwindSafe(|| work(&mut hear, &slot)))
+    });
+    match result {
+        Ok(Ok(v)) => Ok(v),
+        Ok(Err(e)) => Err(slot.take().unwrap_or_else(|| py_err(e))),
+        Err(payload) if payload.is::<Stop>() => Err(slot
+            .take()
+            .unwrap_or_else(|| PyRuntimeError::new_err("interrupted"))),
+        Err(payload) => resume_unwind(payload),
+    }
+}
+
+/// `obj` (a sequence, a numpy array) as n points of dimension `D`, or a `ValueError` naming
+/// `what`.
+pub fn points<const D: usize>(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<Vec<[f64; D]>> {
+    let np = obj.py().import("numpy")?;
+    let arr = np
+        .call_method1("ascontiguousarray", (obj, "float64"))
+        .map_err(|e| PyValueError::new_err(format!("{what}: {e}")))?;
+    let arr: PyReadonlyArray2<'_, f64> = arr.extract().map_err(|_| {
+        PyValueError::new_err(format!("{what}: expected an array of shape (n, {D})"))
+    })?;
+    if arr.shape()[1] != D {
+        return Err(PyValueError::new_err(format!(
+            "{what}: expected an array of shape (n, {D}), got {:?}",
+            arr.shape()
+        )));
+    }
+    let flat = arr.as_slice()?;
+    Ok(flat
+        .chunks_exact(D)
+        .map(|c| std::array::from_fn(|k| c[k]))
+        .collect())
+}
+
+/// `obj` as rows of `k` indices (u32), or a `ValueError` naming `what`.
+pub fn indices(obj: &Bound<'_, PyAny>, k: usize, what: &str) -> PyResult<Vec<u32>> {
+    let np = obj.py().import("numpy")?;
+    let arr = np
+        .call_method1("asarray", (obj, "int64"))
+        .map_err(|e| PyValueError::new_err(format!("{what}: {e}")))?;
+    let shape: Vec<usize> = arr.getattr("shape")?.extract()?;
+    let n = shape.first().copied().unwrap_or(0);
+    if !(shape.len() == 2 && shape[1] == k || n == 0) {
+        return Err(PyValueError::new_err(format!(
+            "{what}: expected an array of shape (n, {k}), got {shape:?}"
+        )));
+    }
+    let flat: Vec<i64> = arr.call_method0("ravel")?.extract()?;
+    flat.iter()
+        .map(|&v| {
+            u32::try_from(v)
+                .map_err(|_| PyValueError::new_err(format!("{what}: index {v} out of range")))
+        })
+        .collect()
+}
+
+/// A flat vector as a numpy array of `cols` columns (`cols` = 0: one-dimensional).
+pub fn array<'py, T: numpy::Element>(
+    py: Python<'py>,
+    flat: Vec<T>,
+    cols: usize,
+) -> PyResult<Bound<'py, PyAny>> {
+    let a = PyArray1::from_vec(py, flat);
+    if cols == 0 {
+        return Ok(a.into_any());
+    }
+    let rows = a.len() / cols;
+    Ok(a.reshape([rows, cols])?.into_any())
+}
+
+/// A JSON document (the library's reports) as Python objects.
+pub fn json<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny>> {
+    py.import("json")?.call_method1("loads", (text,))
+}
