@@ -27,10 +27,9 @@ def test_called_in_batches_and_like_the_expression():
 
 
 def test_a_constant_and_3d():
+    # one number for all points is broadcast
     m = bubblemesh.mesh(SQUARE, size=lambda x, y: 0.1)
-    assert len(m.cells) == len(bubblemesh.mesh(SQUARE, h=0.1).cells) or abs(
-        len(m.cells) - len(bubblemesh.mesh(SQUARE, h=0.1).cells)
-    ) < 10
+    assert abs(len(m.cells) - len(bubblemesh.mesh(SQUARE, h=0.1).cells)) < 10
     seen = []
 
     def h3(x, y, z):

@@ -1,0 +1,91 @@
+"""Progress, Ctrl-C and the adaptive loop: long calls release the GIL and can be stopped."""
+
+import os
+import signal
+import threading
+import time
+
+import bubblemesh
+import pytest
+
+SQUARE = [[0, 0], [1, 0], [1, 1], [0, 1]]
+
+
+def test_progress_hears_the_stages():
+    stages = []
+    bubblemesh.mesh(SQUARE, h=0.05, progress=stages.append)
+    assert stages[0] == "seeding bubbles" and "triangulating" in stages
+
+
+def test_an_exception_in_progress_stops_the_run():
+    def stop(stage):
+        if stage.startswith("relaxation"):
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        bubblemesh.mesh(SQUARE, h=0.01, progress=stop)
+
+
+def test_ctrl_c_stops_a_long_run():
+    # SIGINT 0.3 s into a run of several seconds: KeyboardInterrupt at the next stage, and
+    # the library's state is dropped cleanly (the next call works)
+    stages = []
+    timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        bubblemesh.mesh(SQUARE, h=0.002, progress=stages.append)
+    timer.join()
+    assert "triangulating" not in stages
+    assert len(bubblemesh.mesh(SQUARE, h=0.1).cells) > 100
+
+
+def test_the_gil_is_released():
+    ticks = []
+    done = threading.Event()
+
+    def tick():
+        while not done.is_set():
+            ticks.append(time.perf_counter())
+            time.sleep(0.01)
+
+    th = threading.Thread(target=tick)
+    t = time.perf_counter()
+    th.start()
+    try:
+        bubblemesh.mesh(SQUARE, h=0.003)
+    finally:
+        done.set()
+        th.join()
+    elapsed = time.perf_counter() - t
+    # the other thread ran all along: no gap near the whole run's length
+    gaps = [b - a for a, b in zip(ticks, ticks[1:])]
+    assert elapsed > 0.3 and len(ticks) > 10
+    assert max(gaps) < 0.5 * elapsed
+
+
+def test_adapt_returns_the_steps(tmp_path):
+    p = tmp_path / "l.toml"
+    p.write_text(
+        """dimension = 2
+[geometry]
+outer = [[0,0],[1,0],[1,0.5],[0.5,0.5],[0.5,1],[0,1]]
+[size]
+h = 0.1
+[[bc]]
+marker = 1
+kind = "fixed"
+[[bc]]
+marker = 5
+kind = "traction"
+value = [0.0, 1.0]
+"""
+    )
+    steps = bubblemesh.load_problem(p).adapt(target=0.05, max_steps=3)
+    assert 1 <= len(steps) <= 3
+    for s in steps:
+        assert s["mesh"].cells.shape == (s["elements"], 3)
+        assert s["solution"].eta == pytest.approx(s["eta"])
+    assert steps[-1]["eta"] < steps[0]["eta"]
+    assert steps[-1]["converged"] == (steps[-1]["eta"] <= 0.05)
+    with pytest.raises(ValueError, match="max_steps=0"):
+        bubblemesh.load_problem(p).adapt(max_steps=0)
