@@ -183,8 +183,14 @@ pub fn mesh_any(
 ) -> PyResult<Mesh> {
     let out = detached(py, progress, |hear, _| app::mesh_problem_any(problem, hear))?;
     Ok(match out {
-        AnyOutput::Two(o) => Mesh::new(AnyMesh::Two(o.mesh.clone()), o.seconds()),
-        AnyOutput::Three(o) => Mesh::new(AnyMesh::Three(o.mesh.clone()), o.seconds()),
+        AnyOutput::Two(o) => {
+            let s = o.seconds();
+            Mesh::new(AnyMesh::Two(o.mesh), s)
+        }
+        AnyOutput::Three(o) => {
+            let s = o.seconds();
+            Mesh::new(AnyMesh::Three(o.mesh), s)
+        }
     })
 }
 
