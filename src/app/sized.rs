@@ -3,7 +3,8 @@
 //! problem file's own fields are.
 
 use super::problem::{check_max_elements, Domain, Problem};
-use crate::size::{count, sampled, SizeField};
+use crate::size::sampled::{self, BatchFn};
+use crate::size::{count, SizeField};
 use crate::Result;
 
 /// Nodes of the sampling grid at most: 2^20 values of h, a few tens of megabytes with the
@@ -17,8 +18,8 @@ impl Problem {
     /// graded at the problem's `grading`. `origin` names the function in errors.
     pub fn with_sampled_size(
         mut self,
-        f2: &mut dyn FnMut(&[[f64; 2]]) -> Result<Vec<f64>>,
-        f3: &mut dyn FnMut(&[[f64; 3]]) -> Result<Vec<f64>>,
+        f2: &mut BatchFn<'_, 2>,
+        f3: &mut BatchFn<'_, 3>,
         origin: &str,
     ) -> Result<Problem> {
         let limit = self.packing.max_bubbles.saturating_mul(4);

@@ -10,6 +10,9 @@ use crate::{Error, Result};
 /// beside the work, small enough that a batch's arrays stay a few megabytes.
 pub const BATCH: usize = 1 << 16;
 
+/// A function of a batch of points: one h per point, or an error (the caller's own).
+pub type BatchFn<'a, const D: usize> = dyn FnMut(&[[f64; D]]) -> Result<Vec<f64>> + 'a;
+
 /// Nodes of the first, coarse grid, whose smallest h sets the spacing of the second.
 const COARSE_NODES: usize = 1 << 12;
 
@@ -19,7 +22,7 @@ const COARSE_NODES: usize = 1 << 12;
 pub fn sampled<const D: usize>(
     lo: [f64; D],
     hi: [f64; D],
-    f: &mut dyn FnMut(&[[f64; D]]) -> Result<Vec<f64>>,
+    f: &mut BatchFn<'_, D>,
     max_nodes: usize,
     origin: &str,
 ) -> Result<Background<D>> {
@@ -50,7 +53,7 @@ pub fn sampled<const D: usize>(
 /// Calls `f` on the grid's nodes, a batch at a time, and checks what it returns.
 fn evaluate<const D: usize>(
     grid: &Grid<D>,
-    f: &mut dyn FnMut(&[[f64; D]]) -> Result<Vec<f64>>,
+    f: &mut BatchFn<'_, D>,
     origin: &str,
 ) -> Result<Vec<f64>> {
     let nodes = grid.nodes();
