@@ -4,9 +4,11 @@
 #   export BUBBLEMESH_PYTHON=$(scripts/test-env.sh [VENV])
 # VENV defaults to ${XDG_CACHE_HOME:-~/.cache}/bubblemesh-test-venv, where the tests also look
 # for it when BUBBLEMESH_PYTHON is not set. A venv made from other pins is made again.
+# python/test-env.sh makes the bindings' venv with it: BUBBLEMESH_REQUIREMENTS names other pins,
+# BUBBLEMESH_IMPORTS the modules that must then import.
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
-req="$here/test-requirements.txt"
+req=${BUBBLEMESH_REQUIREMENTS:-$here/test-requirements.txt}
 venv=${1:-${XDG_CACHE_HOME:-$HOME/.cache}/bubblemesh-test-venv}
 py="$venv/bin/python"
 if [ ! -x "$py" ] || ! cmp -s "$req" "$venv/requirements.txt"; then
@@ -17,5 +19,5 @@ if [ ! -x "$py" ] || ! cmp -s "$req" "$venv/requirements.txt"; then
 fi
 # A venv that cannot import its packages (a broken wheel, a missing system library) is an
 # error here, not a skipped test later.
-"$py" -c 'import numpy, meshio, gmsh' >&2
+"$py" -c "import ${BUBBLEMESH_IMPORTS:-numpy, meshio, gmsh}" >&2
 echo "$py"
