@@ -102,7 +102,8 @@ class Problem:
     @property
     def dimension(self) -> int: ...
     @property
-    def path(self) -> str: ...
+    def path(self) -> "os.PathLike[str]":
+        """The file it was read from (a pathlib.Path)."""
     def mesh(self, *, progress: Optional[Progress] = None) -> Mesh:
         """Meshes the domain: the same mesh, byte for byte, as ``bubblemesh mesh`` makes
         from the same file and seed."""
@@ -169,7 +170,7 @@ def mesh(
 
     Runs without the GIL; Ctrl-C raises KeyboardInterrupt between stages. Bad input raises
     ValueError with the command line's one-line message, naming ``bubblemesh.mesh`` where a
-    problem file's name would stand.
+    problem file's name (and line) would stand.
     """
 
 def load_problem(path: PathLike, *, seed: Optional[int] = None, max_elements: Optional[float] = None) -> Problem:

@@ -137,7 +137,7 @@ impl MeshCall {
                     call.dimension = 3;
                 }
                 "h" => {
-                    call.size.insert(k.clone(), to_toml(&v, &k)?);
+                    call.set_h(to_toml(&v, &k)?)?;
                 }
                 "size" => {
                     if v.is_instance_of::<PyString>() {
@@ -145,7 +145,7 @@ impl MeshCall {
                     } else if v.is_callable() {
                         call.callable = Some(v.unbind());
                     } else {
-                        call.size.insert("h".into(), to_toml(&v, "size")?);
+                        call.set_h(to_toml(&v, "size")?)?;
                     }
                 }
                 "background" => {
@@ -176,6 +176,16 @@ impl MeshCall {
             call.size.insert("h".into(), toml::Value::Float(f64::MAX));
         }
         Ok(call)
+    }
+
+    /// `h=` or a number `size=`: one of them.
+    fn set_h(&mut self, h: toml::Value) -> PyResult<()> {
+        if self.size.insert("h".into(), h).is_some() {
+            return Err(PyValueError::new_err(format!(
+                "{ORIGIN}: size: give h or a number size, not both"
+            )));
+        }
+        Ok(())
     }
 
     /// `surface=(points, facets)` as an OFF file (facet k takes marker k + 1, as an OFF
@@ -236,12 +246,28 @@ impl MeshCall {
         let text = toml::to_string(&doc).map_err(|e| PyValueError::new_err(e.to_string()))?;
         let mut problem = py
             .detach(|| Problem::parse(&text, Path::new(ORIGIN)))
-            .map_err(py_err)?;
+            .map_err(|e| match e.is_input() {
+                true => PyValueError::new_err(without_line(&e.to_string())),
+                false => py_err(e),
+            })?;
         problem.packing.relax = self.relax;
         if let Some(f) = &self.callable {
             problem = crate::run::detached(py, None, |_, slot| sampled(problem, f, slot))?;
         }
         Ok(problem)
+    }
+}
+
+/// A message of the problem reader without the line number of the table the keywords made,
+/// which means nothing to the caller: `bubblemesh.mesh:7: size.h: ...` is `bubblemesh.mesh:
+/// size.h: ...`.
+fn without_line(msg: &str) -> String {
+    let rest = msg.strip_prefix(ORIGIN).and_then(|r| r.strip_prefix(':'));
+    match rest.map(|r| r.trim_start_matches(|c: char| c.is_ascii_digit())) {
+        Some(r) if r.starts_with(": ") && r.len() < rest.map_or(0, str::len) => {
+            format!("{ORIGIN}{r}")
+        }
+        _ => msg.to_string(),
     }
 }
 

@@ -51,6 +51,14 @@ def test_unknown_keyword_is_named():
         bubblemesh.mesh(LSHAPE, h=0.1, iteratons=3)
 
 
+def test_a_wrong_type_names_the_key_not_a_line():
+    with pytest.raises(ValueError) as e:
+        bubblemesh.mesh(LSHAPE, h="a")
+    assert str(e.value) == 'bubblemesh.mesh: size.h: invalid type: string "a", expected f64'
+    with pytest.raises(ValueError, match="give h or a number size, not both"):
+        bubblemesh.mesh(LSHAPE, h=0.1, size=0.2)
+
+
 def test_bad_packing_value():
     with pytest.raises(ValueError, match=r"packing.damping_ratio = 0: must be positive"):
         bubblemesh.mesh(LSHAPE, h=0.1, damping_ratio=0.0)
