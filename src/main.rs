@@ -669,9 +669,32 @@ fn stop_cleanly_on_interrupt() {
 #[cfg(not(unix))]
 fn stop_cleanly_on_interrupt() {}
 
+/// A bad command line is bad input like any other: one line and exit code 2 (clap's own
+/// report adds a usage block and a tip). Help, the version, and a bare `bubblemesh` print as
+/// clap makes them.
+fn command_line_error(e: clap::Error) -> ! {
+    use clap::error::ErrorKind;
+    if matches!(
+        e.kind(),
+        ErrorKind::DisplayHelp
+            | ErrorKind::DisplayVersion
+            | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
+    ) {
+        e.exit();
+    }
+    let text = e.render().to_string();
+    let first = text.lines().next().unwrap_or("bad command line");
+    let first = first.strip_prefix("error: ").unwrap_or(first);
+    eprintln!("bubblemesh: {first} (see bubblemesh --help)");
+    std::process::exit(2);
+}
+
 fn main() {
     stop_cleanly_on_interrupt();
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => command_line_error(e),
+    };
     match run(cli) {
         Ok(()) => {}
         Err(e) => {
