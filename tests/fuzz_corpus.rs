@@ -1,20 +1,22 @@
-//! The committed fuzz corpus (fuzz/corpus/TARGET/*) replayed as a plain test, without nightly
-//! or libFuzzer: every file goes through the same body as its `cargo fuzz` target
-//! (fuzz/src/lib.rs), so an input that once crashed a parser or broke a mesh stays fixed.
+//! The committed fuzz corpus (fuzz/corpus/TARGET/*) and the inputs that found bugs
+//! (fuzz/regressions/TARGET/*) replayed as a plain test, without nightly or libFuzzer: every
+//! file goes through the same body as its `cargo fuzz` target (fuzz/src/lib.rs), so an input
+//! that once crashed, hung or broke a mesh stays fixed.
 
 #[path = "../fuzz/src/lib.rs"]
 mod harness;
 
 use std::path::Path;
 
-fn root() -> &'static Path {
-    Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/fuzz/corpus"))
+fn fuzz_dir() -> &'static Path {
+    Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/fuzz"))
 }
 
 /// Runs every corpus file of `name`; fails naming each file that panicked.
 fn replay(name: &str) {
-    let files = harness::corpus(root(), name);
+    let mut files = harness::corpus(&fuzz_dir().join("corpus"), name);
     assert!(!files.is_empty(), "fuzz/corpus/{name} is empty");
+    files.extend(harness::corpus(&fuzz_dir().join("regressions"), name));
     let failed: Vec<String> = files
         .iter()
         .filter(|f| {
@@ -32,7 +34,7 @@ fn replay(name: &str) {
 
 #[test]
 fn every_target_has_a_body_and_a_corpus() {
-    let dir = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/fuzz/fuzz_targets"));
+    let dir = fuzz_dir().join("fuzz_targets");
     let mut bins: Vec<String> = std::fs::read_dir(dir)
         .unwrap()
         .map(|e| {

@@ -364,36 +364,44 @@ fn check_3d(problem: &Problem, m: &Mesh<3>, toml: &str) {
             "node {i} {p:?} is outside\n{toml}"
         );
     }
-    let mut faces = std::collections::BTreeMap::new();
+    // Each boundary triangle is a face of a tet, facing away from it; no face is in three
+    // tets; and the faces in one tet only are as many as the boundary triangles.
+    let opposite = bubblemesh::mesh::topology::boundary_opposite_vertices(m);
+    for (b, o) in opposite.iter().enumerate() {
+        let t = &m.boundary[3 * b..3 * b + 3];
+        let Some(o) = *o else {
+            panic!("boundary triangle {b} {t:?} is in no tet\n{toml}");
+        };
+        let [a, b2, c, o] = [t[0], t[1], t[2], o].map(|v| m.nodes[v as usize]);
+        assert!(
+            orient3d(a, b2, c, o) > 0.0,
+            "boundary triangle {b} faces inward\n{toml}"
+        );
+    }
+    let mut count = std::collections::HashMap::<[u32; 3], u8>::new();
     for e in m.elements.chunks_exact(4) {
-        for i in 0..4 {
-            let mut f = [e[(i + 1) % 4], e[(i + 2) % 4], e[(i + 3) % 4]];
+        for skip in 0..4 {
+            let mut f = [0u32; 3];
+            let mut n = 0;
+            for (i, &v) in e.iter().enumerate() {
+                if i != skip {
+                    f[n] = v;
+                    n += 1;
+                }
+            }
             f.sort_unstable();
-            *faces.entry(f).or_insert(0u32) += 1;
+            *count.entry(f).or_default() += 1;
         }
     }
     assert!(
-        faces.values().all(|&c| c <= 2),
+        count.values().all(|&c| c <= 2),
         "a face in three tets\n{toml}"
     );
-    let free: Vec<[u32; 3]> = faces
-        .iter()
-        .filter(|(_, &c)| c == 1)
-        .map(|(f, _)| *f)
-        .collect();
-    let mut bnd: Vec<[u32; 3]> = m
-        .boundary
-        .chunks_exact(3)
-        .map(|c| {
-            let mut f = [c[0], c[1], c[2]];
-            f.sort_unstable();
-            f
-        })
-        .collect();
-    bnd.sort_unstable();
+    let free = count.values().filter(|&&c| c == 1).count();
     assert_eq!(
-        free, bnd,
-        "the boundary is not the tets' free faces\n{toml}"
+        free,
+        m.n_boundary(),
+        "free faces and boundary triangles differ\n{toml}"
     );
     let mut by_marker = std::collections::BTreeMap::<i32, f64>::new();
     for (f, facet) in d.facets.iter().enumerate() {
