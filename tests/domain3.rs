@@ -590,3 +590,22 @@ fn the_3d_demos_read_with_their_elasticity() {
         _ => panic!("not a displacement"),
     }
 }
+
+/// Found by fuzzing: a binary STL vertex at 1e-44 (an f32 denormal) stopped the facet
+/// triangulation with an internal error; it is a coordinate out of range, named.
+#[test]
+fn out_of_range_coordinates_are_input_errors() {
+    let t = tempfile::tempdir().unwrap();
+    let mut tris = holed_block();
+    // the face x = 0 moved by 1e-44: the same solid, merged the same way
+    for x in tris.iter_mut().flatten().map(|v| &mut v[0]) {
+        if *x == 0.0 {
+            *x = 1e-44;
+        }
+    }
+    let e = surface_error(t.path(), "tiny.stl", &binary_stl(&tris));
+    assert!(
+        e.ends_with("is out of range (0, or a magnitude from 1.8e-43 to 3.2e60)"),
+        "{e}"
+    );
+}

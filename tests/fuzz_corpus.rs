@@ -35,7 +35,7 @@ fn replay(name: &str) {
 #[test]
 fn every_target_has_a_body_and_a_corpus() {
     let dir = fuzz_dir().join("fuzz_targets");
-    let mut bins: Vec<String> = std::fs::read_dir(dir)
+    let mut bins: Vec<String> = std::fs::read_dir(&dir)
         .unwrap()
         .map(|e| {
             e.unwrap()

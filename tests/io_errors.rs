@@ -137,6 +137,42 @@ fn malformed_files_name_file_and_line() {
     }
 }
 
+/// Found by fuzzing: a message that quotes a damaged file (an attribute running over lines,
+/// a line holding control characters, a binary header of garbage) is still one printable line.
+#[test]
+fn quoted_garbage_stays_one_line() {
+    let d = tempfile::tempdir().unwrap();
+    let d = d.path();
+    let long = "x".repeat(5000);
+    let cases: Vec<(&str, String, &str)> = vec![
+        (
+            "attr.vtu",
+            "<VTKFile type=\"UnstructuredGrid\">\n<Piece a=b\nc\u{1b}[31m>".into(),
+            "attr.vtu:2: unquoted attribute a in <Piece>",
+        ),
+        (
+            "cr.msh",
+            "$MeshFormat\n4.1 0 8\n$EndMeshFormat\nbad\rline\u{7}\n".into(),
+            "cr.msh:4: expected a section like $Nodes, found 'bad\\rline\\u{7}'",
+        ),
+        (
+            "long.msh",
+            format!("$MeshFormat\n4.1 0 8\n$EndMeshFormat\n{long}\n"),
+            "long.msh:4: expected a section like $Nodes, found 'xxxxx",
+        ),
+    ];
+    for (name, text, want) in cases {
+        let got = err_of(d, name, &text);
+        assert!(got.starts_with(want), "{name}: {got}");
+        assert!(!got.chars().any(|c| c.is_control()), "{name}: {got:?}");
+        assert!(
+            got.chars().count() < 300,
+            "{name}: {} characters",
+            got.len()
+        );
+    }
+}
+
 #[test]
 fn ele_errors_name_the_ele_file() {
     let d = tempfile::tempdir().unwrap();

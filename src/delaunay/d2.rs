@@ -6,13 +6,11 @@ use crate::{Error, Result};
 use spade::{ConstrainedDelaunayTriangulation, Triangulation};
 
 fn check_finite(pts: &[[f64; 2]]) -> Result<()> {
-    match pts
-        .iter()
-        .position(|p| !(p[0].is_finite() && p[1].is_finite()))
-    {
-        Some(i) => Err(Error::input(format!(
+    match crate::geometry::first_coordinate_problem(pts) {
+        Some((i, x, _)) if !x.is_finite() => Err(Error::input(format!(
             "point {i} has a non-finite coordinate"
         ))),
+        Some((i, x, why)) => Err(Error::input(format!("point {i}: coordinate {x:e} {why}"))),
         None => Ok(()),
     }
 }

@@ -92,14 +92,11 @@ impl Domain2 {
                     lp.len()
                 )));
             }
-            if let Some(i) = lp
-                .iter()
-                .position(|p| !p[0].is_finite() || !p[1].is_finite())
-            {
-                return Err(Error::input(format!(
-                    "{}: vertex {i} has a non-finite coordinate",
-                    name(k)
-                )));
+            if let Some((i, x, why)) = super::first_coordinate_problem(lp) {
+                return Err(Error::input(match x.is_finite() {
+                    false => format!("{}: vertex {i} has a non-finite coordinate", name(k)),
+                    true => format!("{}: vertex {i}: coordinate {x:e} {why}", name(k)),
+                }));
             }
             if markers[k].len() != lp.len() {
                 return Err(Error::input(format!(
@@ -483,6 +480,11 @@ mod tests {
         assert_eq!(
             err(vec![vec![[0.0, 0.0], [f64::NAN, 0.0], [1.0, 1.0]]]),
             "geometry.outer: vertex 1 has a non-finite coordinate"
+        );
+        // Found by fuzzing: spade refuses such magnitudes, which was an internal error.
+        assert_eq!(
+            err(vec![vec![[0.0, 0.0], [1.0, 1e-50], [1.0, 1.0]]]),
+            "geometry.outer: vertex 1: coordinate 1e-50 is out of range (0, or a magnitude from 1.8e-43 to 3.2e60)"
         );
         assert_eq!(
             err(vec![vec![[0.0, 0.0], [1.0, 0.0], [1.0, 0.0], [0.0, 1.0]]]),

@@ -113,12 +113,11 @@ impl Domain3 {
         facets: Vec<(Vec<Vec<u32>>, i32)>,
         orient: bool,
     ) -> Result<Self> {
-        if let Some((i, _)) = vertices
-            .iter()
-            .enumerate()
-            .find(|(_, p)| p.iter().any(|x| !x.is_finite()))
-        {
-            return Err(Error::input(format!("vertex {i} is not finite")));
+        if let Some((i, x, why)) = super::first_coordinate_problem(&vertices) {
+            return Err(Error::input(match x.is_finite() {
+                false => format!("vertex {i} is not finite"),
+                true => format!("vertex {i}: coordinate {x:e} {why}"),
+            }));
         }
         let (lo, hi) = bbox3(&vertices);
         let scale = (0..3)

@@ -22,4 +22,6 @@ pub use domain3::{Domain3, Facet3, FeatureEdge, PlaneFrame, PLANARITY_TOLERANCE}
 pub use extrude::{marked_loops, MarkedLoops};
 pub use merge3::PolyFacet;
 pub use polygon::{bbox, closest_on_segment, dist2, point_in_loop, signed_area};
-pub use triangulation::{delaunay_triangles, indexed, IndexedPoint};
+pub use triangulation::{
+    coordinate_problem, delaunay_triangles, first_coordinate_problem, indexed, IndexedPoint,
+};

@@ -22,6 +22,27 @@ impl spade::HasPosition for IndexedPoint {
     }
 }
 
+/// Why spade cannot take coordinate `x`, or None when it can: it refuses non-zero magnitudes
+/// below 2^-142 and above 2^201, where its exact predicates would underflow or overflow.
+pub fn coordinate_problem(x: f64) -> Option<&'static str> {
+    match spade::validate_coordinate(x) {
+        Ok(()) => None,
+        Err(_) if !x.is_finite() => Some("is not finite"),
+        Err(_) => Some("is out of range (0, or a magnitude from 1.8e-43 to 3.2e60)"),
+    }
+}
+
+/// The first coordinate among `pts` that spade cannot take: the point's index, the value and
+/// why.
+pub fn first_coordinate_problem<const D: usize>(
+    pts: &[[f64; D]],
+) -> Option<(usize, f64, &'static str)> {
+    pts.iter().enumerate().find_map(|(i, p)| {
+        p.iter()
+            .find_map(|&x| coordinate_problem(x).map(|why| (i, x, why)))
+    })
+}
+
 /// The Delaunay triangulation of finite points by spade's (deterministic) bulk loading:
 /// counter-clockwise triangles of point indices, and the number of distinct points it kept.
 pub fn delaunay_triangles(pts: &[[f64; 2]]) -> (Vec<[u32; 3]>, usize) {

@@ -5,6 +5,29 @@ use std::str::FromStr;
 
 use crate::error::Error;
 
+/// Longest message kept from a damaged file, in characters: quoting a whole garbled line tells
+/// the user no more than its start.
+const MESSAGE_CHARS: usize = 200;
+
+/// `msg` as one printable line: control characters (newlines, carriage returns, terminal
+/// escapes), which a quoted piece of a damaged file may hold, written as escapes, and the
+/// whole cut to [`MESSAGE_CHARS`].
+pub(crate) fn one_line(msg: impl std::fmt::Display) -> String {
+    let msg = msg.to_string();
+    let mut out = String::with_capacity(msg.len().min(4 * MESSAGE_CHARS));
+    for (n, c) in msg.chars().enumerate() {
+        if n == MESSAGE_CHARS {
+            out.push_str("...");
+            break;
+        }
+        match c.is_control() || c == '\u{2028}' || c == '\u{2029}' {
+            true => out.extend(c.escape_debug()),
+            false => out.push(c),
+        }
+    }
+    out
+}
+
 /// The non-blank lines of a file, with their 1-based numbers; `#` starts a comment when asked.
 pub(crate) struct Lines<'a> {
     name: String,
@@ -54,7 +77,7 @@ impl<'a> Lines<'a> {
 
     /// An input error at the last line returned.
     pub fn err(&self, msg: impl std::fmt::Display) -> Error {
-        Error::input(format!("{}:{}: {msg}", self.name, self.line))
+        Error::input(format!("{}:{}: {}", self.name, self.line, one_line(msg)))
     }
 
     /// The numbers of `line`: exactly `n` of them, or at least `n` when `at_least`.

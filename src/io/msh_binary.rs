@@ -79,7 +79,12 @@ pub(super) fn parse(name: &str, bytes: &[u8]) -> Result<RawMesh> {
 
 impl<'a> Bin<'a> {
     fn err(&self, msg: impl std::fmt::Display) -> Error {
-        Error::input(format!("{}: byte {}: {msg}", self.name, self.pos))
+        Error::input(format!(
+            "{}: byte {}: {}",
+            self.name,
+            self.pos,
+            super::lines::one_line(msg)
+        ))
     }
 
     /// The next non-blank line (up to a newline), trimmed; None at the end.

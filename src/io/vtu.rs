@@ -163,7 +163,12 @@ impl<'a> Xml<'a> {
     }
 
     fn err(&self, offset: usize, msg: impl std::fmt::Display) -> Error {
-        Error::input(format!("{}:{}: {msg}", self.name, self.line_of(offset)))
+        Error::input(format!(
+            "{}:{}: {}",
+            self.name,
+            self.line_of(offset),
+            super::lines::one_line(msg)
+        ))
     }
 
     /// The next element tag (declarations and comments skipped), or None at the end.

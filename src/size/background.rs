@@ -48,6 +48,12 @@ impl<const D: usize> Background<D> {
                 i + 1
             )));
         }
+        if let Some(i) = nodes.iter().position(|p| p.iter().any(|x| !x.is_finite())) {
+            return Err(Error::input(format!(
+                "{origin}: node {} has a non-finite coordinate",
+                i + 1
+            )));
+        }
         if let Some(&v) = simplices.iter().find(|&&v| v as usize >= nodes.len()) {
             return Err(Error::input(format!(
                 "{origin}: element refers to node {} of {}",
@@ -104,7 +110,9 @@ impl<const D: usize> Background<D> {
             if let Some((s, lam)) = inside {
                 return self.interpolate(s, lam);
             }
-            if r > self.diam.1 {
+            // Nodes far apart (1e300) make the longest diameter infinite: the ball that
+            // took in everything has been searched.
+            if r > self.diam.1 || r == f64::INFINITY {
                 break;
             }
             r *= 2.0;
@@ -331,6 +339,19 @@ mod tests {
         }
         let sizes = nodes.iter().map(|&p| f(p)).collect();
         Background::new(nodes, tris, sizes, "test").unwrap()
+    }
+
+    /// Found by fuzzing (a damaged .msh as background): a node at -5e303 made the longest
+    /// diameter infinite, and the location search doubled its ball for ever.
+    #[test]
+    fn far_nodes_end_the_search_and_non_finite_nodes_are_refused() {
+        let nodes = vec![[0.0, 0.0], [1.0, 0.0], [0.0, 1.0], [1.0, -5.5e303]];
+        let b = Background::new(nodes, vec![0, 1, 2, 1, 3, 2], vec![0.1; 4], "bg.msh").unwrap();
+        assert_eq!(b.eval(&[0.2, 0.2]), 0.1);
+        assert_eq!(b.eval(&[-3.0, 7.0]), 0.1);
+        let nodes = vec![[0.0, 0.0], [1.0, 0.0], [f64::NAN, 1.0]];
+        let e = Background::new(nodes, vec![0, 1, 2], vec![0.1; 3], "bg.msh").unwrap_err();
+        assert_eq!(e.to_string(), "bg.msh: node 3 has a non-finite coordinate");
     }
 
     #[test]
