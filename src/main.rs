@@ -41,6 +41,18 @@ struct Common {
     /// meshing (default 5e7: what fits in 24 GiB).
     #[arg(long, global = true, value_name = "N", value_parser = max_elements)]
     max_elements: Option<f64>,
+    /// Refuse a solve whose estimated memory is above this many GiB (default 16), before the
+    /// assembly; under `--solver auto` a Cholesky factor that would not fit falls back to AMG.
+    #[arg(long, global = true, value_name = "GIB", value_parser = max_memory)]
+    max_memory: Option<f64>,
+}
+
+/// `--max-memory`: a positive number of GiB.
+fn max_memory(s: &str) -> std::result::Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(g) if g > 0.0 && g.is_finite() => Ok(g),
+        _ => Err(format!("'{s}' is not a positive size in GiB")),
+    }
 }
 
 /// `--max-elements`: a positive count (`1e7` or `10000000`).
@@ -219,12 +231,15 @@ fn read_problem(path: &Path, common: &Common) -> Result<Problem> {
 }
 
 /// What the command line and the environment say over the problem file: `--seed`, and
-/// `BUBBLEMESH_TRACE` (a line per relaxation pass on stderr), read once here.
+/// `--max-memory`, and `BUBBLEMESH_TRACE` (a line per relaxation pass on stderr), read once here.
 fn apply_common(p: &mut Problem, common: &Common) {
     if let Some(s) = common.seed {
         p.packing.seed = s;
     }
     p.packing.trace = std::env::var_os("BUBBLEMESH_TRACE").is_some();
+    if let Some(g) = common.max_memory {
+        p.solver.max_memory = g * (1u64 << 30) as f64;
+    }
 }
 
 /// The thread pool, once, before any work: the output does not depend on the count.

@@ -82,6 +82,7 @@ fn settings(target: f64, max_steps: usize) -> AdaptSettings {
         grading: bubblemesh::size::DEFAULT_GRADING,
         recovery: Recovery::Spr,
         solver: Default::default(),
+        max_elements: None,
     }
 }
 
@@ -288,6 +289,7 @@ fn adapt_demo(name: &str, sizes: SizeParams) -> AdaptReport {
         grading: pr.grading,
         recovery: Recovery::Spr,
         solver: Default::default(),
+        max_elements: None,
     };
     adapt_2d(
         pr.domain2(),

@@ -86,6 +86,7 @@ fn size_update_on_tets_refines_where_the_error_is_and_remeshes() {
         grading: 0.3,
         recovery: Recovery::Spr,
         solver: Default::default(),
+        max_elements: None,
     };
     let size = next_size_field::<3, Domain3>(&m0, &est, &settings).unwrap();
     // the field is a 3D background: finer at the corner than at the far one, within the

@@ -179,6 +179,7 @@ fn a_solve_that_does_not_converge_says_so() {
         kind: SolverKind::Amg,
         tolerance: 1e-12,
         max_iterations: 3,
+        ..Default::default()
     };
     let err = solve_with_options(&m, &p, &o).unwrap_err();
     let text = err.to_string();
@@ -240,7 +241,8 @@ fn the_solver_section_is_read_and_checked() {
         SolverOptions {
             kind: SolverKind::Amg,
             tolerance: 1e-6,
-            max_iterations: 80
+            max_iterations: 80,
+            ..Default::default()
         }
     );
     assert_eq!(parse("").unwrap().solver, SolverOptions::default());

@@ -14,7 +14,7 @@ use crate::mesh::quality::element_qualities;
 use crate::mesh::Mesh;
 use crate::mesher::MeshOutput;
 use crate::packing::PackingParams;
-use crate::size::{Background, SizeField};
+use crate::size::{count, Background, SizeField};
 use crate::Result;
 use serde::Serialize;
 use std::time::Instant;
@@ -166,6 +166,9 @@ pub struct AdaptSettings {
     pub recovery: Recovery,
     /// The linear solver of each step's stiffness system.
     pub solver: SolverOptions,
+    /// The element limit every step's new sizes are checked against before the step meshes
+    /// (`None`: the default, `size::count::DEFAULT_MAX_ELEMENTS`).
+    pub max_elements: Option<f64>,
 }
 
 /// The loop's outcome.
@@ -264,7 +267,17 @@ where
             break;
         }
         progress(&format!("step {step}: new size field"));
-        size = next_size_field::<D, G>(mesh, &est, settings)?;
+        let bg = next_background(mesh, &est, settings)?;
+        // A target far below what the mesh resolves asks for more elements than fit; refused
+        // before the packing would start on them.
+        let estimate = count::estimated_elements_background(&bg);
+        count::check_limit(
+            estimate,
+            settings.max_elements,
+            &format!("adapt step {}: the new size field", step + 1),
+            "adapt.target_error",
+        )?;
+        size = G::background_field(bg, "adapt");
     }
     Ok(report)
 }
@@ -323,9 +336,25 @@ pub fn next_size_field<const D: usize, G: AdaptDomain<D>>(
 where
     Space<D>: Dim<D>,
 {
+    Ok(G::background_field(
+        next_background(mesh, est, settings)?,
+        "adapt",
+    ))
+}
+
+/// The background mesh of [`next_size_field`]: the current mesh with the new nodal sizes,
+/// graded.
+fn next_background<const D: usize>(
+    mesh: &Mesh<D>,
+    est: &ErrorEstimate<D>,
+    settings: &AdaptSettings,
+) -> Result<Background<D>>
+where
+    Space<D>: Dim<D>,
+{
     let h_el = sizes_by_rule(mesh, est, settings.target_error, &settings.sizes);
     let h_nodes = nodal_sizes(mesh, &h_el);
     let mut bg = Background::new(mesh.nodes.clone(), mesh.elements.clone(), h_nodes, "adapt")?;
     bg.grade(settings.grading);
-    Ok(G::background_field(bg, "adapt"))
+    Ok(bg)
 }

@@ -176,6 +176,7 @@ pub fn adapt_settings(problem: &Problem, recovery: Recovery) -> AdaptSettings {
         grading: problem.grading,
         recovery,
         solver: problem.solver,
+        max_elements: problem.max_elements,
     }
 }
 

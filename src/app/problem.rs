@@ -172,9 +172,12 @@ pub struct Problem {
     pub adapt: AdaptParams,
     /// The linear solver of the stiffness system (`[solver]`).
     pub solver: SolverOptions,
-    /// The elements the size field asks for, estimated before grading (see
+    /// The elements the size field asks for once graded, estimated before meshing (see
     /// [`crate::size::count`]); checked against the element limit when read.
     pub estimated_elements: f64,
+    /// The element limit it was read under (`--max-elements`; `None`: the default), which the
+    /// adaptive loop applies to every step's new sizes as well.
+    pub max_elements: Option<f64>,
 }
 
 fn line_of(text: &str, offset: usize) -> usize {
@@ -237,7 +240,7 @@ impl Problem {
         let packing = packing_params(raw.packing, grading, dimension)?;
         let (domain, size, estimated_elements) = if dimension == 2 {
             let domain = domain_2d(raw.geometry, base)?;
-            let estimate = crate::size::count::estimated_elements_2d(&domain, &size);
+            let estimate = crate::size::count::estimated_elements_2d(&domain, &size, grading);
             check_max_elements(estimate, max_elements)?;
             // h is looked at only inside the domain and on its boundary; sampling it costs a
             // few cells per bubble, so the bubble limit bounds the cells too.
@@ -245,7 +248,7 @@ impl Problem {
             (Domain::D2(domain), size, estimate)
         } else {
             let domain = domain_3d(raw.geometry, base)?;
-            let estimate = crate::size::count::estimated_elements_3d(&domain, &size);
+            let estimate = crate::size::count::estimated_elements_3d(&domain, &size, grading);
             check_max_elements(estimate, max_elements)?;
             let size = size.graded_3d(&domain, grading, packing.max_bubbles.saturating_mul(4))?;
             (Domain::D3(domain), size, estimate)
@@ -308,6 +311,7 @@ impl Problem {
             adapt,
             solver,
             estimated_elements,
+            max_elements,
         })
     }
 
@@ -329,28 +333,12 @@ impl Problem {
     }
 }
 
-/// The element limit when `--max-elements` is not given: what fits in 24 GiB with room for the
-/// peaks and the solve, at the resident bytes per element measured at 10^6 elements
-/// (`/usr/bin/time -v`, `mesh`): 2D 270 B per triangle, 3D 260 B per tetrahedron; 5e7 such
-/// elements take 13 GiB.
-pub const DEFAULT_MAX_ELEMENTS: f64 = 5.0e7;
+pub use crate::size::count::DEFAULT_MAX_ELEMENTS;
 
 /// Refuses a size field whose estimated element count is beyond the limit, before the
 /// grading and the packing, which would cost time and memory in proportion to it.
 fn check_max_elements(estimate: f64, max: Option<f64>) -> Result<()> {
-    let (max, flag) = match max {
-        Some(m) => (m, format!("--max-elements {m}")),
-        None => (
-            DEFAULT_MAX_ELEMENTS,
-            format!("the default limit {DEFAULT_MAX_ELEMENTS:.1e} (--max-elements)"),
-        ),
-    };
-    if !(estimate <= max) {
-        return Err(Error::input(format!(
-            "size: h asks for about {estimate:.2e} elements, more than {flag}; raise h or the limit"
-        )));
-    }
-    Ok(())
+    crate::size::count::check_limit(estimate, max, "size: h", "h")
 }
 
 /// The dimension, 2 or 3.

@@ -55,7 +55,16 @@ pub struct SolverOptions {
     pub tolerance: f64,
     /// CG gives up (an error) after this many iterations.
     pub max_iterations: usize,
+    /// Bytes the solve may take (`--max-memory`): a solver whose estimate is larger is not
+    /// started ([`choose_solver`]).
+    pub max_memory: f64,
 }
+
+/// The memory a solve may take when `--max-memory` is not given: what leaves room in 24 GiB
+/// for the mesh, the stresses and the estimator beside it.
+pub const DEFAULT_MAX_MEMORY: f64 = 16.0 * GIB;
+
+const GIB: f64 = (1u64 << 30) as f64;
 
 /// The default relative residual of CG. At 1e-8 the energy norm of the solution agrees with the
 /// direct solve to about 1e-12 relative, far below any discretisation error the estimator sees.
@@ -67,6 +76,7 @@ impl Default for SolverOptions {
             kind: SolverKind::Auto,
             tolerance: DEFAULT_TOLERANCE,
             max_iterations: 500,
+            max_memory: DEFAULT_MAX_MEMORY,
         }
     }
 }
@@ -102,6 +112,72 @@ pub fn auto_cholesky_limit(d: usize) -> usize {
 
 const AUTO_CHOLESKY_2D: usize = 2_000_000;
 const AUTO_CHOLESKY_3D: usize = 15_000;
+
+/// The peak bytes of a solve of `n` unknowns in dimension `d` by `kind` (not `Auto`), on a
+/// mesh of `elements` elements, from the figures of docs/BENCHMARKS.md:
+/// - the assembly's triplets, alive through the solve: the lower triangle of each element's
+///   matrix (21 entries of a triangle, 78 of a tetrahedron), 16 bytes each;
+/// - Cholesky in 3D: 10 bytes per factor non-zero, the factor growing like n^1.6 (1.36e8
+///   non-zeros and 1.36 GB at 89k unknowns, 8.5e8 and 7.6 GB at 292k); in 2D like n log n
+///   (2.0 GB at 1.03e6 unknowns);
+/// - AMG: linear, 2 760 bytes per unknown in 3D (2 784 MiB at 1.06e6, 277 MiB at 1.05e5),
+///   1 300 in 2D (1.3 GB at 1.03e6).
+pub fn solve_memory(kind: SolverKind, n: usize, d: usize, elements: usize) -> f64 {
+    let n = n as f64;
+    let triplets = elements as f64 * if d == 2 { 21.0 } else { 78.0 } * 16.0;
+    let solver = match (kind, d) {
+        (SolverKind::Amg, 2) => 1300.0 * n,
+        (SolverKind::Amg, _) => 2760.0 * n,
+        (_, 2) => 2.0e9 * (n / 1.03e6) * (n.max(2.0).ln() / 1.03e6f64.ln()),
+        (_, _) => 10.0 * 1.36e8 * (n / 8.9e4).powf(1.6),
+    };
+    triplets + solver
+}
+
+/// The solver `options` ask for, resolved for a system of `n` unknowns in dimension `d` on
+/// `elements` elements: `Auto` by size, then by memory (Cholesky that would not fit in
+/// `max_memory` falls back to AMG); an error, before anything is allocated, when the solver
+/// asked for (or, under `Auto`, AMG) would not fit.
+pub fn choose_solver(
+    options: &SolverOptions,
+    n: usize,
+    d: usize,
+    elements: usize,
+) -> Result<SolverKind, Error> {
+    let limit = options.max_memory;
+    let fits = |k: SolverKind| solve_memory(k, n, d, elements) <= limit;
+    let kind = match options.kind {
+        SolverKind::Auto if n <= auto_cholesky_limit(d) && fits(SolverKind::Cholesky) => {
+            SolverKind::Cholesky
+        }
+        SolverKind::Auto => SolverKind::Amg,
+        k => k,
+    };
+    if fits(kind) {
+        return Ok(kind);
+    }
+    let need = solve_memory(kind, n, d, elements);
+    let need = if need >= GIB {
+        format!("{:.2} GiB", need / GIB)
+    } else {
+        format!("{:.1} MiB", need / (1u64 << 20) as f64)
+    };
+    let flag = if limit == DEFAULT_MAX_MEMORY {
+        format!("the default limit {} GiB (--max-memory)", limit / GIB)
+    } else {
+        format!("--max-memory {}", limit / GIB)
+    };
+    let (what, fix) = match kind {
+        SolverKind::Cholesky => (
+            "sparse Cholesky",
+            "set [solver] kind = \"amg\", coarsen the mesh",
+        ),
+        _ => ("AMG-preconditioned CG", "coarsen the mesh"),
+    };
+    Err(Error::input(format!(
+        "solve: {what} of {n} unknowns on {elements} elements would take about {need}, more than {flag}; {fix} or raise the limit"
+    )))
+}
 
 /// Seconds spent in each phase of a sparse solve, and how it ended.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -383,6 +459,7 @@ where
         SolverKind::Cholesky => false,
         SolverKind::Amg => true,
     };
+    // (fem::solve resolves Auto by memory first, through choose_solver)
     let result = if amg {
         solve_amg(n, lower, rhs, nodes, dofs, options, &AmgParams::default())
     } else {
@@ -491,6 +568,60 @@ mod tests {
         assert_eq!(
             internal.context("p.toml").to_string(),
             "internal error: p.toml: sparse Cholesky: out of memory"
+        );
+    }
+
+    #[test]
+    fn the_memory_model_meets_the_measured_figures() {
+        // the solver's part alone (no elements): within 25 % of each figure it was fitted to
+        let gb = |k, n, d| solve_memory(k, n, d, 0) / 1e9;
+        for (got, want) in [
+            (gb(SolverKind::Cholesky, 89_000, 3), 1.36),
+            (gb(SolverKind::Cholesky, 292_000, 3), 7.6),
+            (gb(SolverKind::Cholesky, 1_030_000, 2), 2.0),
+            (gb(SolverKind::Amg, 1_058_610, 3), 2784.0 * 1.048_576e-3),
+            (gb(SolverKind::Amg, 104_544, 3), 277.0 * 1.048_576e-3),
+        ] {
+            assert!((got / want - 1.0).abs() < 0.25, "{got} GB against {want}");
+        }
+    }
+
+    #[test]
+    fn auto_falls_back_to_amg_and_a_solver_that_does_not_fit_is_refused() {
+        let (n, elements) = (12_000, 60_000);
+        let chol = solve_memory(SolverKind::Cholesky, n, 3, elements);
+        let amg = solve_memory(SolverKind::Amg, n, 3, elements);
+        assert!(amg < chol);
+        let options = |kind, max_memory| SolverOptions {
+            kind,
+            max_memory,
+            ..Default::default()
+        };
+        let pick = |kind, limit| choose_solver(&options(kind, limit), n, 3, elements);
+        // room for both: auto factors a system this small
+        assert_eq!(
+            pick(SolverKind::Auto, DEFAULT_MAX_MEMORY).unwrap(),
+            SolverKind::Cholesky
+        );
+        let between = 0.5 * (amg + chol);
+        assert_eq!(pick(SolverKind::Auto, between).unwrap(), SolverKind::Amg);
+        assert_eq!(
+            pick(SolverKind::Cholesky, between).unwrap_err().to_string(),
+            format!(
+                "solve: sparse Cholesky of 12000 unknowns on 60000 elements would take about \
+                 {:.1} MiB, more than --max-memory {}; set [solver] kind = \"amg\", \
+                 coarsen the mesh or raise the limit",
+                chol / (1u64 << 20) as f64,
+                between / GIB
+            )
+        );
+        // 2e7 unknowns in 3D: not even AMG fits in the default
+        let huge = choose_solver(&SolverOptions::default(), 20_000_000, 3, 120_000_000);
+        assert_eq!(
+            huge.unwrap_err().to_string(),
+            "solve: AMG-preconditioned CG of 20000000 unknowns on 120000000 elements would \
+             take about 190.88 GiB, more than the default limit 16 GiB (--max-memory); \
+             coarsen the mesh or raise the limit"
         );
     }
 }

@@ -267,6 +267,11 @@ where
     let clock = Instant::now();
     validate(mesh, problem)?;
     let (dofs, n) = constraints::supports(mesh, &problem.bcs)?;
+    // The solver and its memory are settled before the assembly allocates anything.
+    let options = &linsolve::SolverOptions {
+        kind: linsolve::choose_solver(options, n, D, mesh.n_elements())?,
+        ..*options
+    };
     let force = loads::nodal_forces::<D, E>(mesh, problem);
     let setup = clock.elapsed().as_secs_f64();
 

@@ -70,6 +70,11 @@ impl<const D: usize> Background<D> {
         &self.nodes
     }
 
+    /// The simplices, D + 1 node indices each.
+    pub fn simplices(&self) -> &[u32] {
+        &self.simplices
+    }
+
     /// The nodal sizes.
     pub fn sizes(&self) -> &[f64] {
         &self.sizes
