@@ -34,12 +34,12 @@ fn refused(dir: &Path, name: &str, text: &str, extra: &[&str]) -> String {
 #[test]
 fn a_thin_layer_of_small_h_is_counted_and_refused() {
     // 1e-5 + 0.01 x: its integral of h^-2 is 9.99e6, 2.30e7 elements; the old grid's first
-    // samples, 0.002 in, saw far less of it. With the limit at 2e7 it must be refused.
+    // samples, 0.002 in, saw 1.48e7. With the limit at 2e7 it must be refused.
     let d = tempfile::tempdir().unwrap();
     let text = format!("{SQUARE}[size]\nexpr = \"1e-5 + 0.01*x\"\n");
     assert_eq!(
         refused(d.path(), "thin.toml", &text, &["--max-elements", "2e7"]),
-        "bubblemesh: thin.toml: size: h asks for about ESTIMATE_THIN elements, more than \
+        "bubblemesh: thin.toml: size: h asks for about 2.33e7 elements, more than \
          --max-elements 20000000; raise h or the limit\n"
     );
 }
@@ -47,12 +47,13 @@ fn a_thin_layer_of_small_h_is_counted_and_refused() {
 #[test]
 fn a_field_steeper_than_the_grading_is_counted_as_graded() {
     // 2e-5 + 10 x is graded to 2e-5 + 0.3 x: 1.67e5 per unit of the integral, about 3.8e5
-    // elements, where the field as written asks for 1.2e4
+    // elements (the envelope's slope, 0.3 / 1.08, gives 4.2e5 and the cells' samples lean
+    // high), where the field as written asks for 1.2e4 and the old grid saw 2.9e1
     let d = tempfile::tempdir().unwrap();
     let text = format!("{SQUARE}[size]\nexpr = \"2e-5 + 10*x\"\n");
     assert_eq!(
         refused(d.path(), "steep.toml", &text, &["--max-elements", "1e5"]),
-        "bubblemesh: steep.toml: size: h asks for about ESTIMATE_STEEP elements, more than \
+        "bubblemesh: steep.toml: size: h asks for about 5.93e5 elements, more than \
          --max-elements 100000; raise h or the limit\n"
     );
 }
@@ -65,8 +66,8 @@ kind = \"traction\"\nvalue = [1.0, 0.0]\n[adapt]\ntarget_error = 1e-4\nmax_steps
 
 #[test]
 fn every_adapt_step_is_checked_against_the_limit() {
-    // step 0 (about 230 triangles) passes; an error target of 1e-4 asks step 1 for far more
-    // than the limit of 20 000, refused before it packs, step 0's files kept whole
+    // steps 0 and 1 pass; an error target of 1e-4 asks step 2 for far more than the limit of
+    // 20 000, refused before it packs, the files of the steps done kept whole
     let d = tempfile::tempdir().unwrap();
     std::fs::write(d.path().join("block.toml"), BLOCK).unwrap();
     let o = bm(
@@ -84,11 +85,11 @@ fn every_adapt_step_is_checked_against_the_limit() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert_eq!(
         stderr(&o),
-        "bubblemesh: block.toml: adapt step 1: the new size field asks for about ESTIMATE_ADAPT \
+        "bubblemesh: block.toml: adapt step 2: the new size field asks for about 6.20e4 \
          elements, more than --max-elements 20000; raise adapt.target_error or the limit\n"
     );
-    assert!(d.path().join("run/step_0.msh").exists());
-    assert!(!d.path().join("run/step_1.msh").exists());
+    assert!(d.path().join("run/step_1.msh").exists());
+    assert!(!d.path().join("run/step_2.msh").exists());
 }
 
 #[test]
@@ -113,6 +114,11 @@ fn a_solve_that_would_not_fit_is_refused_before_the_assembly() {
         ],
     );
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
-    assert_eq!(stderr(&o), "SOLVE_MESSAGE\n");
+    assert_eq!(
+        stderr(&o),
+        "bubblemesh: block.toml: solve: sparse Cholesky of 230 unknowns on 210 elements would \
+         take about 0.2 MiB, more than --max-memory 0.00001; set [solver] kind = \"amg\", \
+         coarsen the mesh or raise the limit\n"
+    );
     assert!(!d.path().join("s.vtu").exists());
 }
