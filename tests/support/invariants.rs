@@ -131,7 +131,7 @@ pub fn check_3d(
     facet_areas: &[(i32, f64)],
 ) -> Result<(), String> {
     let n = mesh.nodes.len();
-    if mesh.elements.len() % 4 != 0 || mesh.boundary.len() % 3 != 0 {
+    if !mesh.elements.len().is_multiple_of(4) || !mesh.boundary.len().is_multiple_of(3) {
         return Err("element or boundary arrays are not whole simplices".into());
     }
     if mesh.boundary_markers.len() != mesh.n_boundary() {
