@@ -73,3 +73,25 @@ fn the_generators_make_what_they_claim() {
     let p = Problem::parse(&text, Path::new("prop.toml")).unwrap();
     assert!((p.domain2().area() - 2.0).abs() < 1e-12);
 }
+
+#[test]
+fn the_checks_catch_a_broken_mesh() {
+    let text = "dimension = 2\n[geometry]\nouter = [[0, 0], [1, 0], [1, 1], [0, 1]]\n\
+                markers = [1, 2, 3, 4]\n[size]\nh = 0.25\n";
+    let p = Problem::parse(text, Path::new("prop.toml")).unwrap();
+    let m = bubblemesh::mesh_2d(p.domain2(), &p.size, &p.packing, |_| {})
+        .unwrap()
+        .mesh;
+    assert_eq!(invariants::check_2d(p.domain2(), &m, 1.0), Ok(()));
+    let e = invariants::check_2d(p.domain2(), &m, 1.1).unwrap_err();
+    assert!(e.starts_with("area: "), "{e}");
+    let mut bad = m.clone();
+    bad.boundary_markers[0] += 10;
+    let e = invariants::check_2d(p.domain2(), &bad, 1.0).unwrap_err();
+    assert!(e.contains("has marker"), "{e}");
+    let mut bad = m.clone();
+    bad.nodes.push([2.0, 2.0]);
+    bad.elements.extend([0, 1, bad.nodes.len() as u32 - 1]);
+    bad.element_tags.push(1);
+    assert!(invariants::check_2d(p.domain2(), &bad, 1.0).is_err());
+}

@@ -55,17 +55,7 @@ fn cuboid(min: [f64; 3], extent: [f64; 3]) -> (String, f64, Vec<(i32, f64)>) {
 fn extrusion(poly: &Polygon, height: f64) -> (String, f64, Vec<(i32, f64)>) {
     let outer = poly.outer_points();
     let holes = poly.hole_points();
-    let pts = |p: &[[f64; 2]]| {
-        let v: Vec<String> = p
-            .iter()
-            .map(|q| format!("[{:?}, {:?}]", q[0], q[1]))
-            .collect();
-        format!("[{}]", v.join(", "))
-    };
-    let ints = |m: Vec<i32>| {
-        let v: Vec<String> = m.iter().map(|x| x.to_string()).collect();
-        format!("[{}]", v.join(", "))
-    };
+    let (pts, ints) = (shapes::toml_points, shapes::toml_ints);
     let side = |p: &[[f64; 2]], i: usize| {
         let (a, b) = (p[i], p[(i + 1) % p.len()]);
         ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt() * height
@@ -80,14 +70,14 @@ fn extrusion(poly: &Polygon, height: f64) -> (String, f64, Vec<(i32, f64)>) {
             .map(|i| 100 + 10 * k as i32 + i as i32)
             .collect();
         areas.extend(m.iter().enumerate().map(|(i, &mk)| (mk, side(h, i))));
-        hole_markers.push(ints(m));
+        hole_markers.push(ints(&m));
     }
     areas.extend([(50, area), (51, area)]);
     let hs: Vec<String> = holes.iter().map(|h| pts(h)).collect();
     let geometry = format!(
         "extrude = {{ outer = {}, markers = {}, holes = [{}], hole_markers = [{}], height = {height:?}, bottom_marker = 50, top_marker = 51 }}",
         pts(&outer),
-        ints((1..=outer.len() as i32).collect()),
+        ints(&(1..=outer.len() as i32).collect::<Vec<_>>()),
         hs.join(", "),
         hole_markers.join(", ")
     );
@@ -122,4 +112,28 @@ proptest! {
             return Err(TestCaseError::fail(e));
         }
     }
+}
+
+#[test]
+fn the_checks_catch_a_broken_mesh() {
+    let (geometry, volume, areas) = cuboid([0.0; 3], [1.0; 3]);
+    let text = problem_text(&geometry, &Size::Uniform(0.4), 0.3);
+    let p = Problem::parse(&text, Path::new("prop.toml")).unwrap();
+    let d = p.domain3().unwrap();
+    let m = bubblemesh::mesh_3d(d, &p.size, &p.packing, |_| {})
+        .unwrap()
+        .mesh;
+    assert_eq!(invariants::check_3d(d, &m, volume, &areas), Ok(()));
+    let mut bad = m.clone();
+    bad.boundary_markers[0] = if bad.boundary_markers[0] == 1 { 2 } else { 1 };
+    let e = invariants::check_3d(d, &bad, volume, &areas).unwrap_err();
+    assert!(e.contains("off its facet's plane"), "{e}");
+    let mut bad = m.clone();
+    bad.elements.swap(0, 1);
+    let e = invariants::check_3d(d, &bad, volume, &areas).unwrap_err();
+    assert!(e.contains("inverted or flat"), "{e}");
+    let mut wrong = areas.clone();
+    wrong[0].1 *= 1.01;
+    let e = invariants::check_3d(d, &m, volume, &wrong).unwrap_err();
+    assert!(e.contains("(marker 1) covered"), "{e}");
 }

@@ -49,20 +49,9 @@ pub fn check_2d(domain: &Domain2, mesh: &Mesh2, area: f64) -> Result<(), String>
         total += 0.5 * ((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]));
     }
     close(total, area, "area")?;
-    for (i, p) in mesh.nodes.iter().enumerate() {
-        if !(domain.contains(*p) || domain.boundary_distance(*p, 1.0) < 1e-12) {
-            return Err(format!("node {i} {p:?} is outside the domain"));
-        }
-    }
-    let nodes: std::collections::HashSet<[u64; 2]> =
-        mesh.nodes.iter().map(|p| p.map(f64::to_bits)).collect();
-    if let Some(v) = domain
-        .vertices
-        .iter()
-        .find(|v| !nodes.contains(&v.map(f64::to_bits)))
-    {
-        return Err(format!("input vertex {v:?} is no mesh node"));
-    }
+    inside_with_every_vertex(&mesh.nodes, &domain.vertices, |p| {
+        domain.contains(p) || domain.boundary_distance(p, 1.0) < 1e-12
+    })?;
     // Each boundary edge lies on one input segment and carries its marker; together they
     // cover every segment's length.
     let mut covered = vec![0.0; domain.segments.len()];
@@ -99,6 +88,26 @@ pub fn check_2d(domain: &Domain2, mesh: &Mesh2, area: f64) -> Result<(), String>
         )?;
     }
     Ok(())
+}
+
+/// Every node inside (or on the boundary, by `inside`), and every input vertex a node, exactly.
+fn inside_with_every_vertex<const D: usize>(
+    nodes: &[[f64; D]],
+    vertices: &[[f64; D]],
+    inside: impl Fn([f64; D]) -> bool,
+) -> Result<(), String> {
+    if let Some(i) = nodes.iter().position(|p| !inside(*p)) {
+        return Err(format!("node {i} {:?} is outside the domain", nodes[i]));
+    }
+    let bits: std::collections::HashSet<[u64; D]> =
+        nodes.iter().map(|p| p.map(f64::to_bits)).collect();
+    match vertices
+        .iter()
+        .find(|v| !bits.contains(&v.map(f64::to_bits)))
+    {
+        Some(v) => Err(format!("input vertex {v:?} is no mesh node")),
+        None => Ok(()),
+    }
 }
 
 fn dist2(a: [f64; 2], b: [f64; 2]) -> f64 {
@@ -163,20 +172,9 @@ pub fn check_3d(
     if let Some(v) = used.iter().position(|u| !u) {
         return Err(format!("node {v} is in no tet"));
     }
-    for (i, p) in mesh.nodes.iter().enumerate() {
-        if !(domain.contains(*p) || domain.boundary_distance(*p, 1.0) < 1e-12) {
-            return Err(format!("node {i} {p:?} is outside the domain"));
-        }
-    }
-    let nodes: std::collections::HashSet<[u64; 3]> =
-        mesh.nodes.iter().map(|p| p.map(f64::to_bits)).collect();
-    if let Some(v) = domain
-        .vertices
-        .iter()
-        .find(|v| !nodes.contains(&v.map(f64::to_bits)))
-    {
-        return Err(format!("input vertex {v:?} is no mesh node"));
-    }
+    inside_with_every_vertex(&mesh.nodes, &domain.vertices, |p| {
+        domain.contains(p) || domain.boundary_distance(p, 1.0) < 1e-12
+    })?;
     // Conforming and manifold: each face of a tet, as an oriented triangle, is in at most one
     // tet; a face seen once is a boundary triangle of the same orientation, and every
     // boundary triangle is such a face.

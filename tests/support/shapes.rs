@@ -161,17 +161,7 @@ impl Polygon {
     /// The `[geometry]` keys of a problem file (`outer`, `markers`, `holes`, `hole_markers`),
     /// inline as in 2D or inside `extrude = { ... }`.
     pub fn toml_keys(&self) -> Vec<String> {
-        let pts = |p: &[[f64; 2]]| {
-            let v: Vec<String> = p
-                .iter()
-                .map(|q| format!("[{:?}, {:?}]", q[0], q[1]))
-                .collect();
-            format!("[{}]", v.join(", "))
-        };
-        let ints = |m: &[i32]| {
-            let v: Vec<String> = m.iter().map(|x| x.to_string()).collect();
-            format!("[{}]", v.join(", "))
-        };
+        let (pts, ints) = (toml_points, toml_ints);
         let mut keys = vec![
             format!("outer = {}", pts(&self.outer_points())),
             format!("markers = {}", ints(&self.markers)),
@@ -189,6 +179,21 @@ impl Polygon {
         }
         keys
     }
+}
+
+/// A loop as a TOML array of `[x, y]`.
+pub fn toml_points(p: &[[f64; 2]]) -> String {
+    let v: Vec<String> = p
+        .iter()
+        .map(|q| format!("[{:?}, {:?}]", q[0], q[1]))
+        .collect();
+    format!("[{}]", v.join(", "))
+}
+
+/// Markers as a TOML array.
+pub fn toml_ints(m: &[i32]) -> String {
+    let v: Vec<String> = m.iter().map(|x| x.to_string()).collect();
+    format!("[{}]", v.join(", "))
 }
 
 /// A size field valid (positive, finite) everywhere in the box [-1, 1]^D: uniform, linear,
