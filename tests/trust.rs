@@ -42,7 +42,8 @@ fn absurd_sizes_are_refused_at_once_with_the_estimate() {
         (
             "e2.toml",
             format!("{SQUARE}[size]\nexpr = \"1e-9 + 0*x\"\n"),
-            "2.30e18",
+            // 2.305e18 exactly, rounded up by the cells' sums
+            "2.31e18",
         ),
         ("h3.toml", format!("{CUBE}[size]\nh = 1e-9\n"), "8.73e27"),
         (

@@ -171,7 +171,13 @@ fn sample<const D: usize>(
     slope: f64,
 ) -> f64 {
     if domain.inside(p) {
-        return size_at(size, &p);
+        let h = size.h(&p);
+        // NaN marks a bad size inside, which the grading names at its point
+        return if h > 0.0 && h.is_finite() {
+            h
+        } else {
+            f64::NAN
+        };
     }
     if domain.distance(p, reach) >= reach {
         return f64::INFINITY;
@@ -317,6 +323,9 @@ fn integral<const D: usize>(
         .into_par_iter()
         .map(|i| sample(domain, size, at(split(i, &m), 0.0), w, slope))
         .collect();
+    if node_h.iter().any(|h| h.is_nan()) {
+        return 0.0;
+    }
     let envelope = chamfer_envelope(&node_h, m, w, slope);
     let half_diagonal = 0.5 * w * (D as f64).sqrt();
     let mut frontier: Vec<Cell<D>> = (0..n.iter().product::<usize>())
