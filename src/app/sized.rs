@@ -28,16 +28,16 @@ impl Problem {
                 let (lo, hi) = d.bounding_box();
                 let bg = sampled::sampled(lo, hi, f2, MAX_SAMPLES, origin)?;
                 let size = SizeField::background2(bg, origin);
-                let estimate = count::estimated_elements_2d(d, &size);
-                check_max_elements(estimate, None)?;
+                let estimate = count::estimated_elements_2d(d, &size, self.grading);
+                check_max_elements(estimate, self.max_elements)?;
                 (size.graded_2d(d, self.grading, limit)?, estimate)
             }
             Domain::D3(d) => {
                 let (lo, hi) = d.bounding_box();
                 let bg = sampled::sampled(lo, hi, f3, MAX_SAMPLES, origin)?;
                 let size = SizeField::background3(bg, origin);
-                let estimate = count::estimated_elements_3d(d, &size);
-                check_max_elements(estimate, None)?;
+                let estimate = count::estimated_elements_3d(d, &size, self.grading);
+                check_max_elements(estimate, self.max_elements)?;
                 (size.graded_3d(d, self.grading, limit)?, estimate)
             }
         };
