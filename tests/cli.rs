@@ -1,16 +1,10 @@
 //! The commands of docs/commands.md end to end: demo, adapt, solve, quality and delaunay, with
 //! their files, JSON summaries and exit codes.
 
-use std::path::Path;
-use std::process::{Command, Output};
-
-fn bm(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_bubblemesh"))
-        .current_dir(dir)
-        .args(args)
-        .output()
-        .unwrap()
-}
+use std::process::Output;
+#[path = "support/run.rs"]
+mod run;
+use run::bm;
 
 fn json(o: &Output) -> serde_json::Value {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));

@@ -2,16 +2,10 @@
 //! read back by `quality`, the same bytes at any thread count and across processes, and bad
 //! 3D input refused with one line and no file left behind.
 
-use std::path::Path;
-use std::process::{Command, Output};
-
-fn bm(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_bubblemesh"))
-        .current_dir(dir)
-        .args(args)
-        .output()
-        .unwrap()
-}
+use std::process::Output;
+#[path = "support/run.rs"]
+mod run;
+use run::bm;
 
 fn json(o: &Output) -> serde_json::Value {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));

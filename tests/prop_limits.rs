@@ -4,19 +4,9 @@
 //! before the assembly. Each with the exact line the user sees.
 
 use std::path::Path;
-use std::process::{Command, Output};
-
-fn bm(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_bubblemesh"))
-        .current_dir(dir)
-        .args(args)
-        .output()
-        .unwrap()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).to_string()
-}
+#[path = "support/run.rs"]
+mod run;
+use run::{bm, stderr};
 
 const SQUARE: &str = "dimension = 2\n[geometry]\nouter = [[0, 0], [1, 0], [1, 1], [0, 1]]\n";
 

@@ -3,23 +3,12 @@
 //! byte-identical output for any thread count and across processes.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
+#[path = "support/run.rs"]
+mod run;
+use run::{bm, bm_command, stderr};
 
 use bubblemesh::app::problem::Problem;
-
-fn bm_command(dir: &Path, args: &[&str]) -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_bubblemesh"));
-    c.current_dir(dir).args(args);
-    c
-}
-
-fn bm(dir: &Path, args: &[&str]) -> Output {
-    bm_command(dir, args).output().unwrap()
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).to_string()
-}
 
 /// The names in `dir`, sorted.
 fn names(dir: &Path) -> Vec<String> {
