@@ -6,6 +6,10 @@
 /// Points of a leaf: small enough that scanning beats descending.
 const LEAF: usize = 12;
 
+/// Subtrees larger than this are built on two threads (rayon's join); below it, one thread
+/// builds the whole subtree without copying nodes.
+const PAR_BUILD: usize = 4096;
+
 /// The tree: a permutation of point indices, split recursively at medians.
 #[derive(Clone, Debug)]
 pub struct KdTree<const D: usize> {
@@ -25,74 +29,14 @@ struct Node {
 }
 
 impl<const D: usize> KdTree<D> {
-    /// Builds the tree over `pts` (copied).
+    /// Builds the tree over `pts` (copied). Subtrees of more than [`PAR_BUILD`] points are
+    /// built in parallel; the tree (and so every query's order of visits) is the same for any
+    /// thread count, since the splits are the same selections on the same ranges.
     pub fn new(pts: &[[f64; D]]) -> Self {
-        let mut t = KdTree {
-            pts: pts.to_vec(),
-            idx: (0..pts.len() as u32).collect(),
-            nodes: Vec::new(),
-        };
-        t.nodes.push(Node {
-            start: 0,
-            end: pts.len() as u32,
-            split: 0.0,
-            axis: 0,
-            left: 0,
-        });
-        let mut stack = vec![0usize];
-        while let Some(n) = stack.pop() {
-            let Node { start, end, .. } = t.nodes[n];
-            let (s, e) = (start as usize, end as usize);
-            if e - s <= LEAF {
-                continue;
-            }
-            // split the widest extent at its median
-            let mut lo = [f64::INFINITY; D];
-            let mut hi = [f64::NEG_INFINITY; D];
-            for &i in &t.idx[s..e] {
-                let p = t.pts[i as usize];
-                for d in 0..D {
-                    lo[d] = lo[d].min(p[d]);
-                    hi[d] = hi[d].max(p[d]);
-                }
-            }
-            let axis = (0..D)
-                .max_by(|&a, &b| (hi[a] - lo[a]).total_cmp(&(hi[b] - lo[b])))
-                .unwrap_or(0);
-            let mid = (s + e) / 2;
-            let pts = &t.pts;
-            t.idx[s..e].select_nth_unstable_by(mid - s, |&a, &b| {
-                pts[a as usize][axis]
-                    .total_cmp(&pts[b as usize][axis])
-                    .then(a.cmp(&b))
-            });
-            let split = t.pts[t.idx[mid] as usize][axis];
-            let left = t.nodes.len() as u32;
-            t.nodes[n] = Node {
-                start,
-                end,
-                split,
-                axis: axis as u8,
-                left,
-            };
-            t.nodes.push(Node {
-                start,
-                end: mid as u32,
-                split: 0.0,
-                axis: 0,
-                left: 0,
-            });
-            t.nodes.push(Node {
-                start: mid as u32,
-                end,
-                split: 0.0,
-                axis: 0,
-                left: 0,
-            });
-            stack.push(left as usize);
-            stack.push(left as usize + 1);
-        }
-        t
+        let pts = pts.to_vec();
+        let mut idx: Vec<u32> = (0..pts.len() as u32).collect();
+        let nodes = build(&pts, &mut idx, 0);
+        KdTree { pts, idx, nodes }
     }
 
     /// Number of points.
@@ -142,6 +86,110 @@ impl<const D: usize> KdTree<D> {
             }
         }
     }
+}
+
+/// The nodes of the subtree over `idx` (which starts at `start` in the whole permutation), its
+/// root first; children always follow their parent, as [`KdTree::node_minima`] needs.
+fn build<const D: usize>(pts: &[[f64; D]], idx: &mut [u32], start: usize) -> Vec<Node> {
+    let n = idx.len();
+    if n <= PAR_BUILD {
+        return build_serial(pts, idx, start);
+    }
+    let (axis, mid) = split(pts, idx);
+    let at = pts[idx[mid] as usize][axis];
+    let (l, r) = idx.split_at_mut(mid);
+    let (ln, rn) = rayon::join(|| build(pts, l, start), || build(pts, r, start + mid));
+    // root, the two subtree roots, then the rest of each subtree: a subtree's node k > 0 moves
+    // to 3 + k - 1 (left) or 3 + (left's length - 1) + k - 1 (right)
+    let shift = |nd: Node, off: usize| Node {
+        left: if nd.left == 0 {
+            0
+        } else {
+            (nd.left as usize + off) as u32
+        },
+        ..nd
+    };
+    let (lo, ro) = (2, 2 + ln.len() - 1);
+    let mut nodes = Vec::with_capacity(1 + ln.len() + rn.len());
+    nodes.push(Node {
+        start: start as u32,
+        end: (start + n) as u32,
+        split: at,
+        axis: axis as u8,
+        left: 1,
+    });
+    nodes.push(shift(ln[0], lo));
+    nodes.push(shift(rn[0], ro));
+    nodes.extend(ln[1..].iter().map(|&nd| shift(nd, lo)));
+    nodes.extend(rn[1..].iter().map(|&nd| shift(nd, ro)));
+    nodes
+}
+
+/// The widest extent of the points of `idx` and the median along it, selected into place
+/// (ties by index, so that the permutation is the same on every run).
+fn split<const D: usize>(pts: &[[f64; D]], idx: &mut [u32]) -> (usize, usize) {
+    let mut lo = [f64::INFINITY; D];
+    let mut hi = [f64::NEG_INFINITY; D];
+    for &i in idx.iter() {
+        let p = pts[i as usize];
+        for d in 0..D {
+            lo[d] = lo[d].min(p[d]);
+            hi[d] = hi[d].max(p[d]);
+        }
+    }
+    let axis = (0..D)
+        .max_by(|&a, &b| (hi[a] - lo[a]).total_cmp(&(hi[b] - lo[b])))
+        .unwrap_or(0);
+    let mid = idx.len() / 2;
+    idx.select_nth_unstable_by(mid, |&a, &b| {
+        pts[a as usize][axis]
+            .total_cmp(&pts[b as usize][axis])
+            .then(a.cmp(&b))
+    });
+    (axis, mid)
+}
+
+/// [`build`] on one thread: nodes are split in stack order, each pair of children appended.
+fn build_serial<const D: usize>(pts: &[[f64; D]], idx: &mut [u32], start: usize) -> Vec<Node> {
+    let mut nodes = vec![Node {
+        start: start as u32,
+        end: (start + idx.len()) as u32,
+        split: 0.0,
+        axis: 0,
+        left: 0,
+    }];
+    let mut stack = vec![0usize];
+    while let Some(k) = stack.pop() {
+        let Node {
+            start: s, end: e, ..
+        } = nodes[k];
+        let (s, e) = (s as usize, e as usize);
+        if e - s <= LEAF {
+            continue;
+        }
+        let (axis, m) = split(pts, &mut idx[s - start..e - start]);
+        let mid = s + m;
+        let left = nodes.len() as u32;
+        nodes[k] = Node {
+            start: s as u32,
+            end: e as u32,
+            split: pts[idx[mid - start] as usize][axis],
+            axis: axis as u8,
+            left,
+        };
+        for (a, b) in [(s, mid), (mid, e)] {
+            nodes.push(Node {
+                start: a as u32,
+                end: b as u32,
+                split: 0.0,
+                axis: 0,
+                left: 0,
+            });
+        }
+        stack.push(left as usize);
+        stack.push(left as usize + 1);
+    }
+    nodes
 }
 
 impl<const D: usize> KdTree<D> {
@@ -284,6 +332,46 @@ mod tests {
                 .filter(|&j| crate::geometry::dist2(pts[j as usize], q) < r * r)
                 .collect();
             assert_eq!(got, want);
+        }
+    }
+
+    /// The tree built in parallel visits points in the order of the one built on one thread,
+    /// and both find what brute force finds.
+    #[test]
+    fn parallel_build_visits_as_the_serial_one() {
+        let mut rnd = lcg(4242);
+        let pts: Vec<[f64; 2]> = (0..5 * PAR_BUILD).map(|_| [rnd(), rnd()]).collect();
+        let par = KdTree::new(&pts);
+        let mut idx: Vec<u32> = (0..pts.len() as u32).collect();
+        let nodes = build_serial(&pts, &mut idx, 0);
+        let one = KdTree {
+            pts: pts.clone(),
+            idx,
+            nodes,
+        };
+        assert_eq!(par.idx, one.idx);
+        for k in 0..40 {
+            let q = [rnd(), rnd()];
+            let r = 0.005 + 0.003 * k as f64;
+            let (mut a, mut b) = (Vec::new(), Vec::new());
+            par.within(&q, r, |j, d2| a.push((j, d2)));
+            one.within(&q, r, |j, d2| b.push((j, d2)));
+            assert_eq!(a, b);
+            let want = (0..pts.len())
+                .filter(|&j| crate::geometry::dist2(pts[j], q) < r * r)
+                .count();
+            assert_eq!(a.len(), want);
+        }
+        let w: Vec<f64> = (0..pts.len()).map(|_| 0.1 * rnd()).collect();
+        let (mp, bp) = (par.node_minima(&w), par.node_boxes());
+        let (mo, bo) = (one.node_minima(&w), one.node_boxes());
+        for k in 0..40 {
+            let q = [rnd(), rnd()];
+            assert_eq!(
+                par.min_weighted(&q, &w, &mp, &bp, 0.3, 1.0),
+                one.min_weighted(&q, &w, &mo, &bo, 0.3, 1.0),
+                "query {k}"
+            );
         }
     }
 

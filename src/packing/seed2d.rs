@@ -4,9 +4,9 @@
 //! follows h, thinned greedily from the smallest h so that the start is near the target density.
 
 use super::tunables::{
-    ACUTE, BOUNDARY_CLEARANCE, EDGE_CLEARANCE, EDGE_STEP, ESTIMATE_SLACK, GRADED_OVERSAMPLE,
-    HALF_DIAGONAL, LATTICE_CELL, LEAF_MAX_SIDE, LEAF_REACH, LEAF_VARIATION, MAX_DEPTH, MAX_LEAVES,
-    MIN_EDGE_STEP, PIN_EDGE, PIN_PAIR, THINNING, UNIFORM_LEAF,
+    ACUTE, BOUNDARY_CLEARANCE, EDGE_CLEARANCE, EDGE_STEP, ESTIMATE_SLACK, ESTIMATE_VARIATION,
+    GRADED_OVERSAMPLE, HALF_DIAGONAL, LATTICE_CELL, LEAF_MAX_SIDE, LEAF_REACH, LEAF_VARIATION,
+    MAX_DEPTH, MAX_LEAVES, MIN_EDGE_STEP, PIN_EDGE, PIN_PAIR, THINNING, UNIFORM_LEAF,
 };
 use super::{Bubbles, Constraint, PackingDomain, PackingParams};
 use crate::geometry::kdtree::KdTree;
@@ -14,6 +14,7 @@ use crate::geometry::{Domain2, Segment};
 use crate::size::SizeField;
 use crate::{Error, Result};
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 impl PackingDomain<2> for Domain2 {
     fn tangent(&self, c: Constraint, v: [f64; 2]) -> [f64; 2] {
@@ -145,6 +146,7 @@ fn edge_points(
 /// A leaf of the seeding quadtree: its square, its lattice spacing (h at its centre), the
 /// largest h sampled on it, and whether h is uniform over it (a lattice of h at rest) or graded
 /// (a finer lattice of candidates, thinned to the local h).
+#[derive(Clone, Copy, Debug, PartialEq)]
 struct Leaf {
     origin: [f64; 2],
     side: f64,
@@ -172,31 +174,191 @@ impl GridSample {
     };
 }
 
-/// The leaves of a quadtree over the box, split until h varies by less than [`LEAF_VARIATION`]
-/// over a leaf (or the leaf is smaller than h), so that a lattice of one spacing fits each leaf,
-/// and while a leaf is wider than `max_side` h ([`LEAF_MAX_SIDE`] for seeding; unbounded for
-/// the estimate, which an absurd h must reach in few leaves). Besides a 3 x 3 grid of samples, each
-/// leaf sees the sizes `samples` (the boundary bubbles: position, h) that lie in it: a grid of
-/// a large leaf had missed the small h all along a hole, and seeded it as uniform.
+/// The leaves of a quadtree over the box, split until h varies by less than `variation`
+/// ([`LEAF_VARIATION`] for seeding) over a leaf (or the leaf is smaller than h), so that a
+/// lattice of one spacing fits each leaf, and while a leaf is wider than `max_side` h
+/// ([`LEAF_MAX_SIDE`] for seeding; unbounded for the estimate, which an absurd h must reach in
+/// few leaves). Besides a 3 x 3 grid of samples, each leaf sees the sizes `samples` (the
+/// boundary bubbles: position, h) that lie in it: a grid of a large leaf had missed the small h
+/// all along a hole, and seeded it as uniform. The leaves come in depth-first order, and the
+/// result (leaves or error) is that of a depth-first walk on one thread, whatever the threads.
 fn quadtree_leaves(
     domain: &Domain2,
     size: &SizeField,
     samples: &[([f64; 2], f64)],
     max_side: f64,
+    variation: f64,
 ) -> Result<Vec<Leaf>> {
-    let (lo, hi) = domain.bounding_box();
-    let side = (hi[0] - lo[0]).max(hi[1] - lo[1]);
-    let spots: Vec<[f64; 2]> = samples.iter().map(|s| s.0).collect();
-    let tree = KdTree::new(&spots);
+    Quadtree::new(domain, size, samples, max_side, variation, MAX_LEAVES).leaves()
+}
 
-    // each leaf carries its parent's grid: four of its nine samples are the parent's (where
-    // the coordinates agree to the bit), which saves 4/9 of the inside tests and h look-ups
-    let mut stack = vec![(lo, side, 0u32, [GridSample::UNKNOWN; 9], 4usize)];
-    let mut leaves = Vec::new();
-    while let Some((o, s, depth, parent, child)) = stack.pop() {
+/// The quadtree's cells of the top levels are walked in parallel, four children at a time.
+const PARALLEL_DEPTH: u32 = 4;
+
+/// What [`quadtree_leaves`] walks over.
+struct Quadtree<'a> {
+    domain: &'a Domain2,
+    size: &'a SizeField,
+    samples: &'a [([f64; 2], f64)],
+    tree: KdTree<2>,
+    max_side: f64,
+    variation: f64,
+    hi: [f64; 2],
+    /// The most leaves allowed ([`MAX_LEAVES`]).
+    limit: usize,
+    /// Leaves made so far by every thread: past the limit the walks stop.
+    made: AtomicUsize,
+}
+
+/// A quadtree cell to visit: its square, its depth, its parent's samples and which child of the
+/// parent it is (4: the root).
+#[derive(Clone, Copy)]
+struct Cell {
+    o: [f64; 2],
+    s: f64,
+    depth: u32,
+    parent: [GridSample; 9],
+    child: usize,
+}
+
+/// What a visit of a cell found.
+enum Visit {
+    /// The cell misses the domain.
+    Skip,
+    /// Its four children, in depth-first order.
+    Split([Cell; 4]),
+    Leaf(Leaf),
+}
+
+/// How a walk ended: every cell visited, a size error at a cell, or stopped by the limit.
+enum End {
+    Done,
+    Failed(Error),
+    Abort,
+}
+
+impl<'a> Quadtree<'a> {
+    fn new(
+        domain: &'a Domain2,
+        size: &'a SizeField,
+        samples: &'a [([f64; 2], f64)],
+        max_side: f64,
+        variation: f64,
+        limit: usize,
+    ) -> Self {
+        let spots: Vec<[f64; 2]> = samples.iter().map(|s| s.0).collect();
+        Quadtree {
+            domain,
+            size,
+            samples,
+            tree: KdTree::new(&spots),
+            max_side,
+            variation,
+            hi: domain.bounding_box().1,
+            limit,
+            made: AtomicUsize::new(0),
+        }
+    }
+
+    /// The root cell: the domain's bounding square.
+    fn root(&self) -> Cell {
+        let (lo, hi) = self.domain.bounding_box();
+        Cell {
+            o: lo,
+            s: (hi[0] - lo[0]).max(hi[1] - lo[1]),
+            depth: 0,
+            parent: [GridSample::UNKNOWN; 9],
+            child: 4,
+        }
+    }
+
+    /// The leaves, walked in parallel.
+    fn leaves(&self) -> Result<Vec<Leaf>> {
+        let (mut leaves, mut end) = self.parallel(self.root(), PARALLEL_DEPTH);
+        if matches!(end, End::Abort) && leaves.len() <= self.limit {
+            // the other threads' leaves stopped this walk before the limit was reached on its
+            // depth-first prefix: the one-thread walk decides
+            (leaves, end) = self.serial(self.root(), false);
+        }
+        self.finish(leaves, end)
+    }
+
+    /// The result of a walk that made `leaves` and ended with `end`: past the limit on the way,
+    /// the limit's error; else the size's error where the walk met one.
+    fn finish(&self, leaves: Vec<Leaf>, end: End) -> Result<Vec<Leaf>> {
+        if leaves.len() > self.limit {
+            return Err(Error::input(
+                "size: h varies too fast to seed (over 2*10^7 quadtree cells)",
+            ));
+        }
+        match end {
+            End::Failed(e) => Err(e),
+            _ => Ok(leaves),
+        }
+    }
+
+    /// The walk of `c`'s subtree, its children's subtrees in parallel down to `depth` more
+    /// levels: the leaves in depth-first order up to where the walk ended.
+    fn parallel(&self, c: Cell, depth: u32) -> (Vec<Leaf>, End) {
+        if depth == 0 {
+            return self.serial(c, true);
+        }
+        match self.visit(&c) {
+            Err(e) => (Vec::new(), End::Failed(e)),
+            Ok(Visit::Skip) => (Vec::new(), End::Done),
+            Ok(Visit::Leaf(l)) => {
+                self.made.fetch_add(1, Ordering::Relaxed);
+                (vec![l], End::Done)
+            }
+            Ok(Visit::Split(children)) => {
+                let parts: Vec<(Vec<Leaf>, End)> = children
+                    .into_par_iter()
+                    .map(|k| self.parallel(k, depth - 1))
+                    .collect();
+                let mut leaves = Vec::new();
+                for (l, end) in parts {
+                    leaves.extend(l);
+                    if !matches!(end, End::Done) {
+                        return (leaves, end);
+                    }
+                }
+                (leaves, End::Done)
+            }
+        }
+    }
+
+    /// The depth-first walk of `c`'s subtree on this thread; with `shared`, it stops once every
+    /// thread's leaves together pass [`MAX_LEAVES`], without, once its own do.
+    fn serial(&self, c: Cell, shared: bool) -> (Vec<Leaf>, End) {
+        let mut stack = vec![c];
+        let mut leaves = Vec::new();
+        while let Some(c) = stack.pop() {
+            match self.visit(&c) {
+                Err(e) => return (leaves, End::Failed(e)),
+                Ok(Visit::Skip) => {}
+                Ok(Visit::Split(children)) => stack.extend(children.into_iter().rev()),
+                Ok(Visit::Leaf(l)) => {
+                    leaves.push(l);
+                    let made = match shared {
+                        true => self.made.fetch_add(1, Ordering::Relaxed) + 1,
+                        false => leaves.len(),
+                    };
+                    if made > self.limit {
+                        return (leaves, End::Abort);
+                    }
+                }
+            }
+        }
+        (leaves, End::Done)
+    }
+
+    /// Samples cell `c` (its parent's corner samples reused) and decides: split, leaf or skip.
+    fn visit(&self, c: &Cell) -> Result<Visit> {
+        let (domain, size, hi) = (self.domain, self.size, self.hi);
+        let (o, s, parent, child, depth) = (c.o, c.s, c.parent, c.child, c.depth);
         // skip leaves that miss the domain's box
         if o[0] > hi[0] || o[1] > hi[1] {
-            continue;
+            return Ok(Visit::Skip);
         }
         // h is sampled only inside the domain: outside it a background mesh has no value
         let mut hmin = f64::INFINITY;
@@ -243,8 +405,8 @@ fn quadtree_leaves(
             hmax = hmax.max(g.h);
         }
         let c = [o[0] + 0.5 * s, o[1] + 0.5 * s];
-        tree.within(&c, HALF_DIAGONAL * s, |j, _| {
-            let (q, h) = samples[j as usize];
+        self.tree.within(&c, HALF_DIAGONAL * s, |j, _| {
+            let (q, h) = self.samples[j as usize];
             if q[0] >= o[0] && q[0] <= o[0] + s && q[1] >= o[1] && q[1] <= o[1] + s {
                 hmin = hmin.min(h);
                 hmax = hmax.max(h);
@@ -255,25 +417,23 @@ fn quadtree_leaves(
             let c = [o[0] + 0.5 * s, o[1] + 0.5 * s];
             let (q, _) = domain.closest_boundary_point(c);
             if crate::geometry::dist2(q, c).sqrt() > LEAF_REACH * s {
-                continue;
+                return Ok(Visit::Skip);
             }
             hmin = size.h_checked(&q)?;
             hmax = hmin;
             // one sample says nothing of how h varies over the leaf
             graded_unknown = true;
         }
-        let graded = s > hmin && hmax > LEAF_VARIATION * hmin;
-        if (graded || s > max_side * hmin) && depth < MAX_DEPTH {
+        let graded = s > hmin && hmax > self.variation * hmin;
+        if (graded || s > self.max_side * hmin) && depth < MAX_DEPTH {
             let t = 0.5 * s;
-            for k in (0..4).rev() {
-                stack.push((
-                    [o[0] + t * (k % 2) as f64, o[1] + t * (k / 2) as f64],
-                    t,
-                    depth + 1,
-                    grid,
-                    k,
-                ));
-            }
+            Ok(Visit::Split(std::array::from_fn(|k| Cell {
+                o: [o[0] + t * (k % 2) as f64, o[1] + t * (k / 2) as f64],
+                s: t,
+                depth: depth + 1,
+                parent: grid,
+                child: k,
+            })))
         } else {
             // the centre is the grid's middle sample (o + s 0.5 = o + 0.5 s to the bit)
             let centre = grid[4];
@@ -287,22 +447,16 @@ fn quadtree_leaves(
             };
             let spacing = if hc > 0.0 && hc.is_finite() { hc } else { hmin };
             let uniform = !graded_unknown && hmax <= hmin * (1.0 + UNIFORM_LEAF);
-            leaves.push(Leaf {
+            Ok(Visit::Leaf(Leaf {
                 origin: o,
                 side: s,
                 // a graded leaf's candidates must resolve its smallest h
                 spacing: if uniform { spacing } else { hmin.min(spacing) },
                 hmax: hmax.max(spacing),
                 uniform,
-            });
-        }
-        if leaves.len() > MAX_LEAVES {
-            return Err(Error::input(
-                "size: h varies too fast to seed (over 2*10^7 quadtree cells)",
-            ));
+            }))
         }
     }
-    Ok(leaves)
 }
 
 /// The initial bubbles: corners (fixed), edge bubbles, and interior bubbles.
@@ -316,7 +470,7 @@ pub fn seed(domain: &Domain2, size: &SizeField, params: &PackingParams) -> Resul
         .map(|i| (b.pos[i], 2.0 * b.radius[i]))
         .collect();
     check_estimate(
-        &quadtree_leaves(domain, size, &corners, f64::INFINITY)?,
+        &quadtree_leaves(domain, size, &corners, f64::INFINITY, ESTIMATE_VARIATION)?,
         params,
     )?;
     if params.edge_bubbles {
@@ -325,7 +479,7 @@ pub fn seed(domain: &Domain2, size: &SizeField, params: &PackingParams) -> Resul
     let boundary: Vec<([f64; 2], f64)> = (0..b.len())
         .map(|i| (b.pos[i], 2.0 * b.radius[i]))
         .collect();
-    let leaves = quadtree_leaves(domain, size, &boundary, LEAF_MAX_SIDE)?;
+    let leaves = quadtree_leaves(domain, size, &boundary, LEAF_MAX_SIDE, LEAF_VARIATION)?;
     let cand = lattice_points(domain, size, &leaves)?;
     interior_bubbles(domain, &cand, &mut b);
     Ok(b)
@@ -465,7 +619,8 @@ fn interior_bubbles(domain: &Domain2, cand: &[Candidate], b: &mut Bubbles<2>) {
     let mut order: Vec<u32> = (0..cand.len() as u32)
         .filter(|&i| alive[i as usize])
         .collect();
-    order.sort_by(|&i, &j| {
+    // a total order (ties by index): the parallel sort gives the one-thread order
+    order.par_sort_unstable_by(|&i, &j| {
         let (ci, cj) = (&cand[i as usize], &cand[j as usize]);
         ci.1.total_cmp(&cj.1).then(ci.2.cmp(&cj.2)).then(i.cmp(&j))
     });
@@ -490,5 +645,59 @@ fn interior_bubbles(domain: &Domain2, cand: &[Candidate], b: &mut Bubbles<2>) {
     for i in kept {
         let (p, h, ..) = cand[i as usize];
         b.push(p, 0.5 * h, Constraint::Interior);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::size::Expr;
+
+    /// The quadtree of a plate with an octagonal hole under `expr`, allowed `limit` leaves,
+    /// walked in parallel and on one thread.
+    fn walks(expr: &str, limit: usize) -> [std::result::Result<Vec<Leaf>, String>; 2] {
+        let hole: Vec<[f64; 2]> = (0..8)
+            .rev()
+            .map(|k| {
+                let a = k as f64 * std::f64::consts::PI / 4.0;
+                [1.0 + 0.25 * a.cos(), 0.5 + 0.25 * a.sin()]
+            })
+            .collect();
+        let loops = vec![vec![[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [0.0, 1.0]], hole];
+        let markers = loops.iter().map(|l| vec![1; l.len()]).collect();
+        let d = Domain2::from_loops(loops, markers).unwrap();
+        let size = SizeField::expr(Expr::parse(expr).unwrap());
+        let q = Quadtree::new(&d, &size, &[], LEAF_MAX_SIDE, LEAF_VARIATION, limit);
+        let par = q.leaves().map_err(|e| e.to_string());
+        let (l, e) = q.serial(q.root(), false);
+        [par, q.finish(l, e).map_err(|e| e.to_string())]
+    }
+
+    /// Whether the walk ends with leaves, at the limit or at a bad size met late in the walk
+    /// (h < 0 only near the corner (2, 1), which depth-first order visits last), the parallel
+    /// walk gives the one-thread result, leaf for leaf.
+    #[test]
+    fn the_parallel_walk_gives_the_one_thread_result() {
+        let graded = "min(0.2, 0.004 + 0.3*abs(sqrt((x-1)^2 + (y-0.5)^2) - 0.25))";
+        let late_bad = format!("min({graded}, 0.3 - 0.3*x*y/1.9)");
+        let (mut ok, mut limited, mut bad) = (0, 0, 0);
+        for expr in [graded, late_bad.as_str()] {
+            for limit in [10, 300, 1000, 100_000] {
+                let [par, one] = walks(expr, limit);
+                assert_eq!(par, one, "{expr}, limit {limit}");
+                match &one {
+                    Ok(l) => {
+                        assert!(l.len() > 300, "{}", l.len());
+                        ok += 1
+                    }
+                    Err(e) if e.contains("quadtree cells") => limited += 1,
+                    Err(e) => {
+                        assert!(e.contains("h = -"), "{e}");
+                        bad += 1
+                    }
+                }
+            }
+        }
+        assert!(ok > 0 && limited > 0 && bad > 0, "{ok} {limited} {bad}");
     }
 }

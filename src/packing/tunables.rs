@@ -50,13 +50,16 @@ pub const FINAL_PASS_2D: usize = 1;
 /// kept.
 pub const ITERATIONS: usize = 30;
 
-/// The 2D default of `iterations`: half the paper's 30, at twice its time step
-/// ([`TIME_STEP_2D`]), so a pass spans the same time in half the steps (each step is four force
+/// The 2D default of `iterations`: 12 steps of [`TIME_STEP_2D`] = 1.2, a pass 0.96 times as
+/// long in time as the paper's 30 at 0.5 in 40 % of the steps (each step is four force
 /// evaluations). Measured (30 at 0.5 / 15 at 1.0 / 10 at 1.0) on graded_1e4: 120 / 60 / 40
 /// steps, mean q 0.9785 / 0.9787 / 0.9780, worst q 0.788 / 0.788 / 0.788, 9296 / 9292 / 9300
 /// triangles; the square at h = 0.02 90 / 45 steps, worst q 0.828 / 0.828; the referee L-shape
-/// 120 / 88 steps, 0.828 / 0.827.
-pub const ITERATIONS_2D: usize = 15;
+/// 120 / 88 steps, 0.828 / 0.827. Then (15 at 1.0 / 12 at 1.2 / 10 at 1.2) on the 131 cases
+/// of `benches/families2d.py`: 7058 / 5761 / - steps in all; worst q at least Gmsh's in 119 /
+/// 121 / 121; average mean q 0.97914 / 0.97928 / 0.97905 (Gmsh 0.97096); the referee square
+/// 0.828 / 0.902 / -; graded_1e4 mean q 0.97801 / 0.9789 / 0.97791.
+pub const ITERATIONS_2D: usize = 12;
 
 /// Allowed neighbour counts [lower, upper] of a bubble in 2D: the paper's 5-8 (its section
 /// 2.3, around the hexagonal lattice's 6).
@@ -72,11 +75,14 @@ pub const TIME_STEP: f64 = 0.5;
 
 /// The 2D default of `time_step`. RK4 on the damped oscillator is stable while |lambda| dt stays
 /// under about 2.8; a hexagonal packing's stiffest mode has omega about 2.1 at k0 (up to 2.6
-/// where the force's slope reaches its steepest, 1.5 k0, at w = 0.63), so 1.0 keeps a margin and
-/// 1.5 does not: on graded_1e4 1.5 (10 steps a pass) lost 1000 triangles in 130 steps, 2.0 fell
-/// to a mean q of 0.93. 3D packings (about 14 neighbours, a stiffer lattice) keep [`TIME_STEP`].
-/// See [`ITERATIONS_2D`] for the measurements.
-pub const TIME_STEP_2D: f64 = 1.0;
+/// where the force's slope reaches its steepest, 1.5 k0, at w = 0.63, which only a crushed
+/// transient reaches), so 1.2 keeps the settled packing inside the region and 1.5 does not:
+/// on graded_1e4 1.5 (10 steps a pass) lost 1000 triangles in 130 steps, 2.0 fell to a mean q
+/// of 0.93, and 1.3 deleted 40 bubbles over 7 population controls (the mean q rose to 0.983 in
+/// its 120 steps). At 1.2 (12 steps a pass) the 131 family cases took more population controls
+/// in 7 (2 more in 1) and fewer in 13 (see [`ITERATIONS_2D`] for the rest). 3D packings (about 14 neighbours, a
+/// stiffer lattice) keep [`TIME_STEP`].
+pub const TIME_STEP_2D: f64 = 1.2;
 
 /// The restless tolerance: a bubble is at rest when |v| / r and |f| / r are both under it, and
 /// a pass is converged when every bubble is. A graded packing never comes to rest at 1e-3
@@ -115,8 +121,11 @@ pub const SKIN: f64 = 0.5;
 pub const H_REFRESH: f64 = 0.05;
 
 /// Fewest bubbles per parallel task: below this, waking threads costs more than it saves.
-/// Chosen with the criterion bench (benches/mesh2d.rs); no figure recorded: not measured yet.
-pub const PAR_MIN: usize = 2048;
+/// At 2048 a relaxation step of fewer than 4096 integrated bubbles ran on one thread, which
+/// late passes of a 10^4-triangle mesh do. graded_1e4 on 2 threads, medians of 15 (a quiet
+/// machine): 2048 0.294 s (relaxation 0.183), 1024 0.261 (0.164), 512 0.272 (0.169), 256
+/// 0.270 (0.163); the bytes are the same for every value.
+pub const PAR_MIN: usize = 512;
 
 // ---- population control (the paper's section 2.3) ------------------------------------------
 
@@ -195,6 +204,12 @@ pub const LATTICE_CELL: f64 = 0.866;
 /// Seeding refuses when the estimate exceeds this many times `max_bubbles` (the estimate
 /// counts the leaves' whole squares, partly outside); not measured yet.
 pub const ESTIMATE_SLACK: f64 = 2.0;
+
+/// The estimate's quadtree splits a leaf only while h varies over it by more than this factor:
+/// it counts each leaf at its smallest h, so it errs high by at most this squared (2.25, about
+/// the slack), and a guard against absurd fields needs no finer count. At [`LEAF_VARIATION`]
+/// it had cost as much as the seeding's own quadtree (14 ms of graded_1e4's 50 ms seeding).
+pub const ESTIMATE_VARIATION: f64 = 1.5;
 
 /// A quadtree leaf is uniform, and seeded with a lattice of h at rest, when h varies over it
 /// by at most this fraction; otherwise it is graded (fine candidates, thinned). 1 %: a

@@ -61,6 +61,9 @@ enum Op {
 /// Deepest stack a program may need; deeper nesting is refused at parse time.
 const MAX_DEPTH: usize = 64;
 
+/// Most size expressions need no deeper stack than this.
+const SHALLOW: usize = 8;
+
 impl Expr {
     /// Parses and compiles `source`.
     pub fn parse(source: &str) -> Result<Expr, ExprError> {
@@ -116,7 +119,19 @@ impl Expr {
     /// Evaluates at the point (x, y, z); a 2D point passes z = 0.
     #[inline]
     pub fn eval(&self, p: [f64; 3]) -> f64 {
-        let mut st = [0.0f64; MAX_DEPTH];
+        // a stack as deep as the program needs: clearing all 64 slots on every call had been
+        // a tenth of a graded field's look-up
+        if self.depth <= SHALLOW {
+            self.run::<SHALLOW>(p)
+        } else {
+            self.run::<MAX_DEPTH>(p)
+        }
+    }
+
+    /// The program run on a stack of N slots (N at least its depth).
+    #[inline]
+    fn run<const N: usize>(&self, p: [f64; 3]) -> f64 {
+        let mut st = [0.0f64; N];
         let mut n = 0usize;
         for op in &self.ops {
             match *op {
@@ -446,6 +461,17 @@ mod tests {
 
     fn ev(s: &str, p: [f64; 3]) -> f64 {
         Expr::parse(s).unwrap().eval(p)
+    }
+
+    /// A program deeper than the shallow stack runs on the deep one, with the same value.
+    #[test]
+    fn deep_programs_evaluate() {
+        let e = Expr::parse("1+(2+(3+(4+(5+(6+(7+(8+(9+(10+x)))))))))").unwrap();
+        assert!(e.depth > SHALLOW);
+        assert_eq!(e.eval([0.5, 0.0, 0.0]), 55.5);
+        let f = Expr::parse("1+(2+(3+x))").unwrap();
+        assert!(f.depth <= SHALLOW);
+        assert_eq!(f.eval([0.5, 0.0, 0.0]), 6.5);
     }
 
     #[test]
