@@ -225,8 +225,8 @@ struct Cell {
 enum Visit {
     /// The cell misses the domain.
     Skip,
-    /// Its four children, in depth-first order.
-    Split([Cell; 4]),
+    /// Its four children, in depth-first order (boxed: each carries its parent's samples).
+    Split(Box<[Cell; 4]>),
     Leaf(Leaf),
 }
 
@@ -311,7 +311,7 @@ impl<'a> Quadtree<'a> {
                 (vec![l], End::Done)
             }
             Ok(Visit::Split(children)) => {
-                let parts: Vec<(Vec<Leaf>, End)> = children
+                let parts: Vec<(Vec<Leaf>, End)> = (*children)
                     .into_par_iter()
                     .map(|k| self.parallel(k, depth - 1))
                     .collect();
@@ -427,13 +427,13 @@ impl<'a> Quadtree<'a> {
         let graded = s > hmin && hmax > self.variation * hmin;
         if (graded || s > self.max_side * hmin) && depth < MAX_DEPTH {
             let t = 0.5 * s;
-            Ok(Visit::Split(std::array::from_fn(|k| Cell {
+            Ok(Visit::Split(Box::new(std::array::from_fn(|k| Cell {
                 o: [o[0] + t * (k % 2) as f64, o[1] + t * (k / 2) as f64],
                 s: t,
                 depth: depth + 1,
                 parent: grid,
                 child: k,
-            })))
+            }))))
         } else {
             // the centre is the grid's middle sample (o + s 0.5 = o + 0.5 s to the bit)
             let centre = grid[4];
