@@ -159,7 +159,8 @@ mod tests {
     }
 
     /// An L-shape graded towards its re-entrant corner, a plate with an octagonal hole under a
-    /// steep field around it, and a 25 degree wedge: corners, size transitions, fixed bubbles.
+    /// steep field around it, a 25 degree wedge and the unit square at uniform h: corners, size
+    /// transitions, fixed bubbles.
     fn cases() -> Vec<(Domain2, SizeField)> {
         let l = vec![vec![
             [0.0, 0.0],
@@ -179,6 +180,7 @@ mod tests {
         let plate = vec![vec![[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [0.0, 1.0]], hole];
         let t = (25f64).to_radians();
         let wedge = vec![vec![[0.0, 0.0], [1.0, 0.0], [t.cos(), t.sin()]]];
+        let square = vec![vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]];
         let markers = |l: &Vec<Vec<[f64; 2]>>| l.iter().map(|x| vec![1; x.len()]).collect();
         let expr = |s: &str| SizeField::expr(Expr::parse(s).unwrap());
         let params = PackingParams::for_dimension(2);
@@ -199,6 +201,7 @@ mod tests {
                 expr("min(0.08, 0.01 + 0.25*abs(sqrt((x-1)^2 + (y-0.5)^2) - 0.25))"),
             ),
             graded(&wedge, SizeField::uniform(0.05).unwrap()),
+            graded(&square, SizeField::uniform(0.02).unwrap()),
         ]
     }
 
@@ -230,6 +233,11 @@ mod tests {
             // the L-shape and the plate reach 0.8 (0.59 and 0.26 before the stage existed)
             if k < 2 {
                 assert!(after > 0.8, "case {k}: worst q {after}");
+            }
+            // each corner of the square keeps a right isosceles triangle (0.828) unless a
+            // split there opens a fan
+            if k == 3 {
+                assert!(after > 0.85, "case {k}: worst q {after}");
             }
             for (t, n) in tri.nbr.iter().enumerate() {
                 for (j, &u) in n.iter().enumerate() {

@@ -23,8 +23,8 @@ pub(crate) const Q_BAD: f64 = 0.9;
 const ROUNDS: usize = 4;
 
 /// Bad elements still under this radius ratio after flips and moves try a flip and a node
-/// more: below the right isosceles corner triangle (0.828), which splitting mends on the
-/// square (0.828 -> 0.913); not compared with other bounds yet.
+/// more: above the right isosceles corner triangle (0.828), which a split with the fan
+/// placement mends on the square (worst q 0.828 -> 0.906); not compared with other bounds yet.
 const Q_SPLIT: f64 = 0.85;
 
 /// What the stage may do with a node.
@@ -36,6 +36,18 @@ pub(crate) enum Kind {
     Slide(u32),
     /// A corner or a pinned node.
     Held,
+}
+
+/// What `try_edge` does with an edge of a bad triangle, cheapest first: the fan placement
+/// costs two rings of node moves, so it runs only where a split with one ring failed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Trial {
+    /// A flip, with the nodes of both new triangles' stars moved.
+    Flip,
+    /// A split at the midpoint, with the new node's ring moved.
+    Split,
+    /// A split whose new node opens a fan (improve_split).
+    Fan,
 }
 
 /// Triangles (counter-clockwise), their neighbours and the node positions.
@@ -132,7 +144,7 @@ impl Triangulation {
     }
 
     /// The triangles around node v, walking the neighbour links from `vt[v]`.
-    fn star(&self, v: u32) -> Vec<u32> {
+    pub(super) fn star(&self, v: u32) -> Vec<u32> {
         let t0 = self.vt[v as usize];
         let mut out = vec![t0];
         // counter-clockwise: leave triangle (v, p, q) across the edge q-v, opposite p
@@ -270,7 +282,7 @@ impl Triangulation {
         &mut self,
         t: usize,
         k: usize,
-        split: bool,
+        trial: Trial,
         kind: &mut Vec<Kind>,
         domain: &Domain2,
     ) -> bool {
@@ -279,7 +291,7 @@ impl Triangulation {
         };
         let (n_tri, n_pos) = (self.tri.len(), self.pos.len());
         self.journal = Some(Vec::new());
-        let keys: Vec<u32> = if split {
+        let keys: Vec<u32> = if trial != Trial::Flip {
             let m = self.split(q);
             kind.push(Kind::Free);
             vec![m]
@@ -289,27 +301,10 @@ impl Triangulation {
             self.journal = None;
             return false;
         };
-        for &v in &keys {
-            let star = self.star(v);
-            self.optimise_node(&star, v as usize, kind[v as usize], domain);
-        }
-        let mut around: Vec<u32> = Vec::new();
-        for &m in &keys {
-            self.quality_flips(self.edges_of(&self.star(m)));
-            for e in self.star(m) {
-                for v in self.tri[e as usize] {
-                    if !around.contains(&v) {
-                        around.push(v);
-                    }
-                }
-            }
-        }
-        for v in around {
-            let star = self.star(v);
-            self.optimise_node(&star, v as usize, kind[v as usize], domain);
-        }
-        for &m in &keys {
-            self.quality_flips(self.edges_of(&self.star(m)));
+        if trial == Trial::Fan {
+            self.place_fan(keys[0], [q.t as u32, n_tri as u32], kind, domain);
+        } else {
+            self.place_around(&keys, kind, domain);
         }
         let journal = self.journal.take().unwrap_or_default();
         // what changed: the journal's triangles, the new ones, the stars of moved nodes
@@ -385,7 +380,11 @@ impl Triangulation {
     /// Lawson's flips until every interior edge is locally Delaunay: the constrained Delaunay
     /// triangulation of the same region. Returns the number of flips.
     pub fn make_delaunay(&mut self) -> usize {
-        let mut stack = self.interior_edges();
+        self.lawson(self.interior_edges())
+    }
+
+    /// Lawson's flips from the edges given.
+    pub(super) fn lawson(&mut self, mut stack: Vec<(u32, u8)>) -> usize {
         let mut flips = 0;
         while let Some((t, k)) = stack.pop() {
             let Some(q) = self.quad(t as usize, k as usize) else {
@@ -402,7 +401,7 @@ impl Triangulation {
 
     /// Flips, from the edges given, every edge whose flip raises the smaller q of its two
     /// triangles (strictly, so it ends: the sorted q's rise in lexicographic order).
-    fn quality_flips(&mut self, mut stack: Vec<(u32, u8)>) -> usize {
+    pub(super) fn quality_flips(&mut self, mut stack: Vec<(u32, u8)>) -> usize {
         let mut flips = 0;
         while let Some((t, k)) = stack.pop() {
             let Some(q) = self.quad(t as usize, k as usize) else {
@@ -489,14 +488,31 @@ impl Triangulation {
     /// Moves node i (free, or sliding on its segment) to raise the smallest q of its star: a
     /// compass search from the current place (and from the star's centroid), accepting only
     /// strict gains with the star valid. Returns whether it moved.
-    fn optimise_node(&mut self, star: &[u32], i: usize, kind: Kind, domain: &Domain2) -> bool {
+    pub(super) fn optimise_node(
+        &mut self,
+        star: &[u32],
+        i: usize,
+        kind: Kind,
+        domain: &Domain2,
+    ) -> bool {
+        self.optimise_node_for(star, star, i, kind, domain)
+    }
+
+    pub(super) fn optimise_node_for(
+        &mut self,
+        star: &[u32],
+        goal: &[u32],
+        i: usize,
+        kind: Kind,
+        domain: &Domain2,
+    ) -> bool {
         let iu = i as u32;
         let x0 = self.pos[i];
         if star.is_empty() {
             return false;
         }
         let mut x = x0;
-        let mut best = self.star_q(star, iu, x);
+        let mut best = self.star_q(goal, iu, x);
         // the shortest edge from i sets the first step
         let mut shortest = f64::INFINITY;
         let (mut cx, mut cy, mut cn) = (0.0, 0.0, 0.0);
@@ -520,7 +536,7 @@ impl Triangulation {
             Kind::Held => return false,
         };
         let try_at = |this: &Self, y: [f64; 2], best: &mut f64, x: &mut [f64; 2]| {
-            let f = this.star_q(star, iu, y);
+            let f = this.star_q(goal, iu, y);
             if f > *best + 1e-12 && this.star_valid(star, iu, y) {
                 *best = f;
                 *x = y;
@@ -616,9 +632,9 @@ impl Triangulation {
             };
             let mut edges: Vec<usize> = (0..3).filter(|&k| self.nbr[t][k] != NONE).collect();
             edges.sort_by(|&x, &y| len2(y).total_cmp(&len2(x)).then(x.cmp(&y)));
-            'ops: for split in [false, true] {
+            'ops: for trial in [Trial::Flip, Trial::Split, Trial::Fan] {
                 for &k in &edges {
-                    if self.try_edge(t, k, split, kind, domain) {
+                    if self.try_edge(t, k, trial, kind, domain) {
                         splits += 1;
                         break 'ops;
                     }
@@ -684,7 +700,7 @@ impl Triangulation {
     }
 
     /// The interior edges of `tris`, for a flip stack (worst triangle's on top).
-    fn edges_of(&self, tris: &[u32]) -> Vec<(u32, u8)> {
+    pub(super) fn edges_of(&self, tris: &[u32]) -> Vec<(u32, u8)> {
         let mut out = Vec::with_capacity(tris.len() * 3);
         for &t in tris.iter().rev() {
             for k in 0..3u8 {
