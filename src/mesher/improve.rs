@@ -302,7 +302,13 @@ impl Triangulation {
             return false;
         };
         if trial == Trial::Fan {
-            self.place_fan(keys[0], [q.t as u32, n_tri as u32], kind, domain);
+            if !self.place_fan(keys[0], [q.t as u32, n_tri as u32], kind, domain) {
+                // what a sure failure changed goes back at once
+                let journal = self.journal.take().unwrap_or_default();
+                self.undo(journal, n_tri, n_pos);
+                kind.truncate(n_pos);
+                return false;
+            }
         } else {
             self.place_around(&keys, kind, domain);
         }
@@ -625,7 +631,8 @@ impl Triangulation {
             if tri_q(self.p(c[0]), self.p(c[1]), self.p(c[2])) >= Q_SPLIT {
                 continue;
             }
-            // the interior edges, longest first: a flip of each, then a split of each
+            // the interior edges, longest first: a flip of each, then a split of each, then a
+            // split opening a fan at each wide corner
             let len2 = |k: usize| {
                 let (p, q) = (self.p(c[(k + 1) % 3]), self.p(c[(k + 2) % 3]));
                 (q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2)
@@ -634,6 +641,9 @@ impl Triangulation {
             edges.sort_by(|&x, &y| len2(y).total_cmp(&len2(x)).then(x.cmp(&y)));
             'ops: for trial in [Trial::Flip, Trial::Split, Trial::Fan] {
                 for &k in &edges {
+                    if trial == Trial::Fan && !self.wide_apex(c, k) {
+                        continue;
+                    }
                     if self.try_edge(t, k, trial, kind, domain) {
                         splits += 1;
                         break 'ops;

@@ -8,20 +8,28 @@
 //! worst q of its own star, so no single move leaves that balance. The fan placement first puts
 //! m where the two triangles at the corner are best (45-67.5-67.5, q 0.945), which makes its
 //! other triangles thin; Lawson's flips then give m the neighbours of its new place (five
-//! instead of four), and two sweeps over two rings of nodes, inner first, repair the thin ones.
-//! On the unit square at h = 0.02 this mended the corner where the one-ring split had failed
-//! (0.828 -> 0.944 around it).
+//! instead of four), and two sweeps of moves over the ring around m, then m, repair the thin
+//! ones. On the unit square at h = 0.02 this mended the corner where the one-ring split had
+//! failed (0.828 -> 0.944 around it).
 
 use super::improve::{Kind, Triangulation};
 use crate::geometry::Domain2;
 
-/// Rings of nodes around m that the fan placement moves: the second ring lets the first move
-/// out of m's way (one ring mended the same corners on the square and the L-shape; not
-/// compared on other domains).
-const DEPTH: usize = 2;
+/// Rings of nodes around m that the fan placement moves. On a polygon graded to 10^4 triangles
+/// (benches/speed2d.py) two rings took the quality stage's time from 0.035 to 0.039 s for the
+/// same worst q on it, the square, the L-shape and two of the families' cases.
+const DEPTH: usize = 1;
 
-/// Sweeps over the rings (1 to 3 gave the same worst q on the square and the L-shape).
+/// Sweeps over the ring: a second one raised a blob's worst q from 0.834 to 0.848 (benches'
+/// blobs-1) for 5 % of the stage's time; three gave the same as two on the square and the
+/// L-shape.
 const SWEEPS: usize = 2;
+
+/// The smallest angle at the corner opposite the split edge where a fan is tried (80 degrees, as
+/// its cosine): on the graded polygon the 41 of 103 fan trials at corners under 70 degrees
+/// (splitting a 60-degree corner in two) all failed, and bounds of 70 to 85 degrees kept the
+/// same fans there and on four other cases.
+const WIDE: f64 = 0.173_648_177_666_930_3;
 
 impl Triangulation {
     /// Places the nodes of a trial (each key, then every node of the keys' stars) for the best
@@ -52,13 +60,24 @@ impl Triangulation {
     }
 
     /// After the split of a bad triangle's edge at m: m where the two halves of the triangle
-    /// (`halves`) are best, Lawson's flips around it, then sweeps of node moves over the rings
-    /// around m with quality flips.
-    pub(super) fn place_fan(&mut self, m: u32, halves: [u32; 2], kind: &[Kind], domain: &Domain2) {
+    /// (`halves`) are best, Lawson's flips around it, then sweeps of node moves over the ring
+    /// around m with quality flips. Returns false, for `try_edge` to undo it, when m is left with
+    /// four triangles: one of them has an angle of 90 degrees or more at m, so q stays at most
+    /// 0.828 there (on the graded polygon a third of the fan trials, none of them kept).
+    pub(super) fn place_fan(
+        &mut self,
+        m: u32,
+        halves: [u32; 2],
+        kind: &[Kind],
+        domain: &Domain2,
+    ) -> bool {
         let star = self.star(m);
         self.optimise_node_for(&star, &halves, m as usize, Kind::Free, domain);
         let tris = self.stars_of(&self.rings(m, 1));
         self.lawson(self.edges_of(&tris));
+        if self.star(m).len() <= 4 {
+            return false;
+        }
         for _ in 0..SWEEPS {
             let nodes = self.rings(m, DEPTH);
             for &v in &nodes[1..] {
@@ -70,6 +89,16 @@ impl Triangulation {
             let tris = self.stars_of(&nodes);
             self.quality_flips(self.edges_of(&tris));
         }
+        true
+    }
+
+    /// Whether the corner k of triangle `c` is wide enough for a fan: splitting a narrow one
+    /// only makes two narrower triangles.
+    pub(super) fn wide_apex(&self, c: [u32; 3], k: usize) -> bool {
+        let [a, b, d] = [c[k], c[(k + 1) % 3], c[(k + 2) % 3]].map(|v| self.pos[v as usize]);
+        let (u, w) = ([b[0] - a[0], b[1] - a[1]], [d[0] - a[0], d[1] - a[1]]);
+        let dot = u[0] * w[0] + u[1] * w[1];
+        dot <= WIDE * ((u[0] * u[0] + u[1] * u[1]) * (w[0] * w[0] + w[1] * w[1])).sqrt()
     }
 
     /// m and the nodes within `depth` edges of it, nearer rings first (the same order on every
