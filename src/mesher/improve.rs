@@ -38,8 +38,8 @@ pub(crate) enum Kind {
     Held,
 }
 
-/// What `try_edge` does with an edge of a bad triangle: the fan placements cost two sweeps of
-/// node moves, so they run only where a flip and a split with one ring failed.
+/// What `try_edge` does with an edge of a bad triangle, cheapest first: the fan placement
+/// costs two rings of node moves, so it runs only where a split with one ring failed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Trial {
     /// A flip, with the nodes of both new triangles' stars moved.
@@ -48,18 +48,6 @@ enum Trial {
     Split,
     /// A split whose new node opens a fan (improve_split).
     Fan,
-    /// A flip whose far node, free, comes in to open the fan, tried where a split's node kept
-    /// four triangles (the first interior node on the corner's bisector).
-    FanFlip,
-}
-
-/// What came of a trial.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Outcome {
-    Kept,
-    Undone,
-    /// Undone because the fan's node kept four triangles (improve_split::place_fan).
-    Four,
 }
 
 /// Triangles (counter-clockwise), their neighbours and the node positions.
@@ -289,7 +277,7 @@ impl Triangulation {
     /// Tries, on the interior edge opposite corner k of bad triangle t, a flip (even one that
     /// lowers q, since moving a node after it may pay) or a split at the midpoint, then places
     /// the nodes around for the best worst q, with flips; keeps the result only if the smallest
-    /// q of everything it changed rose.
+    /// q of everything it changed rose. Returns whether it kept it.
     fn try_edge(
         &mut self,
         t: usize,
@@ -297,34 +285,29 @@ impl Triangulation {
         trial: Trial,
         kind: &mut Vec<Kind>,
         domain: &Domain2,
-    ) -> Outcome {
+    ) -> bool {
         let Some(q) = self.quad(t, k) else {
-            return Outcome::Undone;
+            return false;
         };
         let (n_tri, n_pos) = (self.tri.len(), self.pos.len());
         self.journal = Some(Vec::new());
-        let keys: Vec<u32> = if matches!(trial, Trial::Split | Trial::Fan) {
+        let keys: Vec<u32> = if trial != Trial::Flip {
             let m = self.split(q);
             kind.push(Kind::Free);
             vec![m]
-        } else if (trial == Trial::Flip || kind[q.v[3] as usize] == Kind::Free) && self.flip(q) {
+        } else if self.flip(q) {
             vec![q.v[0], q.v[3]]
         } else {
             self.journal = None;
-            return Outcome::Undone;
+            return false;
         };
-        let fan = match trial {
-            Trial::Fan => Some((keys[0], [q.t as u32, n_tri as u32])),
-            Trial::FanFlip => Some((q.v[3], [q.t as u32, q.u as u32])),
-            _ => None,
-        };
-        if let Some((m, halves)) = fan {
-            if !self.place_fan(m, halves, kind, domain) {
+        if trial == Trial::Fan {
+            if !self.place_fan(keys[0], [q.t as u32, n_tri as u32], kind, domain) {
                 // what a sure failure changed goes back at once
                 let journal = self.journal.take().unwrap_or_default();
                 self.undo(journal, n_tri, n_pos);
                 kind.truncate(n_pos);
-                return Outcome::Four;
+                return false;
             }
         } else {
             self.place_around(&keys, kind, domain);
@@ -374,11 +357,11 @@ impl Triangulation {
             })
             .fold(f64::INFINITY, f64::min);
         if after > before + 1e-6 {
-            Outcome::Kept
+            true
         } else {
             self.undo(journal, n_tri, n_pos);
             kind.truncate(n_pos);
-            Outcome::Undone
+            false
         }
     }
 
@@ -656,25 +639,14 @@ impl Triangulation {
             };
             let mut edges: Vec<usize> = (0..3).filter(|&k| self.nbr[t][k] != NONE).collect();
             edges.sort_by(|&x, &y| len2(y).total_cmp(&len2(x)).then(x.cmp(&y)));
-            let trials = [Trial::Flip, Trial::Split, Trial::Fan, Trial::FanFlip];
-            let mut four = [false; 3];
-            'ops: for trial in trials {
+            'ops: for trial in [Trial::Flip, Trial::Split, Trial::Fan] {
                 for &k in &edges {
-                    let skip = match trial {
-                        Trial::Fan => !self.wide_apex(c, k),
-                        Trial::FanFlip => !four[k],
-                        _ => false,
-                    };
-                    if skip {
+                    if trial == Trial::Fan && !self.wide_apex(c, k) {
                         continue;
                     }
-                    match self.try_edge(t, k, trial, kind, domain) {
-                        Outcome::Kept => {
-                            splits += 1;
-                            break 'ops;
-                        }
-                        Outcome::Four => four[k] = true,
-                        Outcome::Undone => {}
+                    if self.try_edge(t, k, trial, kind, domain) {
+                        splits += 1;
+                        break 'ops;
                     }
                 }
             }

@@ -59,8 +59,8 @@ impl Triangulation {
         }
     }
 
-    /// After the split of a bad triangle's edge at m (or the flip that makes m, a free node,
-    /// its far corner): m where the two halves of the triangle (`halves`) are best, Lawson's flips around it, then sweeps of node moves over the ring
+    /// After the split of a bad triangle's edge at m: m where the two halves of the triangle
+    /// (`halves`) are best, Lawson's flips around it, then sweeps of node moves over the ring
     /// around m with quality flips. Returns false, for `try_edge` to undo it, when m is left with
     /// four triangles: one of them has an angle of 90 degrees or more at m, so q stays at most
     /// 0.828 there (on the graded polygon a third of the fan trials, none of them kept).
@@ -72,7 +72,7 @@ impl Triangulation {
         domain: &Domain2,
     ) -> bool {
         let star = self.star(m);
-        self.optimise_node_for(&star, &halves, m as usize, kind[m as usize], domain);
+        self.optimise_node_for(&star, &halves, m as usize, Kind::Free, domain);
         let tris = self.stars_of(&self.rings(m, 1));
         self.lawson(self.edges_of(&tris));
         if self.star(m).len() <= 4 {
@@ -85,7 +85,7 @@ impl Triangulation {
                 self.optimise_node(&star, v as usize, kind[v as usize], domain);
             }
             let star = self.star(m);
-            self.optimise_node(&star, m as usize, kind[m as usize], domain);
+            self.optimise_node(&star, m as usize, Kind::Free, domain);
             let tris = self.stars_of(&nodes);
             self.quality_flips(self.edges_of(&tris));
         }
