@@ -113,7 +113,7 @@ fn a_solve_that_would_not_fit_is_refused_before_the_assembly() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert_eq!(
         stderr(&o),
-        "bubblemesh: block.toml: solve: sparse Cholesky of 230 unknowns on 210 elements would \
+        "bubblemesh: block.toml: solve: sparse Cholesky of 238 unknowns on 218 elements would \
          take about 0.2 MiB, more than --max-memory 0.00001; set [solver] kind = \"amg\", \
          coarsen the mesh or raise the limit\n"
     );
