@@ -39,7 +39,8 @@ pub(crate) enum Kind {
 }
 
 /// What `try_edge` does with an edge of a bad triangle, cheapest first: the fan placement
-/// costs two rings of node moves, so it runs only where a split with one ring failed.
+/// costs Lawson's flips and two sweeps of node moves over its ring, so it runs only where a
+/// plain split failed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Trial {
     /// A flip, with the nodes of both new triangles' stars moved.
@@ -504,6 +505,8 @@ impl Triangulation {
         self.optimise_node_for(star, star, i, kind, domain)
     }
 
+    /// [`Triangulation::optimise_node`] raising the smallest q of the triangles `goal` (a part
+    /// of the star) while the whole `star` stays valid.
     pub(super) fn optimise_node_for(
         &mut self,
         star: &[u32],
