@@ -13,6 +13,8 @@ const PAR_BUILD: usize = 4096;
 /// The tree: a permutation of point indices, split recursively at medians.
 #[derive(Clone, Debug)]
 pub struct KdTree<const D: usize> {
+    /// The points in the permutation's order (`pts[k]` is point `idx[k]`), so that a leaf's
+    /// points lie side by side in memory: a leaf scan had read them at random.
     pts: Vec<[f64; D]>,
     idx: Vec<u32>,
     nodes: Vec<Node>,
@@ -33,9 +35,9 @@ impl<const D: usize> KdTree<D> {
     /// built in parallel; the tree (and so every query's order of visits) is the same for any
     /// thread count, since the splits are the same selections on the same ranges.
     pub fn new(pts: &[[f64; D]]) -> Self {
-        let pts = pts.to_vec();
         let mut idx: Vec<u32> = (0..pts.len() as u32).collect();
-        let nodes = build(&pts, &mut idx, 0);
+        let nodes = build(pts, &mut idx, 0);
+        let pts = idx.iter().map(|&i| pts[i as usize]).collect();
         KdTree { pts, idx, nodes }
     }
 
@@ -62,8 +64,8 @@ impl<const D: usize> KdTree<D> {
             top -= 1;
             let n = self.nodes[stack[top] as usize];
             if n.left == 0 {
-                for &i in &self.idx[n.start as usize..n.end as usize] {
-                    let p = &self.pts[i as usize];
+                let (s, e) = (n.start as usize, n.end as usize);
+                for (p, &i) in self.pts[s..e].iter().zip(&self.idx[s..e]) {
                     let mut d2 = 0.0;
                     for d in 0..D {
                         d2 += (p[d] - q[d]) * (p[d] - q[d]);
@@ -226,8 +228,7 @@ impl<const D: usize> KdTree<D> {
                 }
             };
             if nd.left == 0 {
-                for &i in &self.idx[nd.start as usize..nd.end as usize] {
-                    let p = self.pts[i as usize];
+                for &p in &self.pts[nd.start as usize..nd.end as usize] {
                     grow(&[p, p]);
                 }
             } else {
@@ -278,8 +279,8 @@ impl<const D: usize> KdTree<D> {
             }
             let nd = self.nodes[n as usize];
             if nd.left == 0 {
-                for &i in &self.idx[nd.start as usize..nd.end as usize] {
-                    let p = &self.pts[i as usize];
+                let (s, e) = (nd.start as usize, nd.end as usize);
+                for (p, &i) in self.pts[s..e].iter().zip(&self.idx[s..e]) {
                     let mut d2 = 0.0;
                     for d in 0..D {
                         d2 += (p[d] - q[d]) * (p[d] - q[d]);
@@ -345,7 +346,7 @@ mod tests {
         let mut idx: Vec<u32> = (0..pts.len() as u32).collect();
         let nodes = build_serial(&pts, &mut idx, 0);
         let one = KdTree {
-            pts: pts.clone(),
+            pts: idx.iter().map(|&i| pts[i as usize]).collect(),
             idx,
             nodes,
         };

@@ -46,8 +46,16 @@ pub fn mesh_2d(
     )?;
     progress("triangulating");
     let t = Instant::now();
+    let lap = |what: &str, since: &mut Instant| {
+        if params.trace {
+            eprintln!("{what} in {:.4}s", since.elapsed().as_secs_f64());
+        }
+        *since = Instant::now();
+    };
+    let mut since = Instant::now();
     packing::remove_coincident(&mut bubbles);
     let (mut tri, chains) = join(domain, &bubbles)?;
+    lap("constrained Delaunay triangulation", &mut since);
     if params.relax {
         let mut kind = tri.kinds(&bubbles);
         for _ in 0..params.smoothing {
@@ -57,11 +65,14 @@ pub fn mesh_2d(
             }
             tri.make_delaunay();
         }
+        lap("ODT smoothing", &mut since);
         if params.improve {
             tri.improve(&mut kind, domain);
+            lap("quality stage", &mut since);
         }
     }
     let mesh = to_mesh(domain, &tri, &chains)?;
+    lap("mesh assembly", &mut since);
     Ok(MeshOutput {
         mesh,
         packing: report,

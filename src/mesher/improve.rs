@@ -118,7 +118,7 @@ impl Triangulation {
         }
     }
 
-    fn set_pos(&mut self, i: usize, x: [f64; 2]) {
+    pub(super) fn set_pos(&mut self, i: usize, x: [f64; 2]) {
         if let Some(j) = &mut self.journal {
             j.push(Undo::Pos(i as u32, self.pos[i]));
         }
@@ -186,7 +186,7 @@ impl Triangulation {
         })
     }
 
-    fn p(&self, v: u32) -> [f64; 2] {
+    pub(super) fn p(&self, v: u32) -> [f64; 2] {
         self.pos[v as usize]
     }
 
@@ -428,24 +428,6 @@ impl Triangulation {
         flips
     }
 
-    /// The smallest q of the triangles of `star` with node `i` at `x`.
-    fn star_q(&self, star: &[u32], i: u32, x: [f64; 2]) -> f64 {
-        let mut worst = f64::INFINITY;
-        for &e in star {
-            let [a, b, c] = self.tri[e as usize].map(|v| if v == i { x } else { self.p(v) });
-            worst = worst.min(tri_q(a, b, c));
-        }
-        worst
-    }
-
-    /// True when every triangle of `star` stays positive with node `i` at `x` (exactly).
-    fn star_valid(&self, star: &[u32], i: u32, x: [f64; 2]) -> bool {
-        star.iter().all(|&e| {
-            let [a, b, c] = self.tri[e as usize].map(|v| if v == i { x } else { self.p(v) });
-            orient2d(a, b, c) > 0.0
-        })
-    }
-
     /// One Gauss-Seidel sweep of density-weighted ODT smoothing (Chen and Xu): each free node
     /// moves to the mean of its triangles' circumcentres weighted by area / h^2, when its star
     /// stays valid. `h` is the size at each node (a triangle takes the mean of its three).
@@ -490,135 +472,6 @@ impl Triangulation {
             }
         }
         any
-    }
-
-    /// Moves node i (free, or sliding on its segment) to raise the smallest q of its star: a
-    /// compass search from the current place (and from the star's centroid), accepting only
-    /// strict gains with the star valid. Returns whether it moved.
-    pub(super) fn optimise_node(
-        &mut self,
-        star: &[u32],
-        i: usize,
-        kind: Kind,
-        domain: &Domain2,
-    ) -> bool {
-        self.optimise_node_for(star, star, i, kind, domain)
-    }
-
-    /// [`Triangulation::optimise_node`] raising the smallest q of the triangles `goal` (a part
-    /// of the star) while the whole `star` stays valid.
-    pub(super) fn optimise_node_for(
-        &mut self,
-        star: &[u32],
-        goal: &[u32],
-        i: usize,
-        kind: Kind,
-        domain: &Domain2,
-    ) -> bool {
-        let iu = i as u32;
-        let x0 = self.pos[i];
-        if star.is_empty() {
-            return false;
-        }
-        let mut x = x0;
-        let mut best = self.star_q(goal, iu, x);
-        // the shortest edge from i sets the first step
-        let mut shortest = f64::INFINITY;
-        let (mut cx, mut cy, mut cn) = (0.0, 0.0, 0.0);
-        for &e in star {
-            for v in self.tri[e as usize] {
-                if v != iu {
-                    let p = self.p(v);
-                    shortest = shortest.min(((p[0] - x[0]).powi(2) + (p[1] - x[1]).powi(2)).sqrt());
-                    cx += p[0];
-                    cy += p[1];
-                    cn += 1.0;
-                }
-            }
-        }
-        if !shortest.is_finite() || shortest <= 0.0 {
-            return false;
-        }
-        let seg = match kind {
-            Kind::Slide(k) => Some(&domain.segments[k as usize]),
-            Kind::Free => None,
-            Kind::Held => return false,
-        };
-        let try_at = |this: &Self, y: [f64; 2], best: &mut f64, x: &mut [f64; 2]| {
-            let f = this.star_q(goal, iu, y);
-            if f > *best + 1e-12 && this.star_valid(star, iu, y) {
-                *best = f;
-                *x = y;
-            }
-        };
-        match seg {
-            None => {
-                try_at(self, [cx / cn, cy / cn], &mut best, &mut x);
-                let mut step = 0.25 * shortest;
-                const S: f64 = std::f64::consts::FRAC_1_SQRT_2;
-                const DIRS: [[f64; 2]; 8] = [
-                    [1.0, 0.0],
-                    [-1.0, 0.0],
-                    [0.0, 1.0],
-                    [0.0, -1.0],
-                    [S, S],
-                    [-S, S],
-                    [S, -S],
-                    [-S, -S],
-                ];
-                // the step grows after a gain and halves after a miss: on the plate at s = 0.3
-                // this took half the evaluations of a fixed schedule for the same worst q
-                for _ in 0..40 {
-                    let here = x;
-                    for d in DIRS {
-                        try_at(
-                            self,
-                            [here[0] + step * d[0], here[1] + step * d[1]],
-                            &mut best,
-                            &mut x,
-                        );
-                    }
-                    if x != here {
-                        step = (1.5 * step).min(0.5 * shortest);
-                    } else {
-                        step *= 0.5;
-                        if step < 2e-3 * shortest {
-                            break;
-                        }
-                    }
-                }
-            }
-            Some(s) => {
-                let t = [s.b[0] - s.a[0], s.b[1] - s.a[1]];
-                let len = (t[0] * t[0] + t[1] * t[1]).sqrt();
-                let mut u = ((x[0] - s.a[0]) * t[0] + (x[1] - s.a[1]) * t[1]) / (len * len);
-                let mut step = 0.25 * shortest / len;
-                for _ in 0..40 {
-                    let here = x;
-                    let mut next = u;
-                    for v in [u + step, u - step] {
-                        if v > 0.0 && v < 1.0 {
-                            let before = x;
-                            try_at(self, s.point_at(v), &mut best, &mut x);
-                            if x != before {
-                                next = v;
-                            }
-                        }
-                    }
-                    u = next;
-                    if x == here {
-                        step *= 0.5;
-                        if step * len < 1e-3 * shortest {
-                            break;
-                        }
-                    }
-                }
-            }
-        }
-        if x != x0 {
-            self.set_pos(i, x);
-        }
-        x != x0
     }
 
     /// The quality stage: rounds of flips and node moves on the elements under [`Q_BAD`],

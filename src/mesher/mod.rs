@@ -7,6 +7,7 @@
 mod d2;
 mod d3;
 mod improve;
+mod improve_node;
 mod improve_split;
 mod surface3;
 

@@ -112,7 +112,14 @@ fn deletions<const D: usize, G: PackingDomain<D>>(
         .filter(|&i| b.constraint[i] == Constraint::Interior)
         .collect();
     order.sort_by_key(|&i| (std::cmp::Reverse(near[i].len()), i));
-    for &i in &order {
+    // the boundary test of every interior bubble, in parallel: it does not depend on the
+    // greedy order, and had been most of a control's time in its serial loop
+    let off: Vec<bool> = order
+        .par_iter()
+        .with_min_len(PAR_MIN)
+        .map(|&i| dom.boundary_distance(b.pos[i], b.radius[i]) < OFF_BOUNDARY * b.radius[i])
+        .collect();
+    for (&i, off) in order.iter().zip(off) {
         if touched[i] {
             continue;
         }
@@ -120,7 +127,6 @@ fn deletions<const D: usize, G: PackingDomain<D>>(
         let overlap = near[i]
             .iter()
             .any(|&(j, w)| w < OVERLAP && keep[j as usize]);
-        let off = dom.boundary_distance(b.pos[i], b.radius[i]) < OFF_BOUNDARY * b.radius[i];
         if crowded || overlap || off {
             keep[i] = false;
             for &(j, _) in &near[i] {

@@ -50,16 +50,20 @@ pub const FINAL_PASS_2D: usize = 1;
 /// kept.
 pub const ITERATIONS: usize = 30;
 
-/// The 2D default of `iterations`: 12 steps of [`TIME_STEP_2D`] = 1.2, a pass 0.96 times as
-/// long in time as the paper's 30 at 0.5 in 40 % of the steps (each step is four force
+/// The 2D default of `iterations`: 10 steps of [`TIME_STEP_2D`] = 1.2, a pass 0.8 times as
+/// long in time as the paper's 30 at 0.5 in a third of the steps (each step is four force
 /// evaluations). Measured (30 at 0.5 / 15 at 1.0 / 10 at 1.0) on graded_1e4: 120 / 60 / 40
 /// steps, mean q 0.9785 / 0.9787 / 0.9780, worst q 0.788 / 0.788 / 0.788, 9296 / 9292 / 9300
 /// triangles; the square at h = 0.02 90 / 45 steps, worst q 0.828 / 0.828; the referee L-shape
 /// 120 / 88 steps, 0.828 / 0.827. Then (15 at 1.0 / 12 at 1.2 / 10 at 1.2) on the 131 cases
 /// of `benches/families2d.py`: 7058 / 5761 / - steps in all; worst q at least Gmsh's in 119 /
 /// 121 / 121; average mean q 0.97914 / 0.97928 / 0.97905 (Gmsh 0.97096); the referee square
-/// 0.828 / 0.902 / -; graded_1e4 mean q 0.97801 / 0.9789 / 0.97791.
-pub const ITERATIONS_2D: usize = 12;
+/// 0.828 / 0.902 / -; graded_1e4 mean q 0.97801 / 0.9789 / 0.97791. With the quality stage's
+/// coarser compass search (mesher::improve) the 131 cases at 12 / 10: worst q at least Gmsh's in
+/// 123 / 123, median worst q 0.8254 / 0.8253, average mean q 0.97945 / 0.97913, mean q above
+/// Gmsh's in 87 / 77 cases; graded_1e4 36 / 30 steps, 0.262 / 0.238 s on one thread. 10 is
+/// kept for the time: the polygon graded to 10^4 triangles had been slower than Gmsh.
+pub const ITERATIONS_2D: usize = 10;
 
 /// Allowed neighbour counts [lower, upper] of a bubble in 2D: the paper's 5-8 (its section
 /// 2.3, around the hexagonal lattice's 6).
