@@ -616,14 +616,15 @@ fn interior_bubbles(domain: &Domain2, cand: &[Candidate], b: &mut Bubbles<2>) {
     for (a, nb) in alive.iter_mut().zip(near_boundary) {
         *a &= !nb;
     }
-    let mut order: Vec<u32> = (0..cand.len() as u32)
+    // a total order (ties by index): the parallel sort gives the one-thread order. The keys
+    // sit beside the indices, as a comparison through `cand` read it at random; h is positive
+    // and finite (lattice_points checked it), so its bits order as its values
+    let mut keys: Vec<(u64, bool, u32)> = (0..cand.len() as u32)
         .filter(|&i| alive[i as usize])
+        .map(|i| (cand[i as usize].1.to_bits(), cand[i as usize].2, i))
         .collect();
-    // a total order (ties by index): the parallel sort gives the one-thread order
-    order.par_sort_unstable_by(|&i, &j| {
-        let (ci, cj) = (&cand[i as usize], &cand[j as usize]);
-        ci.1.total_cmp(&cj.1).then(ci.2.cmp(&cj.2)).then(i.cmp(&j))
-    });
+    keys.par_sort_unstable();
+    let order: Vec<u32> = keys.into_iter().map(|k| k.2).collect();
     let mut kept = Vec::new();
     for &i in &order {
         if !alive[i as usize] {
