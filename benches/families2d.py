@@ -74,6 +74,23 @@ def radius_range(pts, cx, cy):
     return min(d), max(d)
 
 
+def blob_holes(rng, rmin, count, radii, gap, tries, sides, amp):
+    """Up to `count` blob holes (clockwise) of radius in `radii` inside a blob of inner radius
+    `rmin` about the origin, `gap` apart, each placed in at most `tries` draws; and their
+    (centre x, centre y, radius)."""
+    holes, centres = [], []
+    for _ in range(count):
+        for _try in range(tries):
+            r = rng.uniform(*radii)
+            a, d = rng.uniform(0, 2 * math.pi), rng.uniform(0, rmin * 0.75 - r)
+            c = (d * math.cos(a), d * math.sin(a))
+            if d > 0 and all(math.hypot(c[0] - o[0], c[1] - o[1]) > r + o[2] + gap for o in centres):
+                centres.append((c[0], c[1], r))
+                holes.append(blob(c[0], c[1], r, rng.choice(sides), rng, amp=amp)[::-1])
+                break
+    return holes, centres
+
+
 def fam_referee():
     for name in ("square", "lshape"):
         p = os.path.join(REF, "cases", name + ".toml")
@@ -91,17 +108,7 @@ def fam_blobs(n):
         rng = random.Random(1000 + s)
         outer = blob(0, 0, 1.0, rng.choice([80, 160, 320]), rng)
         rmin, _ = radius_range(outer, 0, 0)
-        holes, centres = [], []
-        for _ in range(rng.randint(2, 4)):
-            for _try in range(200):
-                r = rng.uniform(0.06, 0.18)
-                a, d = rng.uniform(0, 2 * math.pi), rng.uniform(0, rmin * 0.75 - r)
-                c = (d * math.cos(a), d * math.sin(a))
-                if d > 0 and all(math.hypot(c[0] - o[0], c[1] - o[1]) > r + o[2] + 0.06 for o in centres):
-                    centres.append((c[0], c[1], r))
-                    hole = blob(c[0], c[1], r, rng.choice([24, 48]), rng, amp=0.12)
-                    holes.append(hole[::-1])
-                    break
+        holes, centres = blob_holes(rng, rmin, rng.randint(2, 4), (0.06, 0.18), 0.06, 200, [24, 48], 0.12)
         if rng.random() < 0.4:
             size = f"h = {rng.choice([0.03, 0.05, 0.08])}"
         else:
