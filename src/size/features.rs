@@ -39,6 +39,11 @@ struct LowerGrid<const D: usize> {
     lower: Vec<f64>,
 }
 
+/// The relative margin by which a cone must pass below another's apex to drop that one: the
+/// searches' sums round at about 1e-16 of their values, and a cone matters only where it is
+/// below h, so this holds while h varies less than 10^6-fold.
+const DOMINATED: f64 = 1e-9;
+
 /// Cells of a [`LowerGrid`]: about 4096, whose construction (one search each) costs a few
 /// percent of the look-ups it saves on graded_1e4 (190k look-ups).
 const GRID_CELLS: f64 = 4096.0;
@@ -104,8 +109,36 @@ impl<const D: usize> Features<D> {
     }
 
     /// The cones of points `pts` with apex sizes `size`, graded at `grading` (the graded
-    /// expressions' steep samples use them too).
+    /// expressions' steep samples use them too), without the cones that others lie below
+    /// everywhere: under a field steeper than the grading nearly every sample is such a cone
+    /// (its downhill neighbour's cone passes below its apex), and a search among them all had
+    /// been a quarter of a steep field's run.
     pub fn from_points(pts: &[[f64; D]], size: Vec<f64>, grading: f64) -> Features<D> {
+        let all = Features::all_of(pts, size, grading);
+        // cone i lies above cone j everywhere when s_j + g |p_i - p_j| <= s_i (the triangle
+        // inequality); asked by a margin far above the searches' rounding, so that the
+        // computed cone j stays below the computed cone i and the least of the rest is the
+        // least of all, bit for bit
+        use rayon::prelude::*;
+        let keep: Vec<bool> = (0..pts.len())
+            .into_par_iter()
+            .map(|i| {
+                let bar = all.size[i] * (1.0 - DOMINATED);
+                all.search(pts[i], bar) >= bar
+            })
+            .collect();
+        if keep.iter().all(|&k| k) {
+            return all;
+        }
+        let (kept, sizes): (Vec<[f64; D]>, Vec<f64>) = (0..pts.len())
+            .filter(|&i| keep[i])
+            .map(|i| (pts[i], all.size[i]))
+            .unzip();
+        Features::all_of(&kept, sizes, grading)
+    }
+
+    /// The cones of all of `pts`.
+    fn all_of(pts: &[[f64; D]], size: Vec<f64>, grading: f64) -> Features<D> {
         let tree = KdTree::new(pts);
         Features {
             minima: tree.node_minima(&size),
@@ -269,6 +302,47 @@ mod tests {
             }
         }
         assert!(skipped > 10_000, "{skipped}");
+    }
+
+    /// Dropping the cones that others lie below changes no cap, bit for bit: the least over
+    /// all cones, by brute force, is what the kept ones give. Under a field steeper than the
+    /// grading (samples of h = 0.002 + 0.8 x on a grid, and a dip) most cones go.
+    #[test]
+    fn dropping_the_cones_below_others_changes_no_value() {
+        let mut pts = Vec::new();
+        let mut sizes = Vec::new();
+        for i in 0..60 {
+            for j in 0..30 {
+                let p = [i as f64 / 59.0, j as f64 / 29.0 * 0.5];
+                let dip = 0.004 * ((p[0] - 0.3).powi(2) + (p[1] - 0.2).powi(2)).sqrt();
+                pts.push(p);
+                sizes.push(0.002 + 0.8 * p[0] * (0.5 + p[1]) + dip);
+            }
+        }
+        let g = 0.3;
+        let f = Features::from_points(&pts, sizes.clone(), g);
+        assert!(
+            f.size.len() * 10 < pts.len(),
+            "{} of {} kept",
+            f.size.len(),
+            pts.len()
+        );
+        for i in 0..=80 {
+            for j in 0..=40 {
+                let p = [i as f64 / 80.0 * 1.1 - 0.05, j as f64 / 40.0 * 0.6 - 0.05];
+                let brute = pts
+                    .iter()
+                    .zip(&sizes)
+                    .map(|(q, s)| {
+                        let d2: f64 = (0..2).map(|d| (q[d] - p[d]) * (q[d] - p[d])).sum();
+                        s + g * d2.sqrt()
+                    })
+                    .fold(f64::INFINITY, f64::min);
+                for h in [0.001, 0.05, 0.3, f64::INFINITY] {
+                    assert_eq!(f.cap(p, h).to_bits(), brute.min(h).to_bits(), "{p:?} {h}");
+                }
+            }
+        }
     }
 
     #[test]
