@@ -52,6 +52,9 @@ enum Op {
     Mul,
     Div,
     Pow,
+    /// `a^2`, as a * a: the rounded square itself, where the library's pow may be an ulp off,
+    /// and a fiftieth of its cost (size fields are full of squared distances).
+    Square,
     Neg,
     Call(Func),
     Min(u8),
@@ -144,6 +147,7 @@ impl Expr {
                     n += 1;
                 }
                 Op::Neg => st[n - 1] = -st[n - 1],
+                Op::Square => st[n - 1] *= st[n - 1],
                 Op::Call(f) => st[n - 1] = apply(f, st[n - 1]),
                 Op::Min(k) | Op::Max(k) => {
                     let k = k as usize;
@@ -216,7 +220,7 @@ fn stack_depth(ops: &[Op]) -> usize {
     for op in ops {
         n += match op {
             Op::Const(_) | Op::Var(_) => 1,
-            Op::Neg | Op::Call(_) => 0,
+            Op::Neg | Op::Square | Op::Call(_) => 0,
             Op::Min(k) | Op::Max(k) => 1 - *k as isize,
             _ => -1,
         };
@@ -225,16 +229,25 @@ fn stack_depth(ops: &[Op]) -> usize {
     max as usize
 }
 
-/// Replaces every operation whose operands are all constants by its value.
+/// Replaces every operation whose operands are all constants by its value, and a square of a
+/// variable operand by [`Op::Square`].
 fn fold_constants(ops: Vec<Op>) -> Vec<Op> {
     let mut out: Vec<Op> = Vec::with_capacity(ops.len());
     for op in ops {
         let arity = match op {
             Op::Const(_) | Op::Var(_) => 0,
-            Op::Neg | Op::Call(_) => 1,
+            Op::Neg | Op::Square | Op::Call(_) => 1,
             Op::Min(k) | Op::Max(k) => k as usize,
             _ => 2,
         };
+        if op == Op::Pow && out.last() == Some(&Op::Const(2.0)) && out.len() >= 2 {
+            let base_is_const = matches!(out[out.len() - 2], Op::Const(_));
+            if !base_is_const {
+                out.pop();
+                out.push(Op::Square);
+                continue;
+            }
+        }
         out.push(op);
         if arity > 0 && out.len() > arity {
             let args = &out[out.len() - 1 - arity..out.len() - 1];
@@ -482,6 +495,21 @@ mod tests {
         assert_eq!(ev("(1+2)*3 - 4/2", [0.0; 3]), 7.0);
         assert_eq!(ev("2*-3", [0.0; 3]), -6.0);
         assert_eq!(ev("1e-3 * 2E+2", [0.0; 3]), 0.2);
+    }
+
+    /// A square is the rounded product, not the library's pow (glibc's is an ulp above it at
+    /// this x); the other powers are pow's, and -x^2 is still -(x^2).
+    #[test]
+    fn a_square_is_the_product() {
+        let x = -4.7756637141728694e-5_f64;
+        let e = Expr::parse("(x - 0)^2").unwrap();
+        assert!(e.ops.contains(&Op::Square) && !e.ops.contains(&Op::Pow));
+        assert_eq!(e.eval([x, 0.0, 0.0]).to_bits(), (x * x).to_bits());
+        assert_eq!(ev("-x^2", [3.0, 0.0, 0.0]), -9.0);
+        assert_eq!(ev("x^2^2", [3.0, 0.0, 0.0]), 81.0);
+        assert_eq!(ev("3^2", [0.0; 3]), 9.0);
+        assert_eq!(ev("x^2.5", [4.0, 0.0, 0.0]), 32.0);
+        assert_eq!(ev("2^x", [3.0, 0.0, 0.0]), 8.0);
     }
 
     #[test]
