@@ -240,13 +240,15 @@ fn fold_constants(ops: Vec<Op>) -> Vec<Op> {
             Op::Min(k) | Op::Max(k) => k as usize,
             _ => 2,
         };
-        if op == Op::Pow && out.last() == Some(&Op::Const(2.0)) && out.len() >= 2 {
-            let base_is_const = matches!(out[out.len() - 2], Op::Const(_));
-            if !base_is_const {
-                out.pop();
-                out.push(Op::Square);
-                continue;
-            }
+        // a constant base is folded below, by pow, as any constant operation is
+        let squares_a_variable = op == Op::Pow
+            && out.last() == Some(&Op::Const(2.0))
+            && out.len() >= 2
+            && !matches!(out[out.len() - 2], Op::Const(_));
+        if squares_a_variable {
+            out.pop();
+            out.push(Op::Square);
+            continue;
         }
         out.push(op);
         if arity > 0 && out.len() > arity {
