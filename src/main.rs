@@ -390,7 +390,8 @@ fn summary_2d(out: &MeshOutput<2>, no_relax: bool, json: bool, common: &Common) 
                 "population_controls": out.packing.controls,
                 "population_stable": out.packing.stable,
                 "last_inserted": out.packing.last_inserted,
-                "last_deleted": out.packing.last_deleted})
+                "last_deleted": out.packing.last_deleted,
+                "last_swaps": out.packing.last_swaps})
         );
     } else if !common.quiet {
         outln!(
@@ -460,8 +461,16 @@ fn population_summary(p: &bubblemesh::packing::PackingReport) -> String {
         "not stable (packing.population_controls reached)"
     };
     format!(
-        "packing: {} seeded, +{} -{} in {} population controls, {state}; last control +{} -{}; {} steps",
-        p.seeded, p.inserted, p.deleted, p.controls, p.last_inserted, p.last_deleted, p.steps
+        "packing: {} seeded, +{} -{} in {} population controls, {state}; last control +{} -{} \
+         ({} swaps); {} steps",
+        p.seeded,
+        p.inserted,
+        p.deleted,
+        p.controls,
+        p.last_inserted,
+        p.last_deleted,
+        p.last_swaps,
+        p.steps
     )
 }
 

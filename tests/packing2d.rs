@@ -60,7 +60,30 @@ fn the_loop_stops_when_the_population_is_stable_and_says_so() {
     let r = &out.packing;
     assert!(r.stable, "{r:?}");
     assert!(r.controls >= 1 && r.controls < 10, "{r:?}");
-    let changed = (r.last_inserted + r.last_deleted) as f64;
+    let changed = (r.last_inserted + r.last_deleted - 2 * r.last_swaps) as f64;
+    assert!(changed <= 0.001 * r.bubbles as f64, "{r:?}");
+    assert_eq!(r.bubbles, r.seeded + r.inserted - r.deleted, "{r:?}");
+}
+
+/// At the tip of a 3-degree notch a crowded bubble is deleted and the angular gap it leaves is
+/// filled again in the same control, control after control; counted as swaps, those trades no
+/// longer keep the loop running to its cap (it had run all 10 controls).
+#[test]
+fn swaps_at_a_notch_tip_leave_the_population_stable() {
+    let half = (1.5f64.to_radians()).tan() * 0.6;
+    let out = mesh(&format!(
+        "dimension = 2\n[geometry]\nouter = [[0, 0], [1.5, 0], [1.5, 1], [{}, 1], [0.75, 0.4], \
+         [{}, 1], [0, 1]]\n[size]\nh = 0.03\n",
+        0.75 + half,
+        0.75 - half
+    ));
+    let r = &out.packing;
+    assert!(r.stable && r.controls < 10, "{r:?}");
+    assert!(
+        r.last_swaps > 0 && r.last_swaps <= r.last_inserted.min(r.last_deleted),
+        "{r:?}"
+    );
+    let changed = (r.last_inserted + r.last_deleted - 2 * r.last_swaps) as f64;
     assert!(changed <= 0.001 * r.bubbles as f64, "{r:?}");
     assert_eq!(r.bubbles, r.seeded + r.inserted - r.deleted, "{r:?}");
 }

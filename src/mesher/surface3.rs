@@ -480,6 +480,7 @@ fn add_report(sum: &mut PackingReport, r: &PackingReport) {
     sum.stable &= r.stable;
     sum.last_inserted += r.last_inserted;
     sum.last_deleted += r.last_deleted;
+    sum.last_swaps += r.last_swaps;
     sum.final_velocity = sum.final_velocity.max(r.final_velocity);
     sum.converged &= r.converged;
     sum.seconds_seed += r.seconds_seed;

@@ -24,7 +24,7 @@ pub mod tunables;
 pub use bubbles::{remove_coincident, Bubbles, Constraint, PackingDomain};
 pub use neighbours::Triangulate;
 pub use params::{PackingParams, PackingReport};
-pub use population::{population_control, population_control_with};
+pub use population::{population_control, population_control_with, Control};
 pub use relax::{relax, relax_with};
 pub use rng::SplitMix64;
 pub use seed2d::{seed, segment_chains};
@@ -77,10 +77,12 @@ pub fn pack_with<const D: usize, G: PackingDomain<D>>(
         relax_pass(b, dom, size, params, params.iterations, tri, report)?;
         for c in 1..=cap {
             let tp = std::time::Instant::now();
-            let (ins, del) = population_control_with(b, dom, size, params, &mut rng, tri)?;
+            let ctl = population_control_with(b, dom, size, params, &mut rng, tri)?;
+            let (ins, del) = (ctl.inserted, ctl.deleted);
             if params.trace {
                 eprintln!(
-                    "population control {c}: +{ins} -{del} in {:.3}s",
+                    "population control {c}: +{ins} -{del} ({} swaps) in {:.3}s",
+                    ctl.swaps,
                     tp.elapsed().as_secs_f64()
                 );
             }
@@ -89,7 +91,8 @@ pub fn pack_with<const D: usize, G: PackingDomain<D>>(
             report.deleted += del;
             report.last_inserted = ins;
             report.last_deleted = del;
-            report.stable = (ins + del) as f64 <= tunables::STABLE_FRACTION * b.len() as f64;
+            report.last_swaps = ctl.swaps;
+            report.stable = ctl.changes() as f64 <= tunables::STABLE_FRACTION * b.len() as f64;
             if report.stable {
                 // the final pass relaxes the last few changes
                 report.converged &= ins + del == 0;

@@ -128,6 +128,9 @@ pub struct PackingReport {
     pub last_inserted: usize,
     /// Bubbles the last control deleted.
     pub last_deleted: usize,
+    /// Of the last control's insertions, those that refilled the place of one of its deletions
+    /// ([`Control::swaps`](super::Control::swaps)).
+    pub last_swaps: usize,
     /// Largest |v| / r at the end of the last pass.
     pub final_velocity: f64,
     /// True when the last pass came to rest (under the tolerance) within its iterations.

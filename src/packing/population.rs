@@ -17,18 +17,40 @@ use rayon::prelude::*;
 /// A bubble's neighbours within the proximity range: (index, distance / r0), by index.
 type Near = Vec<Vec<(u32, f64)>>;
 
+/// What one population control did.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Control {
+    /// Bubbles inserted.
+    pub inserted: usize,
+    /// Bubbles deleted.
+    pub deleted: usize,
+    /// Insertions that refill the place of a bubble deleted by the same control (closer to
+    /// it than their stable distance), each deletion refilled once: a crowded bubble deleted
+    /// leaves its neighbours an angular gap, which the insertion rule fills again. Such a swap
+    /// moves a bubble by less than its diameter, which is the relaxation's work, and leaves the
+    /// count as it was.
+    pub swaps: usize,
+}
+
+impl Control {
+    /// Insertions and deletions other than swaps: the changes the control made to the
+    /// population, as against the places of its bubbles.
+    pub fn changes(&self) -> usize {
+        self.inserted + self.deleted - 2 * self.swaps
+    }
+}
+
 /// Population control (the paper's section 2.3): deletes a bubble that has more neighbours than
 /// the upper bound or overlaps another heavily, and inserts bubbles where one has fewer than the
 /// lower bound or (2D) an angular gap between neighbours wider than a lattice can leave, which
 /// catches the single vacancies the count cannot see. Only interior bubbles are deleted or added.
-/// Returns (inserted, deleted).
 pub fn population_control<const D: usize, G: PackingDomain<D>>(
     b: &mut Bubbles<D>,
     dom: &G,
     size: &SizeField,
     params: &PackingParams,
     rng: &mut SplitMix64,
-) -> Result<(usize, usize)> {
+) -> Result<Control> {
     population_control_with(b, dom, size, params, rng, None)
 }
 
@@ -42,7 +64,7 @@ pub fn population_control_with<const D: usize, G: PackingDomain<D>>(
     params: &PackingParams,
     rng: &mut SplitMix64,
     tri: Option<&Triangulate<'_, D>>,
-) -> Result<(usize, usize)> {
+) -> Result<Control> {
     let [lower, upper] = params.neighbour_bounds(D);
     let near = near_lists(b);
     let keep = deletions(b, dom, &near, upper);
@@ -58,9 +80,14 @@ pub fn population_control_with<const D: usize, G: PackingDomain<D>>(
             tri.empty_sphere,
         )?);
     }
+    let gone: Vec<([f64; D], f64)> = (0..b.len())
+        .filter(|&i| !keep[i])
+        .map(|i| (b.pos[i], b.radius[i]))
+        .collect();
     b.retain(&keep);
     let added = accepted(b, dom, size, cand)?;
     let inserted = added.len();
+    let swaps = swaps(&gone, &added);
     for (p, r) in added {
         b.push(p, r, Constraint::Interior);
     }
@@ -70,7 +97,38 @@ pub fn population_control_with<const D: usize, G: PackingDomain<D>>(
             params.max_bubbles
         )));
     }
-    Ok((inserted, deleted))
+    Ok(Control {
+        inserted,
+        deleted,
+        swaps,
+    })
+}
+
+/// The insertions `added` that refill the place of a deleted bubble of `gone`: each, in order,
+/// takes the nearest deletion not yet taken that is closer than their stable distance.
+fn swaps<const D: usize>(gone: &[([f64; D], f64)], added: &[([f64; D], f64)]) -> usize {
+    if gone.is_empty() || added.is_empty() {
+        return 0;
+    }
+    let pts: Vec<[f64; D]> = gone.iter().map(|g| g.0).collect();
+    let tree = KdTree::new(&pts);
+    let largest = gone.iter().map(|g| g.1).fold(0.0, f64::max);
+    let mut taken = vec![false; gone.len()];
+    let mut count = 0;
+    for &(p, r) in added {
+        let mut best: Option<(f64, u32)> = None;
+        tree.within(&p, r + largest, |j, d2| {
+            let r0 = r + gone[j as usize].1;
+            if !taken[j as usize] && d2 < r0 * r0 && best.is_none_or(|b| (d2, j) < b) {
+                best = Some((d2, j));
+            }
+        });
+        if let Some((_, j)) = best {
+            taken[j as usize] = true;
+            count += 1;
+        }
+    }
+    count
 }
 
 /// Every bubble's neighbours within the proximity range: RANGE r0 counts the six of a
@@ -383,6 +441,28 @@ mod tests {
             [1.0, 1.0, 0.0],
         ];
         assert!(circumsphere(flat.into_iter()).is_none());
+    }
+
+    /// Each insertion takes the nearest deletion within the pair's stable distance, and each
+    /// deletion is taken once.
+    #[test]
+    fn a_swap_refills_the_place_of_a_deletion_once() {
+        let gone = [([0.0, 0.0], 0.5), ([3.0, 0.0], 0.5)];
+        let added = [
+            ([0.3, 0.0], 0.5),  // refills the first
+            ([-0.3, 0.0], 0.5), // near the first too, which is taken
+            ([3.0, 1.2], 0.5),  // farther from the second than 0.5 + 0.5
+            ([2.4, 0.0], 0.25), // 0.6 from the second, under 0.25 + 0.5
+        ];
+        assert_eq!(swaps(&gone, &added), 2);
+        assert_eq!(swaps(&gone, &added[..3]), 1);
+        assert_eq!(swaps::<2>(&[], &added), 0);
+        let c = Control {
+            inserted: 4,
+            deleted: 2,
+            swaps: 2,
+        };
+        assert_eq!(c.changes(), 2);
     }
 
     #[test]

@@ -25,7 +25,14 @@ pub const POPULATION_CONTROLS: usize = 10;
 /// A population control that inserts and deletes at most this fraction of the bubbles finds
 /// the population stable, and ends the loop: 0.1 %, so that a population of 1000 may still
 /// trade one bubble. On graded_1e4 (4.8k bubbles) the last controls insert 4-20 each and a
-/// stricter rule only spends controls; not varied further.
+/// stricter rule only spends controls. A laxer one spends fewer steps, and the steps are what
+/// buys the mean q: at 0.4 % and 1 % graded_1e4 stops after one control (20 steps, 0.090 /
+/// 0.077 s against 0.110 s) at a mean q of 0.97630 against 0.97781 (Gmsh 0.97747), and the
+/// plate (s = 0.2) at 0.96516 against 0.96598. Swaps (population::Control::swaps) are not
+/// counted: at sharp notch tips and a toothed outline of the hold-out set (benches/unseen2d.py)
+/// nearly every insertion refilled the place of a deletion of the same control, and the loop
+/// ran to its cap (the toothed outline's fourth control: +44 -42, 41 of them swaps; it now
+/// stops there, stable, where it had run all 10).
 pub const STABLE_FRACTION: f64 = 0.001;
 
 /// After the loop, one more pass of this many times `iterations` steps settles the bubbles
@@ -85,7 +92,13 @@ pub const TIME_STEP: f64 = 0.5;
 /// of 0.93, and 1.3 deleted 40 bubbles over 7 population controls (the mean q rose to 0.983 in
 /// its 120 steps). At 1.2 (12 steps a pass) the 131 family cases took more population controls
 /// in 7 (2 more in 1) and fewer in 13 (see [`ITERATIONS_2D`] for the rest). 3D packings (about 14 neighbours, a
-/// stiffer lattice) keep [`TIME_STEP`].
+/// stiffer lattice) keep [`TIME_STEP`]. On a graded packing 1.2 is past the edge for the
+/// stiffest pairs: on graded_1e4 the bubbles faster than 0.1 r per unit time fall from 3325
+/// to 429 in five steps and grow again to 1907 by step 30, so nearly all stay restless (4400
+/// of 4480 integrated at every step) and sleeping saves nothing, where at 1.0 their count
+/// falls to 0-6. Yet 1.0 (12 steps a pass) gave the same mean q (0.97778 against 0.97781) in
+/// 36 steps against 30, and 0.8 (15) 0.97746 in 45: the jitter is taken out by the ODT
+/// smoothing and the quality stage, and the long modes settle in fewer steps at 1.2.
 pub const TIME_STEP_2D: f64 = 1.2;
 
 /// The restless tolerance: a bubble is at rest when |v| / r and |f| / r are both under it, and
