@@ -5,8 +5,8 @@
 use super::force::RANGE;
 use super::neighbours::Triangulate;
 use super::tunables::{
-    ANGULAR_GAP_DEGREES, COUNT_MARGIN, COUNT_REACH, INSERT_CLEARANCE, INSERT_SPACING, OFF_BOUNDARY,
-    OVERLAP, PAR_MIN,
+    ANGULAR_GAP_DEGREES, COUNT_MARGIN, INSERT_CLEARANCE, INSERT_SPACING, OFF_BOUNDARY, OVERLAP,
+    PAR_MIN,
 };
 use super::{Bubbles, Constraint, PackingDomain, PackingParams, SplitMix64};
 use crate::geometry::kdtree::KdTree;
@@ -132,26 +132,41 @@ fn swaps<const D: usize>(gone: &[([f64; D], f64)], added: &[([f64; D], f64)]) ->
 }
 
 /// Every bubble's neighbours within the proximity range: RANGE r0 counts the six of a
-/// hexagonal lattice (at r0) but not the next ring (at sqrt(3) r0).
+/// hexagonal lattice (at r0) but not the next ring (at sqrt(3) r0). Each bubble looks for the
+/// partners no larger than itself, within 2 RANGE r (the larger of a pair reaches the smaller),
+/// and each pair found goes to both rows: a search of every partner up to three times larger
+/// (radius 6 r) had visited four times the points, half of a control's time on graded_1e4.
 fn near_lists<const D: usize>(b: &Bubbles<D>) -> Near {
     let tree = KdTree::new(&b.pos);
-    (0..b.len())
+    let n = b.len();
+    let half: Vec<Vec<(u32, f64)>> = (0..n)
         .into_par_iter()
         .with_min_len(PAR_MIN)
         .map(|i| {
             let mut out = Vec::new();
             let ri = b.radius[i];
-            tree.within(&b.pos[i], COUNT_REACH * RANGE * ri, |j, d2| {
-                let j = j as usize;
-                let r0 = ri + b.radius[j];
-                if j != i && d2 < (RANGE * r0) * (RANGE * r0) * COUNT_MARGIN {
-                    out.push((j as u32, d2.sqrt() / r0));
+            tree.within(&b.pos[i], 2.0 * RANGE * ri, |j, d2| {
+                let rj = b.radius[j as usize];
+                let smaller = rj < ri || (rj == ri && j as usize > i);
+                let r0 = ri + rj;
+                if smaller && d2 < (RANGE * r0) * (RANGE * r0) * COUNT_MARGIN {
+                    out.push((j, d2.sqrt() / r0));
                 }
             });
-            out.sort_by_key(|a| a.0);
             out
         })
-        .collect()
+        .collect();
+    let mut near: Near = (0..n).map(|i| Vec::with_capacity(half[i].len())).collect();
+    for (i, row) in half.iter().enumerate() {
+        for &(j, w) in row {
+            near[i].push((j, w));
+            near[j as usize].push((i as u32, w));
+        }
+    }
+    near.par_iter_mut()
+        .with_min_len(PAR_MIN)
+        .for_each(|row| row.sort_by_key(|a| a.0));
+    near
 }
 
 /// Which bubbles stay: an interior bubble goes when it has more than `upper` neighbours,
@@ -441,6 +456,25 @@ mod tests {
             [1.0, 1.0, 0.0],
         ];
         assert!(circumsphere(flat.into_iter()).is_none());
+    }
+
+    /// A pair within the force's range is in both rows, however different the radii: a bubble
+    /// five times smaller than its partner reaches it only through the larger one's search.
+    #[test]
+    fn near_lists_are_symmetric_across_sizes() {
+        let mut b = Bubbles::default();
+        b.push([0.0, 0.0], 1.0, Constraint::Interior);
+        b.push([1.5, 0.0], 0.2, Constraint::Interior);
+        b.push([0.0, 1.9], 0.2, Constraint::Interior); // beyond 1.5 (1.0 + 0.2) 0.995
+        b.push([1.5, 0.5], 0.2, Constraint::Interior); // 0.5 from the second
+        let near = near_lists(&b);
+        let ids = |i: usize| near[i].iter().map(|a| a.0).collect::<Vec<u32>>();
+        assert_eq!(ids(0), vec![1, 3]);
+        assert_eq!(ids(1), vec![0, 3]);
+        assert_eq!(ids(2), Vec::<u32>::new());
+        assert_eq!(ids(3), vec![0, 1]);
+        let w = near[1][0].1;
+        assert!((w - 1.5 / 1.2).abs() < 1e-15 && w == near[0][0].1);
     }
 
     /// Each insertion takes the nearest deletion within the pair's stable distance, and each

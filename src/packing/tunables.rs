@@ -152,10 +152,6 @@ pub const PAR_MIN: usize = 512;
 /// not the next ring (at sqrt(3) r0). Not measured yet.
 pub const COUNT_MARGIN: f64 = 0.99;
 
-/// The neighbour search around a bubble reaches this many RANGE r: it finds every partner up
-/// to three times larger, which the grading of the size field guarantees; not measured yet.
-pub const COUNT_REACH: f64 = 4.0;
-
 /// An interior bubble closer than this to a kept neighbour, in r0, is deleted. On the
 /// prototype, this deletion with the angular-gap rule ([`ANGULAR_GAP_DEGREES`]) raised the
 /// worst q on the L-shape from 0.52 to 0.67 (a pair closer than about 0.6 r0).
