@@ -31,7 +31,7 @@ struct Node {
 }
 
 impl<const D: usize> KdTree<D> {
-    /// Builds the tree over `pts` (copied). Subtrees of more than [`PAR_BUILD`] points are
+    /// Builds the tree over `pts` (copied). Subtrees of more than `PAR_BUILD` (4096) points are
     /// built in parallel; the tree (and so every query's order of visits) is the same for any
     /// thread count, since the splits are the same selections on the same ranges.
     pub fn new(pts: &[[f64; D]]) -> Self {

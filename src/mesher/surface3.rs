@@ -20,7 +20,7 @@ pub struct SurfaceMesh {
     /// The domain's vertices first (`Fixed`, bubble i is vertex i), then the curve bubbles
     /// (`Edge(e)`, e indexing `domain.edges`, edge by edge from `ends[0]` to `ends[1]`), then
     /// each facet's inner bubbles (`Face(f)`), facet by facet, then the mirror images across
-    /// notches ([`NOTCH_GAP`]).
+    /// notches (`NOTCH_GAP`).
     pub bubbles: Bubbles<3>,
     /// Triangles over the bubble indices, outward (the right-hand normal points out of the
     /// domain), facet by facet.
@@ -53,7 +53,7 @@ pub struct SurfaceReport {
     pub q_mean: f64,
     /// The fraction of the surface's edges whose length is within [0.7, 1.4] h(midpoint).
     pub edges_in_band: f64,
-    /// Facet bubbles mirrored across sharp re-entrant edges ([`NOTCH_GAP`]).
+    /// Facet bubbles mirrored across sharp re-entrant edges (`NOTCH_GAP`).
     pub mirrored: usize,
 }
 

@@ -129,7 +129,7 @@ pub(super) fn point_text<const D: usize>(p: &[f64; D]) -> String {
 /// The samples of `h` at which it rises faster than `grading` towards another sample of the
 /// same leaf, with their values (sorted by position, without repeats); empty when the field is
 /// gentle everywhere. Leaves are cells that meet the domain, split until they are at most
-/// [`SAMPLE_CELL`] h wide; their 2^D corners and centre are sampled where they lie in the
+/// `SAMPLE_CELL` h wide; their 2^D corners and centre are sampled where they lie in the
 /// domain, and replaced by their nearest boundary point where they do not.
 pub fn steep_samples<const D: usize>(
     h: &dyn Fn(&[f64; D]) -> f64,
