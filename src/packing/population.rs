@@ -68,7 +68,11 @@ pub fn population_control_with<const D: usize, G: PackingDomain<D>>(
     let [lower, upper] = params.neighbour_bounds(D);
     let near = near_lists(b);
     let keep = deletions(b, dom, &near, upper);
-    let deleted = keep.iter().filter(|k| !**k).count();
+    // the deleted bubbles, for the swaps
+    let gone: Vec<([f64; D], f64)> = (0..b.len())
+        .filter(|&i| !keep[i])
+        .map(|i| (b.pos[i], b.radius[i]))
+        .collect();
     let mut cand = candidates(b, &near, &keep, lower, rng);
     if let Some(tri) = tri {
         cand.extend(empty_spheres(
@@ -80,10 +84,6 @@ pub fn population_control_with<const D: usize, G: PackingDomain<D>>(
             tri.empty_sphere,
         )?);
     }
-    let gone: Vec<([f64; D], f64)> = (0..b.len())
-        .filter(|&i| !keep[i])
-        .map(|i| (b.pos[i], b.radius[i]))
-        .collect();
     b.retain(&keep);
     let added = accepted(b, dom, size, cand)?;
     let inserted = added.len();
@@ -99,7 +99,7 @@ pub fn population_control_with<const D: usize, G: PackingDomain<D>>(
     }
     Ok(Control {
         inserted,
-        deleted,
+        deleted: gone.len(),
         swaps,
     })
 }
