@@ -11,7 +11,9 @@ usage (from the crate root, after `cargo build --release`):
 
 (--cases graded1e4, graded1e5 or graded1e6 picks one graded size.)
 Prints per case and mesher: elements, the median of bubblemesh's `seconds` and of its phases
-(seed, relax, triangulate) or Gmsh's seconds, and the ratios to Gmsh and to the base.
+(size, seed, relax, triangulate) or Gmsh's seconds, and the ratios to Gmsh and to the base.
+`seconds` counts the size field's preparation (the element estimate and the grading) since stop
+22; a base binary from before left it out of its `seconds` and has no size column.
 
 --callgrind counts instructions instead (valgrind's callgrind, one run each, one thread), which
 a loaded machine does not change: bubblemesh's whole `mesh` run with RAYON_NUM_THREADS=1 (its
@@ -142,8 +144,8 @@ def main():
         print("| case | mesher | elements | instructions | / Gmsh | / base |")
         print("|---|---|---|---|---|---|")
     else:
-        print("| case | mesher | elements | seconds | seed | relax | triangulate | / Gmsh | / base |")
-        print("|---|---|---|---|---|---|---|---|---|")
+        print("| case | mesher | elements | seconds | size | seed | relax | triangulate | / Gmsh | / base |")
+        print("|---|---|---|---|---|---|---|---|---|---|")
     for name, text in cases(a.cases.split(",")):
         if name.startswith("circle n=") and int(name.split("=")[1]) > a.max_vertices:
             continue
@@ -167,9 +169,9 @@ def main():
             if not rs:
                 continue
             if any("error" in r for r in rs):
-                print(f"| {name} | {k} | failed: {[r for r in rs if 'error' in r][0]['error']} |||||||")
+                print(f"| {name} | {k} | failed: {[r for r in rs if 'error' in r][0]['error']} ||||||||")
                 continue
-            ph = [statistics.median(r.get(f, float("nan")) for r in rs) for f in ("seconds_seed", "seconds_relax", "seconds_triangulate")]
+            ph = [statistics.median(r.get(f, float("nan")) for r in rs) for f in ("seconds_size", "seconds_seed", "seconds_relax", "seconds_triangulate")]
             g = f"{med[k] / med['gmsh']:.2f}" if "gmsh" in med and k != "gmsh" else ""
             b = f"{med[k] / med['base']:.3f}" if "base" in med and k == "bubblemesh" else ""
             phases = " | ".join("" if math.isnan(x) else f"{x:.3f}" for x in ph)

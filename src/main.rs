@@ -383,7 +383,7 @@ fn summary_2d(out: &MeshOutput<2>, no_relax: bool, json: bool, common: &Common) 
         outln!(
             "{}",
             serde_json::json!({"nodes": n, "elements": e, "seconds": s,
-                "seconds_seed": out.packing.seconds_seed, "seconds_relax": out.packing.seconds_relax,
+                "seconds_size": out.seconds_size, "seconds_seed": out.packing.seconds_seed, "seconds_relax": out.packing.seconds_relax,
                 "seconds_triangulate": out.seconds_triangulate, "bubbles_inserted": out.packing.inserted,
                 "bubbles_deleted": out.packing.deleted, "steps": out.packing.steps,
                 "bubbles_seeded": out.packing.seeded, "relaxation_passes": out.packing.passes,
@@ -395,7 +395,9 @@ fn summary_2d(out: &MeshOutput<2>, no_relax: bool, json: bool, common: &Common) 
         );
     } else if !common.quiet {
         outln!(
-            "{n} nodes, {e} triangles in {s:.3} s (seed {:.3}, relax {:.3}, triangulate {:.3})",
+            "{n} nodes, {e} triangles in {s:.3} s (size {:.3}, seed {:.3}, relax {:.3}, \
+             triangulate {:.3})",
+            out.seconds_size,
             out.packing.seconds_seed,
             out.packing.seconds_relax,
             out.seconds_triangulate
@@ -416,7 +418,7 @@ fn summary_3d(out: &MeshOutput<3>, json: bool, common: &Common) {
         outln!(
             "{}",
             serde_json::json!({"nodes": n, "elements": e, "seconds": s,
-                "seconds_surface": r.seconds_surface, "seconds_interior": r.seconds_interior,
+                "seconds_size": out.seconds_size, "seconds_surface": r.seconds_surface, "seconds_interior": r.seconds_interior,
                 "seconds_tetrahedralize": t.seconds_tetrahedralize,
                 "seconds_cleanup": t.seconds_cleanup, "surface_bubbles": r.surface_bubbles,
                 "surface_triangles": r.surface_triangles, "steiner_points": t.steiner_points,
@@ -429,8 +431,9 @@ fn summary_3d(out: &MeshOutput<3>, json: bool, common: &Common) {
         );
     } else if !common.quiet {
         outln!(
-            "{n} nodes, {e} tetrahedra in {s:.3} s (surface {:.3}, interior {:.3}, \
+            "{n} nodes, {e} tetrahedra in {s:.3} s (size {:.3}, surface {:.3}, interior {:.3}, \
              tetrahedralize {:.3}, clean-up {:.3})",
+            out.seconds_size,
             r.seconds_surface,
             r.seconds_interior,
             t.seconds_tetrahedralize,

@@ -29,8 +29,10 @@ use std::time::Instant;
 /// without the files). `progress` hears each phase by name. Errors name the problem file.
 pub fn mesh_problem(problem: &Problem, progress: impl FnMut(&str)) -> Result<MeshOutput<2>> {
     not_3d(problem)?;
-    mesher::mesh_2d(problem.domain2(), &problem.size, &problem.packing, progress)
-        .map_err(|e| e.context(problem.path.display()))
+    let mut out = mesher::mesh_2d(problem.domain2(), &problem.size, &problem.packing, progress)
+        .map_err(|e| e.context(problem.path.display()))?;
+    out.seconds_size = problem.seconds_size;
+    Ok(out)
 }
 
 /// A problem's mesh in its dimension.
@@ -57,8 +59,10 @@ pub fn mesh_problem_3d(
     domain: &Domain3,
     progress: impl FnMut(&str),
 ) -> Result<MeshOutput<3>> {
-    mesher::mesh_3d(domain, &problem.size, &problem.packing, progress)
-        .map_err(|e| e.context(problem.path.display()))
+    let mut out = mesher::mesh_3d(domain, &problem.size, &problem.packing, progress)
+        .map_err(|e| e.context(problem.path.display()))?;
+    out.seconds_size = problem.seconds_size;
+    Ok(out)
 }
 
 /// The paper's Fig. 8 for a problem: meshed with and without relaxation, the tau and q

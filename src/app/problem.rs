@@ -175,6 +175,8 @@ pub struct Problem {
     /// The elements the size field asks for once graded, estimated before meshing (see
     /// [`crate::size::count`]); checked against the element limit when read.
     pub estimated_elements: f64,
+    /// Seconds preparing the size field (the estimate and the grading), counted in `seconds`.
+    pub seconds_size: f64,
     /// The element limit it was read under (`--max-elements`; `None`: the default), which the
     /// adaptive loop applies to every step's new sizes as well.
     pub max_elements: Option<f64>,
@@ -238,20 +240,31 @@ impl Problem {
         let dimension = dimension_of(raw.dimension)?;
         let (size, grading) = size_field(raw.size, base, dimension)?;
         let packing = packing_params(raw.packing, grading, dimension)?;
-        let (domain, size, estimated_elements) = if dimension == 2 {
+        let (domain, size, estimated_elements, seconds_size) = if dimension == 2 {
             let domain = domain_2d(raw.geometry, base)?;
+            let t = std::time::Instant::now();
             let estimate = crate::size::count::estimated_elements_2d(&domain, &size, grading);
             check_max_elements(estimate, max_elements)?;
-            // h is looked at only inside the domain and on its boundary; sampling it costs a
-            // few cells per bubble, so the bubble limit bounds the cells too.
+            // h is sampled in the domain only, a few cells per bubble: the bubble limit bounds them
             let size = size.graded_2d(&domain, grading, packing.max_bubbles.saturating_mul(4))?;
-            (Domain::D2(domain), size, estimate)
+            (
+                Domain::D2(domain),
+                size,
+                estimate,
+                t.elapsed().as_secs_f64(),
+            )
         } else {
             let domain = domain_3d(raw.geometry, base)?;
+            let t = std::time::Instant::now();
             let estimate = crate::size::count::estimated_elements_3d(&domain, &size, grading);
             check_max_elements(estimate, max_elements)?;
             let size = size.graded_3d(&domain, grading, packing.max_bubbles.saturating_mul(4))?;
-            (Domain::D3(domain), size, estimate)
+            (
+                Domain::D3(domain),
+                size,
+                estimate,
+                t.elapsed().as_secs_f64(),
+            )
         };
         let has_elasticity = raw.material.is_some() || !raw.bc.is_empty();
         let material = material_of(raw.material)?;
@@ -311,6 +324,7 @@ impl Problem {
             adapt,
             solver,
             estimated_elements,
+            seconds_size,
             max_elements,
         })
     }

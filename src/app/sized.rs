@@ -23,6 +23,7 @@ impl Problem {
         origin: &str,
     ) -> Result<Problem> {
         let limit = self.packing.max_bubbles.saturating_mul(4);
+        let t = std::time::Instant::now();
         let (size, estimate) = match &self.domain {
             Domain::D2(d) => {
                 let (lo, hi) = d.bounding_box();
@@ -43,6 +44,7 @@ impl Problem {
         };
         self.size = size;
         self.estimated_elements = estimate;
+        self.seconds_size = t.elapsed().as_secs_f64();
         Ok(self)
     }
 }

@@ -75,6 +75,7 @@ pub fn mesh_2d(
     lap("mesh assembly", &mut since);
     Ok(MeshOutput {
         mesh,
+        seconds_size: 0.0,
         packing: report,
         seconds_triangulate: t.elapsed().as_secs_f64(),
         report3: None,

@@ -396,6 +396,7 @@ pub fn mesh_3d(
     report3.tet = tet;
     Ok(MeshOutput {
         mesh,
+        seconds_size: 0.0,
         packing: packed.packing,
         seconds_triangulate: tet.seconds_tetrahedralize + tet.seconds_cleanup,
         report3: Some(report3),

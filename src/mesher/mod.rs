@@ -23,6 +23,9 @@ use crate::packing::PackingReport;
 pub struct MeshOutput<const D: usize> {
     /// The mesh.
     pub mesh: Mesh<D>,
+    /// Seconds spent preparing the size field before the mesher ran (the element estimate and
+    /// the grading of a problem's field; 0 when the caller gave a field ready to use).
+    pub seconds_size: f64,
     /// The packing's report.
     pub packing: PackingReport,
     /// Seconds spent in the Delaunay step (and the domain filter).
@@ -48,14 +51,14 @@ pub struct Report3 {
 }
 
 impl<const D: usize> MeshOutput<D> {
-    /// Seconds of computation in all: seeding, relaxation, triangulation (in 3D: surface and
-    /// interior packing, tetrahedralization and clean-up).
+    /// Seconds of computation in all: the size field's preparation, seeding, relaxation,
+    /// triangulation (in 3D: surface and interior packing, tetrahedralization and clean-up).
     pub fn seconds(&self) -> f64 {
         let packing = match self.report3 {
             Some(r) => r.seconds_surface + r.seconds_interior,
             None => self.packing.seconds_seed + self.packing.seconds_relax,
         };
-        packing + self.seconds_triangulate
+        self.seconds_size + packing + self.seconds_triangulate
     }
 }
 

@@ -87,7 +87,11 @@ pub const ELEMENTS_PER_INTEGRAL_2D: f64 = 2.305;
 pub const ELEMENTS_PER_INTEGRAL_3D: f64 = 8.73;
 
 /// Cells along the longest side of the bounding box: 65 536 in the unit square, 64 000 in the
-/// unit cube.
+/// unit cube. On the 67 graded cases of `benches/families2d.py`, 256 / 128 / 64 cells gave
+/// made / estimated triangles of median 0.940 / 0.942 / 0.945 (95th percentile 1.218 / 1.247 /
+/// 1.264) in a median 7.7 / 1.9 / 0.8 ms, but at 128 the field steeper than the grading of
+/// the tests below is estimated 0.3 % under its graded integral: the estimate would no longer
+/// err high.
 const CELLS_2D: usize = 256;
 const CELLS_3D: usize = 40;
 
@@ -239,6 +243,35 @@ impl<const D: usize> Cell<D> {
         }
     }
 
+    /// The cell about `centre` on the grid, its corners' samples the envelope there (which is
+    /// already at most h and every neighbour's cone), so only its centre is sampled.
+    fn on_grid(
+        centre: [f64; D],
+        width: f64,
+        inner: bool,
+        domain: &dyn Region<D>,
+        size: &SizeField,
+        slope: f64,
+        mut corners: Vec<([f64; D], f64)>,
+    ) -> Cell<D> {
+        let own = if inner {
+            size_at(size, &centre)
+        } else {
+            sample(domain, size, centre, width, slope)
+        };
+        let cone = corners
+            .iter()
+            .map(|(a, h)| h + slope * distance(a, &centre))
+            .fold(f64::INFINITY, f64::min);
+        corners.push((centre, own.min(cone)));
+        Cell {
+            centre,
+            width,
+            inner,
+            samples: corners,
+        }
+    }
+
     fn spread(&self) -> (f64, f64) {
         self.samples
             .iter()
@@ -343,7 +376,7 @@ fn integral<const D: usize>(
                     (at(q, 0.0), envelope[node_index(q)])
                 })
                 .collect();
-            Some(Cell::new(c, w, inner, domain, size, slope, &corners))
+            Some(Cell::on_grid(c, w, inner, domain, size, slope, corners))
         })
         .collect();
     let (mut covered, mut sum) = (0.0, 0.0);
