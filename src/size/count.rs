@@ -194,6 +194,37 @@ fn distance<const D: usize>(a: &[f64; D], b: &[f64; D]) -> f64 {
     (0..D).map(|k| (a[k] - b[k]).powi(2)).sum::<f64>().sqrt()
 }
 
+/// The sample at the centre of a grid cell: h there (inside the domain) capped by the cones
+/// of its corners. The corners' own samples are the envelope, which is already at most h and
+/// every neighbour's cone, so they need no sampling of their own.
+fn on_grid_centre<const D: usize>(
+    centre: [f64; D],
+    width: f64,
+    inner: bool,
+    domain: &dyn Region<D>,
+    size: &SizeField,
+    slope: f64,
+    corners: impl Iterator<Item = ([f64; D], f64)>,
+) -> f64 {
+    let own = if inner {
+        size_at(size, &centre)
+    } else {
+        sample(domain, size, centre, width, slope)
+    };
+    corners
+        .map(|(a, h)| h + slope * distance(&a, &centre))
+        .fold(own, f64::min)
+}
+
+/// h^-D, 0 where h is infinite (no size there).
+fn inverse_power<const D: usize>(h: f64) -> f64 {
+    if h.is_finite() {
+        h.powi(-(D as i32))
+    } else {
+        0.0
+    }
+}
+
 /// A cell to integrate: its centre, width, whether it lies wholly inside the domain, and the
 /// envelope at its 2^D corners and centre (the centre last).
 struct Cell<const D: usize> {
@@ -243,35 +274,6 @@ impl<const D: usize> Cell<D> {
         }
     }
 
-    /// The cell about `centre` on the grid, its corners' samples the envelope there (which is
-    /// already at most h and every neighbour's cone), so only its centre is sampled.
-    fn on_grid(
-        centre: [f64; D],
-        width: f64,
-        inner: bool,
-        domain: &dyn Region<D>,
-        size: &SizeField,
-        slope: f64,
-        mut corners: Vec<([f64; D], f64)>,
-    ) -> Cell<D> {
-        let own = if inner {
-            size_at(size, &centre)
-        } else {
-            sample(domain, size, centre, width, slope)
-        };
-        let cone = corners
-            .iter()
-            .map(|(a, h)| h + slope * distance(a, &centre))
-            .fold(f64::INFINITY, f64::min);
-        corners.push((centre, own.min(cone)));
-        Cell {
-            centre,
-            width,
-            inner,
-            samples: corners,
-        }
-    }
-
     fn spread(&self) -> (f64, f64) {
         self.samples
             .iter()
@@ -284,13 +286,7 @@ impl<const D: usize> Cell<D> {
     /// its smallest sample's.
     fn integral(&self, resolved: bool) -> (f64, f64) {
         let m = self.width.powi(D as i32);
-        let inv = |h: f64| {
-            if h.is_finite() {
-                h.powi(-(D as i32))
-            } else {
-                0.0
-            }
-        };
+        let inv = inverse_power::<D>;
         let f = if resolved {
             self.samples.iter().map(|s| inv(s.1)).sum::<f64>() / self.samples.len() as f64
         } else {
@@ -361,7 +357,8 @@ fn integral<const D: usize>(
     }
     let envelope = chamfer_envelope(&node_h, m, w, slope);
     let half_diagonal = 0.5 * w * (D as f64).sqrt();
-    let mut frontier: Vec<Cell<D>> = (0..n.iter().product::<usize>())
+    // a cell its samples resolve is summed at once; only the others are kept, to be split
+    let top: Vec<((f64, f64), Option<Cell<D>>)> = (0..n.iter().product::<usize>())
         .into_par_iter()
         .filter_map(|i| {
             let g = split(i, &n);
@@ -370,16 +367,39 @@ fn integral<const D: usize>(
                 return None;
             }
             let inner = domain.distance(c, half_diagonal) >= half_diagonal;
-            let corners: Vec<([f64; D], f64)> = (0..1usize << D)
-                .map(|k| {
-                    let q: [usize; D] = std::array::from_fn(|j| g[j] + (k >> j & 1));
-                    (at(q, 0.0), envelope[node_index(q)])
-                })
-                .collect();
-            Some(Cell::on_grid(c, w, inner, domain, size, slope, corners))
+            let corner = |k: usize| -> ([f64; D], f64) {
+                let q: [usize; D] = std::array::from_fn(|j| g[j] + (k >> j & 1));
+                (at(q, 0.0), envelope[node_index(q)])
+            };
+            let centre = on_grid_centre(c, w, inner, domain, size, slope, (0..1 << D).map(corner));
+            // in the order of a cell's samples (corners, then the centre), as `Cell` sums them
+            let (mut lo, mut hi, mut inv) = (f64::INFINITY, 0.0f64, 0.0);
+            for h in (0..1usize << D).map(|k| corner(k).1).chain([centre]) {
+                (lo, hi, inv) = (lo.min(h), hi.max(h), inv + inverse_power::<D>(h));
+            }
+            if hi <= RESOLVED * lo {
+                let measure = w.powi(D as i32);
+                let f = inv / ((1usize << D) + 1) as f64;
+                return Some(((measure, measure * f), None));
+            }
+            let mut samples: Vec<([f64; D], f64)> = (0..1 << D).map(corner).collect();
+            samples.push((c, centre));
+            let cell = Cell {
+                centre: c,
+                width: w,
+                inner,
+                samples,
+            };
+            Some(((0.0, 0.0), Some(cell)))
         })
         .collect();
     let (mut covered, mut sum) = (0.0, 0.0);
+    let mut frontier: Vec<Cell<D>> = Vec::new();
+    for ((m, f), cell) in top {
+        covered += m;
+        sum += f;
+        frontier.extend(cell);
+    }
     let mut spent = 0usize;
     let samples_per_cell = (1usize << D) + 1;
     for depth in 0..=MAX_DEPTH {
