@@ -13,6 +13,7 @@
 use rayon::prelude::*;
 
 use super::graded::Region;
+use super::raster::Raster;
 use super::{Background, SizeField};
 use crate::geometry::{Domain2, Domain3};
 use crate::{Error, Result};
@@ -133,6 +134,7 @@ pub fn inverse_size_integral_2d(domain: &Domain2, size: &SizeField, grading: f64
             grading / CHAMFER_2D,
             CELLS_2D,
             domain.vertices[0],
+            &|lo, w, n| Box::new(Raster::new(domain, lo, w, n)),
         ),
     }
 }
@@ -149,6 +151,7 @@ pub fn inverse_size_integral_3d(domain: &Domain3, size: &SizeField, grading: f64
             grading / CHAMFER_3D,
             CELLS_3D,
             domain.vertices[0],
+            &|_, _, _| Box::new(Unknown),
         ),
     }
 }
@@ -175,19 +178,70 @@ fn sample<const D: usize>(
     slope: f64,
 ) -> f64 {
     if domain.inside(p) {
-        let h = size.h(&p);
-        // NaN marks a bad size inside, which the grading names at its point
-        return if h > 0.0 && h.is_finite() {
-            h
-        } else {
-            f64::NAN
-        };
+        return size_inside(size, &p);
     }
     if domain.distance(p, reach) >= reach {
         return f64::INFINITY;
     }
     let q = domain.nearest_boundary(p);
     size_at(size, &q) + slope * distance(&p, &q)
+}
+
+/// h at a point inside the domain; NaN marks a bad size there, which the grading names at its
+/// point.
+fn size_inside<const D: usize>(size: &SizeField, p: &[f64; D]) -> f64 {
+    let h = size.h(p);
+    if h > 0.0 && h.is_finite() {
+        h
+    } else {
+        f64::NAN
+    }
+}
+
+/// What a grid knows of its cells and nodes without asking the domain: the raster of a 2D
+/// boundary, or nothing.
+trait Sides<const D: usize>: Sync {
+    /// The side of the boundary node `g` lies on, when its cells are clear of it.
+    fn node_side(&self, g: [usize; D]) -> Option<bool>;
+    /// Whether no boundary point lies within a cell width of node `g`.
+    fn node_clear(&self, g: [usize; D]) -> bool;
+    /// The side of cell `g`, when the boundary does not touch it.
+    fn cell_side(&self, g: [usize; D]) -> Option<bool>;
+    /// Whether no boundary point lies within half a diagonal of cell `g`'s centre.
+    fn cell_clear(&self, g: [usize; D]) -> bool;
+}
+
+impl Sides<2> for Raster {
+    fn node_side(&self, g: [usize; 2]) -> Option<bool> {
+        Raster::node_side(self, g)
+    }
+    fn node_clear(&self, g: [usize; 2]) -> bool {
+        Raster::node_clear(self, g)
+    }
+    fn cell_side(&self, g: [usize; 2]) -> Option<bool> {
+        Raster::cell_side(self, g)
+    }
+    fn cell_clear(&self, g: [usize; 2]) -> bool {
+        Raster::cell_clear(self, g)
+    }
+}
+
+/// No raster: every question goes to the domain.
+struct Unknown;
+
+impl<const D: usize> Sides<D> for Unknown {
+    fn node_side(&self, _: [usize; D]) -> Option<bool> {
+        None
+    }
+    fn node_clear(&self, _: [usize; D]) -> bool {
+        false
+    }
+    fn cell_side(&self, _: [usize; D]) -> Option<bool> {
+        None
+    }
+    fn cell_clear(&self, _: [usize; D]) -> bool {
+        false
+    }
 }
 
 fn distance<const D: usize>(a: &[f64; D], b: &[f64; D]) -> f64 {
@@ -330,6 +384,7 @@ fn integral<const D: usize>(
     slope: f64,
     cells: usize,
     vertex: [f64; D],
+    sides: &dyn Fn([f64; D], f64, [usize; D]) -> Box<dyn Sides<D>>,
 ) -> f64 {
     let (lo, hi) = domain.bounds();
     let side = (0..D).map(|k| hi[k] - lo[k]).fold(0.0, f64::max);
@@ -348,9 +403,18 @@ fn integral<const D: usize>(
     let at = |g: [usize; D], shift: f64| -> [f64; D] {
         std::array::from_fn(|k| lo[k] + (g[k] as f64 + shift) * w)
     };
+    let known = sides(lo, w, n);
     let node_h: Vec<f64> = (0..m.iter().product::<usize>())
         .into_par_iter()
-        .map(|i| sample(domain, size, at(split(i, &m), 0.0), w, slope))
+        .map(|i| {
+            let g = split(i, &m);
+            let p = at(g, 0.0);
+            match known.node_side(g) {
+                Some(true) => size_inside(size, &p),
+                Some(false) if known.node_clear(g) => f64::INFINITY,
+                _ => sample(domain, size, p, w, slope),
+            }
+        })
         .collect();
     if node_h.iter().any(|h| h.is_nan()) {
         return 0.0;
@@ -363,10 +427,10 @@ fn integral<const D: usize>(
         .filter_map(|i| {
             let g = split(i, &n);
             let c = at(g, 0.5);
-            if !domain.inside(c) {
+            if !known.cell_side(g).unwrap_or_else(|| domain.inside(c)) {
                 return None;
             }
-            let inner = domain.distance(c, half_diagonal) >= half_diagonal;
+            let inner = known.cell_clear(g) || domain.distance(c, half_diagonal) >= half_diagonal;
             let corner = |k: usize| -> ([f64; D], f64) {
                 let q: [usize; D] = std::array::from_fn(|j| g[j] + (k >> j & 1));
                 (at(q, 0.0), envelope[node_index(q)])
@@ -521,6 +585,50 @@ mod tests {
     fn integral_of(expr: &str, grading: f64) -> f64 {
         let f = SizeField::expr(Expr::parse(expr).unwrap());
         inverse_size_integral_2d(&square(), &f, grading)
+    }
+
+    /// The raster of the boundary only spares the domain's queries: the estimate is the same
+    /// to the last bit with and without it, on a plate with holes under a field steeper than
+    /// the grading near one of them.
+    #[test]
+    fn the_raster_changes_no_estimate() {
+        let circle = |cx: f64, cy: f64, r: f64, k: usize| -> Vec<[f64; 2]> {
+            (0..k)
+                .rev()
+                .map(|i| {
+                    let a = i as f64 * std::f64::consts::TAU / k as f64;
+                    [cx + r * a.cos(), cy + r * a.sin()]
+                })
+                .collect()
+        };
+        let outer = vec![[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [0.0, 1.0]];
+        let loops = vec![outer, circle(0.6, 0.5, 0.25, 48), circle(1.5, 0.4, 0.1, 17)];
+        let markers = loops.iter().map(|l| vec![1; l.len()]).collect();
+        let d = Domain2::from_loops(loops, markers).unwrap();
+        for expr in [
+            "min(0.08, 0.004 + 0.6*abs(sqrt((x-0.6)^2 + (y-0.5)^2) - 0.25))",
+            "0.01 + 0.05*x*y",
+        ] {
+            let f = SizeField::expr(Expr::parse(expr).unwrap());
+            let slope = 0.3 / CHAMFER_2D;
+            let d = &d;
+            let run = |raster: bool| {
+                let sides = |lo: [f64; 2], w: f64, n: [usize; 2]| -> Box<dyn Sides<2>> {
+                    match raster {
+                        true => Box::new(Raster::new(d, lo, w, n)),
+                        false => Box::new(Unknown),
+                    }
+                };
+                integral(d, d.area(), &f, slope, CELLS_2D, d.vertices[0], &sides)
+            };
+            let (with, without) = (run(true), run(false));
+            assert!(with > 0.0);
+            assert_eq!(
+                with.to_bits(),
+                without.to_bits(),
+                "{expr}: {with} against {without}"
+            );
+        }
     }
 
     #[test]

@@ -9,6 +9,7 @@ pub mod features;
 pub mod features3;
 pub mod graded;
 mod graded3;
+mod raster;
 pub mod sampled;
 
 use crate::{Error, Result};
