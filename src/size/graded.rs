@@ -131,12 +131,141 @@ pub(super) fn point_text<const D: usize>(p: &[f64; D]) -> String {
 /// gentle everywhere. Leaves are cells that meet the domain, split until they are at most
 /// `SAMPLE_CELL` h wide; their 2^D corners and centre are sampled where they lie in the
 /// domain, and replaced by their nearest boundary point where they do not.
+///
+/// The top of the tree is walked first, then its subtrees in parallel; their steep samples
+/// are sorted together, so the result does not depend on the order. A subtree that meets a
+/// bad h, or more leaves than `limit` in all, sends the whole walk back to one thread, in
+/// depth-first order, so that the error names the point that walk meets first.
 pub fn steep_samples<const D: usize>(
-    h: &dyn Fn(&[f64; D]) -> f64,
+    h: &(dyn Fn(&[f64; D]) -> f64 + Sync),
     domain: &dyn Region<D>,
     grading: f64,
     limit: usize,
 ) -> Result<(Vec<[f64; D]>, Vec<f64>)> {
+    let (lo, hi) = domain.bounds();
+    let side = (0..D)
+        .map(|k| hi[k] - lo[k])
+        .fold(f64::NEG_INFINITY, f64::max);
+    let root = Cell {
+        origin: lo,
+        side,
+        depth: 0,
+        inner: false,
+    };
+    let mut steep = match parallel_walk(h, domain, grading, root, limit) {
+        Some(steep) => steep,
+        None => serial_walk(h, domain, grading, vec![root], limit)?.0,
+    };
+    steep.sort_by(|a, b| {
+        (0..D)
+            .map(|k| a.0[k].total_cmp(&b.0[k]))
+            .fold(std::cmp::Ordering::Equal, std::cmp::Ordering::then)
+            .then(a.1.total_cmp(&b.1))
+    });
+    steep.dedup_by(|a, b| a.0 == b.0);
+    Ok(steep.into_iter().unzip())
+}
+
+/// A cell of the sampling tree: its least corner, side, depth, and whether it lies wholly
+/// inside the domain.
+#[derive(Clone, Copy)]
+struct Cell<const D: usize> {
+    origin: [f64; D],
+    side: f64,
+    depth: u32,
+    inner: bool,
+}
+
+/// Steep samples: points and their h.
+type Steep<const D: usize> = Vec<([f64; D], f64)>;
+
+/// What a visit of a cell found.
+enum Visit<const D: usize> {
+    /// The cell misses the domain.
+    Outside,
+    /// A leaf: its steep samples, and its smallest h and a sample point, for the error of a
+    /// walk beyond the limit.
+    Leaf(Steep<D>, f64, [f64; D]),
+    /// Split into these.
+    Split(Vec<Cell<D>>),
+}
+
+/// Subtrees walked in parallel once the top of the tree has this many cells.
+const PARALLEL_CELLS: usize = 64;
+
+/// The walk with its subtrees in parallel; None when any of them met an error or the leaves
+/// passed the limit (the serial walk then reports it).
+fn parallel_walk<const D: usize>(
+    h: &(dyn Fn(&[f64; D]) -> f64 + Sync),
+    domain: &dyn Region<D>,
+    grading: f64,
+    root: Cell<D>,
+    limit: usize,
+) -> Option<Steep<D>> {
+    use rayon::prelude::*;
+    let (mut top, mut steep, mut leaves) = (vec![root], Vec::new(), 0usize);
+    while !top.is_empty() && top.len() < PARALLEL_CELLS {
+        let mut next = Vec::new();
+        for c in top {
+            match visit(h, domain, grading, c).ok()? {
+                Visit::Outside => {}
+                Visit::Leaf(s, ..) => {
+                    leaves += 1;
+                    steep.extend(s);
+                }
+                Visit::Split(children) => next.extend(children),
+            }
+        }
+        top = next;
+    }
+    let parts: Vec<Option<(Steep<D>, usize)>> = top
+        .into_par_iter()
+        .map(|c| serial_walk(h, domain, grading, vec![c], limit).ok())
+        .collect();
+    for part in parts {
+        let (s, n) = part?;
+        leaves += n;
+        steep.extend(s);
+    }
+    (leaves <= limit).then_some(steep)
+}
+
+/// The depth-first walk from `stack` (its last cell first): the steep samples and the leaves.
+fn serial_walk<const D: usize>(
+    h: &(dyn Fn(&[f64; D]) -> f64 + Sync),
+    domain: &dyn Region<D>,
+    grading: f64,
+    mut stack: Vec<Cell<D>>,
+    limit: usize,
+) -> Result<(Steep<D>, usize)> {
+    let (mut steep, mut leaves) = (Vec::new(), 0usize);
+    while let Some(c) = stack.pop() {
+        match visit(h, domain, grading, c)? {
+            Visit::Outside => {}
+            Visit::Leaf(s, hmin, p) => {
+                leaves += 1;
+                if leaves > limit {
+                    return Err(Error::input(format!(
+                        "h falls to {hmin} at {}: too fine to sample (more than {limit} cells); \
+                         raise h or packing.max_bubbles",
+                        point_text(&p)
+                    )));
+                }
+                steep.extend(s);
+            }
+            Visit::Split(children) => stack.extend(children),
+        }
+    }
+    Ok((steep, leaves))
+}
+
+/// Samples a cell: outside the domain, a leaf with its steep samples, or split in 2^D.
+fn visit<const D: usize>(
+    h: &(dyn Fn(&[f64; D]) -> f64 + Sync),
+    domain: &dyn Region<D>,
+    grading: f64,
+    cell: Cell<D>,
+) -> Result<Visit<D>> {
     let check = |p: [f64; D]| -> Result<f64> {
         let v = h(&p);
         if v > 0.0 && v.is_finite() {
@@ -148,87 +277,71 @@ pub fn steep_samples<const D: usize>(
             )))
         }
     };
-    let (lo, hi) = domain.bounds();
-    let side = (0..D)
-        .map(|k| hi[k] - lo[k])
-        .fold(f64::NEG_INFINITY, f64::max);
-    let half_diagonal = (D as f64).sqrt();
-    // (origin, side, depth, wholly inside the domain)
-    let mut stack = vec![(lo, side, 0u32, false)];
-    let mut leaves = 0usize;
-    let mut steep: Vec<([f64; D], f64)> = Vec::new();
+    let Cell {
+        origin: o,
+        side: s,
+        depth,
+        inner,
+    } = cell;
     let corners = 1usize << D;
-    let mut pts: Vec<[f64; D]> = Vec::with_capacity(corners + 1);
-    let mut vals: Vec<f64> = Vec::with_capacity(corners + 1);
     let corner = |o: [f64; D], s: f64, k: usize| -> [f64; D] {
         std::array::from_fn(|i| if k >> i & 1 == 1 { o[i] + s } else { o[i] })
     };
-    while let Some((o, s, depth, inner)) = stack.pop() {
-        let c: [f64; D] = std::array::from_fn(|i| o[i] + 0.5 * s);
-        let r = 0.5 * s * half_diagonal;
-        let inner = inner || {
-            let dist = domain.distance(c, r);
-            let c_in = domain.inside(c);
-            if !c_in && dist >= r {
-                continue; // the cell misses the domain
+    let c: [f64; D] = std::array::from_fn(|i| o[i] + 0.5 * s);
+    let r = 0.5 * s * (D as f64).sqrt();
+    let inner = inner || {
+        let dist = domain.distance(c, r);
+        let c_in = domain.inside(c);
+        if !c_in && dist >= r {
+            return Ok(Visit::Outside);
+        }
+        c_in && dist >= r
+    };
+    let mut pts: Vec<[f64; D]> = Vec::with_capacity(corners + 1);
+    let mut vals: Vec<f64> = Vec::with_capacity(corners + 1);
+    for p in (0..corners).map(|k| corner(o, s, k)).chain([c]) {
+        let q = if inner || domain.inside(p) {
+            p
+        } else {
+            let q = domain.nearest_boundary(p);
+            if dist2(q, c) > r * r {
+                continue; // it stands for a point of another cell
             }
-            c_in && dist >= r
+            q
         };
-        pts.clear();
-        vals.clear();
-        for p in (0..corners).map(|k| corner(o, s, k)).chain([c]) {
-            let q = if inner || domain.inside(p) {
-                p
-            } else {
-                let q = domain.nearest_boundary(p);
-                if dist2(q, c) > r * r {
-                    continue; // it stands for a point of another cell
-                }
-                q
-            };
-            pts.push(q);
-            vals.push(check(q)?);
-        }
-        if pts.is_empty() {
-            // the boundary crosses the cell between its samples
-            let q = domain.nearest_boundary(c);
-            pts.push(q);
-            vals.push(check(q)?);
-        }
-        let hmin = vals.iter().copied().fold(f64::INFINITY, f64::min);
-        if s > SAMPLE_CELL * hmin && depth < 40 {
-            let t = 0.5 * s;
-            for k in 0..corners {
-                stack.push((corner(o, t, k), t, depth + 1, inner));
-            }
-            continue;
-        }
-        leaves += 1;
-        if leaves > limit {
-            return Err(Error::input(format!(
-                "h falls to {hmin} at {}: too fine to sample (more than {limit} cells); \
-                 raise h or packing.max_bubbles",
-                point_text(&pts[0])
-            )));
-        }
-        for i in 0..pts.len() {
-            let rises = (0..pts.len()).any(|j| {
-                let d = dist2(pts[i], pts[j]).sqrt();
-                d > 0.0 && vals[j] - vals[i] > grading * d * (1.0 + SLOPE_SLACK)
-            });
-            if rises {
-                steep.push((pts[i], vals[i]));
-            }
+        pts.push(q);
+        vals.push(check(q)?);
+    }
+    if pts.is_empty() {
+        // the boundary crosses the cell between its samples
+        let q = domain.nearest_boundary(c);
+        pts.push(q);
+        vals.push(check(q)?);
+    }
+    let hmin = vals.iter().copied().fold(f64::INFINITY, f64::min);
+    if s > SAMPLE_CELL * hmin && depth < 40 {
+        let t = 0.5 * s;
+        let children = (0..corners)
+            .map(|k| Cell {
+                origin: corner(o, t, k),
+                side: t,
+                depth: depth + 1,
+                inner,
+            })
+            .collect();
+        return Ok(Visit::Split(children));
+    }
+    let mut steep = Vec::new();
+    for i in 0..pts.len() {
+        let rises = (0..pts.len()).any(|j| {
+            let d = dist2(pts[i], pts[j]).sqrt();
+            d > 0.0 && vals[j] - vals[i] > grading * d * (1.0 + SLOPE_SLACK)
+        });
+        if rises {
+            steep.push((pts[i], vals[i]));
         }
     }
-    steep.sort_by(|a, b| {
-        (0..D)
-            .map(|k| a.0[k].total_cmp(&b.0[k]))
-            .fold(std::cmp::Ordering::Equal, std::cmp::Ordering::then)
-            .then(a.1.total_cmp(&b.1))
-    });
-    steep.dedup_by(|a, b| a.0 == b.0);
-    Ok(steep.into_iter().unzip())
+    Ok(Visit::Leaf(steep, hmin, pts[0]))
 }
 
 #[cfg(test)]
@@ -280,6 +393,58 @@ mod tests {
             msg.ends_with("; sizes must be positive and finite"),
             "{msg}"
         );
+    }
+
+    /// The parallel walk finds the serial walk's steep samples; an error found by either is
+    /// the serial walk's (the first bad h, the leaf past the limit, in depth-first order).
+    #[test]
+    fn the_parallel_walk_is_the_serial_walk() {
+        let d = plate_with_hole();
+        let (lo, hi) = d.bounds();
+        let root = Cell {
+            origin: lo,
+            side: (hi[0] - lo[0]).max(hi[1] - lo[1]),
+            depth: 0,
+            inner: false,
+        };
+        let sort = |mut s: Vec<([f64; 2], f64)>| {
+            s.sort_by(|a, b| a.0[0].total_cmp(&b.0[0]).then(a.0[1].total_cmp(&b.0[1])));
+            s.dedup_by(|a, b| a.0 == b.0);
+            s
+        };
+        let mut kinds = Vec::new();
+        for (expr, limit) in [
+            ("min(0.5, 0.01 + 2*abs(sqrt(x^2+y^2) - 1))", 1 << 22),
+            ("min(0.5, 0.01 + 2*abs(sqrt(x^2+y^2) - 1))", 500),
+            (
+                "min(0.5, 0.02 + 0.1*x) - 0.15*(y - 2.5 + abs(y - 2.5))",
+                1 << 22,
+            ),
+        ] {
+            let e = Expr::parse(expr).unwrap();
+            let h = |p: &[f64; 2]| e.eval_at(p);
+            let serial = serial_walk(&h, &d, 0.3, vec![root], limit);
+            kinds.push(serial.is_ok());
+            let got = steep_samples(&h, &d, 0.3, limit);
+            match serial {
+                Ok((s, leaves)) => {
+                    assert!(leaves > 64 && leaves <= limit, "{expr}: {leaves} leaves");
+                    let (pts, vals) = got.unwrap();
+                    let want = sort(s);
+                    assert!(!want.is_empty());
+                    assert_eq!(pts, want.iter().map(|w| w.0).collect::<Vec<_>>());
+                    assert_eq!(vals, want.iter().map(|w| w.1).collect::<Vec<_>>());
+                    let par = parallel_walk(&h, &d, 0.3, root, limit).unwrap();
+                    assert_eq!(sort(par), want);
+                }
+                Err(err) => {
+                    assert!(parallel_walk(&h, &d, 0.3, root, limit).is_none());
+                    assert_eq!(got.unwrap_err().to_string(), err.to_string(), "{expr}");
+                }
+            }
+        }
+        // a field it grades, the same beyond the limit, a negative size in the domain
+        assert_eq!(kinds, [true, false, false]);
     }
 
     #[test]
