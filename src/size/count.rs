@@ -248,26 +248,43 @@ fn distance<const D: usize>(a: &[f64; D], b: &[f64; D]) -> f64 {
     (0..D).map(|k| (a[k] - b[k]).powi(2)).sum::<f64>().sqrt()
 }
 
-/// The sample at the centre of a grid cell: h there (inside the domain) capped by the cones
-/// of its corners. The corners' own samples are the envelope, which is already at most h and
-/// every neighbour's cone, so they need no sampling of their own.
-fn on_grid_centre<const D: usize>(
-    centre: [f64; D],
+/// The sample at `p` of a cell of `width`: h there (inside the domain; for a cell not wholly
+/// inside, the cone from the nearest boundary point outside it) capped by the cones of
+/// `apexes`. A grid cell's apexes are its corners, whose own samples are the envelope (already
+/// at most h and every neighbour's cone), so only its centre is sampled.
+fn coned_sample<const D: usize>(
+    p: [f64; D],
     width: f64,
     inner: bool,
     domain: &dyn Region<D>,
     size: &SizeField,
     slope: f64,
-    corners: impl Iterator<Item = ([f64; D], f64)>,
+    apexes: impl Iterator<Item = ([f64; D], f64)>,
 ) -> f64 {
     let own = if inner {
-        size_at(size, &centre)
+        size_at(size, &p)
     } else {
-        sample(domain, size, centre, width, slope)
+        sample(domain, size, p, width, slope)
     };
-    corners
-        .map(|(a, h)| h + slope * distance(&a, &centre))
-        .fold(own, f64::min)
+    let cone = apexes
+        .map(|(a, h)| h + slope * distance(&a, &p))
+        .fold(f64::INFINITY, f64::min);
+    own.min(cone)
+}
+
+/// The least and the greatest of a cell's samples of h and the mean of their h^-D, summed in
+/// the samples' order (corners, then the centre).
+fn sample_stats<const D: usize>(hs: impl Iterator<Item = f64>) -> (f64, f64, f64) {
+    let (mut lo, mut hi, mut inv, mut n) = (f64::INFINITY, 0.0f64, 0.0, 0usize);
+    for h in hs {
+        (lo, hi, inv, n) = (lo.min(h), hi.max(h), inv + inverse_power::<D>(h), n + 1);
+    }
+    (lo, hi, inv / n as f64)
+}
+
+/// Whether samples from `lo` to `hi` are close enough to integrate from.
+fn resolved(lo: f64, hi: f64) -> bool {
+    hi <= RESOLVED * lo
 }
 
 /// h^-D, 0 where h is infinite (no size there).
@@ -308,16 +325,8 @@ impl<const D: usize> Cell<D> {
             .chain([centre]);
         let samples = points
             .map(|p: [f64; D]| {
-                let own = if inner {
-                    size_at(size, &p)
-                } else {
-                    sample(domain, size, p, width, slope)
-                };
-                let cone = apexes
-                    .iter()
-                    .map(|(a, h)| h + slope * distance(a, &p))
-                    .fold(f64::INFINITY, f64::min);
-                (p, own.min(cone))
+                let h = coned_sample(p, width, inner, domain, size, slope, apexes.iter().copied());
+                (p, h)
             })
             .collect();
         Cell {
@@ -328,23 +337,20 @@ impl<const D: usize> Cell<D> {
         }
     }
 
-    fn spread(&self) -> (f64, f64) {
-        self.samples
-            .iter()
-            .fold((f64::INFINITY, 0.0f64), |(lo, hi), s| {
-                (lo.min(s.1), hi.max(s.1))
-            })
+    /// The least and greatest sample and the mean of h^-D.
+    fn stats(&self) -> (f64, f64, f64) {
+        sample_stats::<D>(self.samples.iter().map(|s| s.1))
     }
 
     /// The cell's measure and its integral of h^-D: the mean of its samples', or, unresolved,
     /// its smallest sample's.
-    fn integral(&self, resolved: bool) -> (f64, f64) {
+    fn integral(&self) -> (f64, f64) {
         let m = self.width.powi(D as i32);
-        let inv = inverse_power::<D>;
-        let f = if resolved {
-            self.samples.iter().map(|s| inv(s.1)).sum::<f64>() / self.samples.len() as f64
+        let (lo, hi, mean) = self.stats();
+        let f = if resolved(lo, hi) {
+            mean
         } else {
-            inv(self.spread().0)
+            inverse_power::<D>(lo)
         };
         (m, m * f)
     }
@@ -435,16 +441,12 @@ fn integral<const D: usize>(
                 let q: [usize; D] = std::array::from_fn(|j| g[j] + (k >> j & 1));
                 (at(q, 0.0), envelope[node_index(q)])
             };
-            let centre = on_grid_centre(c, w, inner, domain, size, slope, (0..1 << D).map(corner));
-            // in the order of a cell's samples (corners, then the centre), as `Cell` sums them
-            let (mut lo, mut hi, mut inv) = (f64::INFINITY, 0.0f64, 0.0);
-            for h in (0..1usize << D).map(|k| corner(k).1).chain([centre]) {
-                (lo, hi, inv) = (lo.min(h), hi.max(h), inv + inverse_power::<D>(h));
-            }
-            if hi <= RESOLVED * lo {
+            let centre = coned_sample(c, w, inner, domain, size, slope, (0..1 << D).map(corner));
+            let hs = (0..1usize << D).map(|k| corner(k).1).chain([centre]);
+            let (lo, hi, mean) = sample_stats::<D>(hs);
+            if resolved(lo, hi) {
                 let measure = w.powi(D as i32);
-                let f = inv / ((1usize << D) + 1) as f64;
-                return Some(((measure, measure * f), None));
+                return Some(((measure, measure * mean), None));
             }
             let mut samples: Vec<([f64; D], f64)> = (0..1 << D).map(corner).collect();
             samples.push((c, centre));
@@ -473,8 +475,8 @@ fn integral<const D: usize>(
         let splits = frontier
             .iter()
             .filter(|c| {
-                let (a, b) = c.spread();
-                !(b <= RESOLVED * a)
+                let (lo, hi, _) = c.stats();
+                !resolved(lo, hi)
             })
             .count();
         let cost = splits * (1 << D) * samples_per_cell;
@@ -483,10 +485,9 @@ fn integral<const D: usize>(
         let results: Vec<((f64, f64), Vec<Cell<D>>)> = frontier
             .par_iter()
             .map(|c| {
-                let (a, b) = c.spread();
-                let resolved = b <= RESOLVED * a;
-                if resolved || last {
-                    (c.integral(resolved), Vec::new())
+                let (lo, hi, _) = c.stats();
+                if resolved(lo, hi) || last {
+                    (c.integral(), Vec::new())
                 } else {
                     ((0.0, 0.0), c.split(domain, size, slope))
                 }
