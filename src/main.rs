@@ -242,23 +242,29 @@ fn apply_common(p: &mut Problem, common: &Common) {
     }
 }
 
-/// The thread pool, once, before any work: the output does not depend on the count.
+/// The thread pool, once, before any work: the output does not depend on the count. Its
+/// threads get the main thread's usual 8 MiB of stack, as the whole command runs on them.
 fn set_threads(threads: Option<usize>) -> Result<()> {
+    let mut pool = rayon::ThreadPoolBuilder::new().stack_size(8 << 20);
     if let Some(n) = threads {
         if n == 0 {
             return Err(Error::input("--threads 0: need at least 1"));
         }
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build_global()
-            .map_err(|e| Error::internal(e.to_string()))?;
+        pool = pool.num_threads(n);
     }
-    Ok(())
+    pool.build_global()
+        .map_err(|e| Error::internal(e.to_string()))
 }
 
 fn run(cli: Cli) -> Result<()> {
+    set_threads(cli.common.threads)?;
+    // on one of the pool's threads, each parallel loop starts as a job for a warm worker,
+    // not as a job sent in from outside the pool that wakes a sleeping one
+    rayon::scope(|_| work(cli))
+}
+
+fn work(cli: Cli) -> Result<()> {
     let common = cli.common.clone();
-    set_threads(common.threads)?;
     let progress = Progress::new(common.quiet);
     // a mistyped output name is found before the work, not after it
     if let Cmd::Mesh { output, .. } | Cmd::Delaunay { output, .. } | Cmd::Solve { output, .. } =

@@ -254,6 +254,8 @@ fn more_bad_input() {
         (format!("dimension = 2\n[geometry]\n{sq}\nmarkers = [1, 2]\n[size]\nh = 0.1\n"), "p.toml: geometry.markers: 2 markers for 4 edges"),
         (format!("dimension = 2\n[geometry]\n{sq}\n[size]\nh = 0.1\ngrading = -1\n"), "p.toml: size.grading = -1: must be positive"),
         (format!("dimension = 2\n[geometry]\n{sq}\n[size]\nexpr = \"0.1 + foo(x)\"\n"), "p.toml: size.expr: unknown name 'foo'"),
+        // the parser's nesting, on the thread pool that runs the command (it had overflowed)
+        (format!("dimension = 2\n[geometry]\n{sq}\n[size]\nexpr = \"{}0.1{}\"\n", "(".repeat(200_000), ")".repeat(200_000)), "p.toml: size.expr: expression nested too deeply (more than 256 levels of brackets, signs or powers) at character 257"),
         (format!("dimension = 2\n[geometry]\n{sq}\n[size]\nbackground = \"missing.msh\"\n"), "p.toml: missing.msh"),
         ("dimension = 2\n[geometry]\nfile = \"bad.poly\"\n[size]\nh = 0.1\n".to_string(), "p.toml: "),
         (format!("dimension = 2\n[geometry]\n{sq}\n[size]\nh = 0.1\n[packing]\niterations = -3\n"), "p.toml:7: packing.iterations: invalid value: integer `-3`"),

@@ -64,6 +64,10 @@ enum Op {
 /// Deepest stack a program may need; deeper nesting is refused at parse time.
 const MAX_DEPTH: usize = 64;
 
+/// Deepest nesting the parser follows (it recurses once per level): 200,000 brackets had
+/// overflowed the thread's stack, where this many take a few hundred kilobytes.
+const MAX_NESTING: usize = 256;
+
 /// Most size expressions need no deeper stack than this.
 const SHALLOW: usize = 8;
 
@@ -74,6 +78,7 @@ impl Expr {
             s: source.as_bytes(),
             pos: 0,
             ops: Vec::new(),
+            nesting: 0,
         };
         p.expr()?;
         p.skip_ws();
@@ -272,6 +277,9 @@ struct Parser<'a> {
     s: &'a [u8],
     pos: usize,
     ops: Vec<Op>,
+    /// How many `unary` calls are open: every nesting (brackets, signs, powers, arguments)
+    /// passes through it.
+    nesting: usize,
 }
 
 impl Parser<'_> {
@@ -313,8 +321,21 @@ impl Parser<'_> {
         Ok(())
     }
 
-    // -x^2 is -(x^2), as in mathematics and in Gmsh.
     fn unary(&mut self) -> Result<(), ExprError> {
+        if self.nesting >= MAX_NESTING {
+            return Err(self.err(format!(
+                "expression nested too deeply (more than {MAX_NESTING} levels of brackets, \
+                 signs or powers)"
+            )));
+        }
+        self.nesting += 1;
+        let done = self.signed();
+        self.nesting -= 1;
+        done
+    }
+
+    // -x^2 is -(x^2), as in mathematics and in Gmsh.
+    fn signed(&mut self) -> Result<(), ExprError> {
         match self.peek() {
             Some(b'-') => {
                 self.pos += 1;
@@ -487,6 +508,38 @@ mod tests {
         let f = Expr::parse("1+(2+(3+x))").unwrap();
         assert!(f.depth <= SHALLOW);
         assert_eq!(f.eval([0.5, 0.0, 0.0]), 6.5);
+    }
+
+    /// Nesting far beyond any size field is refused with a message, on a worker thread's stack
+    /// too (200,000 brackets had overflowed it); 255 brackets still parse.
+    #[test]
+    fn absurd_nesting_is_refused_not_overflowed() {
+        let run = || {
+            let nested = |n: usize, open: &str, close: &str| {
+                format!("{}0.1{}", open.repeat(n), close.repeat(n))
+            };
+            assert_eq!(
+                Expr::parse(&nested(255, "(", ")")).unwrap().eval([0.0; 3]),
+                0.1
+            );
+            for s in [
+                nested(200_000, "(", ")"),
+                nested(200_000, "-", ""),
+                nested(200_000, "2^", ""),
+                nested(200_000, "min(1,", ")"),
+            ] {
+                let e = Expr::parse(&s).unwrap_err();
+                assert!(e
+                    .message
+                    .starts_with("expression nested too deeply (more than 256"));
+            }
+        };
+        std::thread::Builder::new()
+            .stack_size(1 << 20)
+            .spawn(run)
+            .unwrap()
+            .join()
+            .unwrap();
     }
 
     #[test]
