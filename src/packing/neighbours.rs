@@ -17,6 +17,9 @@ fn top_two(a: (f64, f64), c: (f64, f64)) -> (f64, f64) {
     }
 }
 
+/// Bubbles per task of a list build (about as many as [`PAR_MIN`]).
+const BLOCK: usize = 256;
+
 /// What a refresh of the lists did.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(super) enum Refresh {
@@ -69,30 +72,47 @@ impl<const D: usize> Neighbours<D> {
         let tree = KdTree::new(&b.pos);
         // each bubble finds the partners no larger than itself; the larger one of a pair always
         // reaches the smaller, since RANGE (r_i + r_j) <= 2 RANGE r_i when r_j <= r_i
-        let half: Vec<Vec<u32>> = (0..b.len())
+        // in blocks of bubbles, each with one flat list: a vector per bubble had made the
+        // allocator a third of the build
+        let n = b.len();
+        let blocks: Vec<(Vec<u32>, Vec<u32>)> = (0..n.div_ceil(BLOCK))
             .into_par_iter()
-            .with_min_len(PAR_MIN)
-            .map(|i| {
-                let ri = b.radius[i];
-                let mut out = Vec::new();
-                tree.within(&b.pos[i], 2.0 * RANGE * ri * (1.0 + SKIN), |j, d2| {
-                    let j = j as usize;
-                    if j == i {
-                        return;
-                    }
-                    let rj = b.radius[j];
-                    let smaller = rj < ri || (rj == ri && j > i);
-                    let reach = RANGE * (ri + rj) * (1.0 + SKIN);
-                    if smaller && d2 < reach * reach {
-                        out.push(j as u32);
-                    }
-                });
-                out
+            .map(|k| {
+                let (lo, hi) = (k * BLOCK, ((k + 1) * BLOCK).min(n));
+                let mut lens = Vec::with_capacity(hi - lo);
+                let mut flat = Vec::with_capacity(8 * (hi - lo));
+                for i in lo..hi {
+                    let ri = b.radius[i];
+                    let before = flat.len();
+                    tree.within(&b.pos[i], 2.0 * RANGE * ri * (1.0 + SKIN), |j, d2| {
+                        let j = j as usize;
+                        if j == i {
+                            return;
+                        }
+                        let rj = b.radius[j];
+                        let smaller = rj < ri || (rj == ri && j > i);
+                        let reach = RANGE * (ri + rj) * (1.0 + SKIN);
+                        if smaller && d2 < reach * reach {
+                            flat.push(j as u32);
+                        }
+                    });
+                    lens.push((flat.len() - before) as u32);
+                }
+                (lens, flat)
             })
             .collect();
-        let n = b.len();
+        let half = || {
+            blocks.iter().flat_map(|(lens, flat)| {
+                let mut at = 0;
+                lens.iter().map(move |&l| {
+                    let row = &flat[at..at + l as usize];
+                    at += l as usize;
+                    row
+                })
+            })
+        };
         let mut count = vec![0u32; n + 1];
-        for (i, l) in half.iter().enumerate() {
+        for (i, l) in half().enumerate() {
             count[i + 1] += l.len() as u32;
             for &j in l {
                 count[j as usize + 1] += 1;
@@ -103,7 +123,7 @@ impl<const D: usize> Neighbours<D> {
         }
         let mut fill = count.clone();
         let mut list = vec![0u32; count[n] as usize];
-        for (i, l) in half.iter().enumerate() {
+        for (i, l) in half().enumerate() {
             for &j in l {
                 list[fill[i] as usize] = j;
                 fill[i] += 1;
@@ -504,6 +524,32 @@ mod tests {
                 assert!(nb.of(j as usize).contains(&(i as u32)), "{i} - {j}");
             }
         }
+    }
+
+    /// The range lists of bubbles of many sizes, built in blocks on many threads, are exactly
+    /// the pairs closer than RANGE (r_i + r_j) (1 + SKIN), in increasing order.
+    #[test]
+    fn the_range_lists_are_every_pair_in_reach() {
+        let mut rng = SplitMix64::new(11);
+        let mut b = Bubbles::<2>::default();
+        for _ in 0..3000 {
+            let p = [rng.next_f64(), rng.next_f64()];
+            // radii over a factor 8, as a graded field gives
+            let r = 0.004 * (1.0 + 7.0 * rng.next_f64() * p[0]);
+            b.push(p, r, Constraint::Interior);
+        }
+        let nb = Neighbours::build(&b);
+        for i in 0..b.len() {
+            let want: Vec<u32> = (0..b.len() as u32)
+                .filter(|&j| {
+                    let reach = RANGE * (b.radius[i] + b.radius[j as usize]) * (1.0 + SKIN);
+                    j as usize != i
+                        && crate::geometry::dist2(b.pos[i], b.pos[j as usize]) < reach * reach
+                })
+                .collect();
+            assert_eq!(nb.of(i), &want[..], "bubble {i}");
+        }
+        assert!(nb.list.len() > 20 * b.len(), "{} pairs", nb.list.len());
     }
 
     #[test]
