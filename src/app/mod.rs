@@ -19,6 +19,7 @@ use crate::io::{self, MeshData, WriteOptions};
 use crate::mesh::dim::{Dim, Space};
 use crate::mesh::quality::QualityReport;
 use crate::mesher::{self, MeshOutput};
+use crate::packing::PackingParams;
 use crate::size::Expr;
 use crate::{adapt, report, Error, Mesh, Result};
 pub use problem::{Domain, Problem};
@@ -29,7 +30,12 @@ use std::time::Instant;
 /// without the files). `progress` hears each phase by name. Errors name the problem file.
 pub fn mesh_problem(problem: &Problem, progress: impl FnMut(&str)) -> Result<MeshOutput<2>> {
     not_3d(problem)?;
-    let mut out = mesher::mesh_2d(problem.domain2(), &problem.size, &problem.packing, progress)
+    // the problem's element estimate was checked when it was read: seeding needs no other
+    let packing = PackingParams {
+        estimated_bubbles: Some(0.5 * problem.estimated_elements),
+        ..problem.packing.clone()
+    };
+    let mut out = mesher::mesh_2d(problem.domain2(), &problem.size, &packing, progress)
         .map_err(|e| e.context(problem.path.display()))?;
     out.seconds_size = problem.seconds_size;
     Ok(out)

@@ -149,6 +149,8 @@ pub fn pack_surface(
         // outline's short segments as small features
         features: false,
         edge_bubbles: false,
+        // each facet's own field, not the one the caller estimated
+        estimated_bubbles: None,
         trace: false,
         ..params.clone()
     };

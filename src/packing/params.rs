@@ -51,6 +51,12 @@ pub struct PackingParams {
     /// smoothing; `mesher::improve`); on by default. Off, the mesh is the packed and smoothed
     /// bubbles' Delaunay triangulation, with no node the packing did not place.
     pub improve: bool,
+    /// The bubbles the caller has already estimated for this domain and size field, and
+    /// checked against its own limit (the `mesh` command's estimate of the elements, halved):
+    /// seeding then refuses by it instead of walking a quadtree for an estimate of its own, which
+    /// had cost a steep blob 17 ms of its 82 ms seeding. None by default, and wherever the size
+    /// field is not the one estimated (adapt steps, 3D facets). Not a problem file's key.
+    pub estimated_bubbles: Option<f64>,
     /// Print a line per relaxation step and per population control on stderr (not a problem
     /// file's key: the binary sets it, once, from its environment).
     pub trace: bool,
@@ -99,6 +105,7 @@ impl Default for PackingParams {
             grading: crate::size::DEFAULT_GRADING,
             smoothing: tunables::SMOOTHING,
             improve: true,
+            estimated_bubbles: None,
             trace: false,
         }
     }

@@ -469,10 +469,17 @@ pub fn seed(domain: &Domain2, size: &SizeField, params: &PackingParams) -> Resul
     let corners: Vec<([f64; 2], f64)> = (0..b.len())
         .map(|i| (b.pos[i], 2.0 * b.radius[i]))
         .collect();
-    check_estimate(
-        &quadtree_leaves(domain, size, &corners, f64::INFINITY, ESTIMATE_VARIATION)?,
-        params,
-    )?;
+    let estimate = match params.estimated_bubbles {
+        Some(n) => n,
+        None => leaves_estimate(&quadtree_leaves(
+            domain,
+            size,
+            &corners,
+            f64::INFINITY,
+            ESTIMATE_VARIATION,
+        )?),
+    };
+    check_estimate(estimate, params)?;
     if params.edge_bubbles {
         edge_bubbles(domain, size, params, &mut b)?;
     }
@@ -485,13 +492,17 @@ pub fn seed(domain: &Domain2, size: &SizeField, params: &PackingParams) -> Resul
     Ok(b)
 }
 
-/// Refuses a size field that asks for far more than `max_bubbles`, estimated before any
-/// lattice is laid: area / (sqrt(3)/2 h^2) per bubble.
-fn check_estimate(leaves: &[Leaf], params: &PackingParams) -> Result<()> {
-    let estimate: f64 = leaves
+/// The bubbles of a quadtree's leaves, before any lattice is laid: area / (sqrt(3)/2 h^2) per
+/// bubble.
+fn leaves_estimate(leaves: &[Leaf]) -> f64 {
+    leaves
         .iter()
         .map(|l| l.side * l.side / (LATTICE_CELL * l.spacing * l.spacing))
-        .sum();
+        .sum()
+}
+
+/// Refuses a size field that asks for far more than `max_bubbles`.
+fn check_estimate(estimate: f64, params: &PackingParams) -> Result<()> {
     if estimate > params.max_bubbles as f64 * ESTIMATE_SLACK {
         return Err(Error::input(format!(
             "size: h asks for about {estimate:.3e} bubbles, more than packing.max_bubbles = {}",
@@ -654,9 +665,8 @@ mod tests {
     use super::*;
     use crate::size::Expr;
 
-    /// The quadtree of a plate with an octagonal hole under `expr`, allowed `limit` leaves,
-    /// walked in parallel and on one thread.
-    fn walks(expr: &str, limit: usize) -> [std::result::Result<Vec<Leaf>, String>; 2] {
+    /// A 2 x 1 plate with an octagonal hole of radius 0.25.
+    fn plate() -> Domain2 {
         let hole: Vec<[f64; 2]> = (0..8)
             .rev()
             .map(|k| {
@@ -666,7 +676,13 @@ mod tests {
             .collect();
         let loops = vec![vec![[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [0.0, 1.0]], hole];
         let markers = loops.iter().map(|l| vec![1; l.len()]).collect();
-        let d = Domain2::from_loops(loops, markers).unwrap();
+        Domain2::from_loops(loops, markers).unwrap()
+    }
+
+    /// The quadtree of the plate under `expr`, allowed `limit` leaves, walked in parallel and
+    /// on one thread.
+    fn walks(expr: &str, limit: usize) -> [std::result::Result<Vec<Leaf>, String>; 2] {
+        let d = plate();
         let size = SizeField::expr(Expr::parse(expr).unwrap());
         let q = Quadtree::new(&d, &size, &[], LEAF_MAX_SIDE, LEAF_VARIATION, limit);
         let par = q.leaves().map_err(|e| e.to_string());
@@ -700,5 +716,39 @@ mod tests {
             }
         }
         assert!(ok > 0 && limited > 0 && bad > 0, "{ok} {limited} {bad}");
+    }
+
+    /// A caller's estimate replaces seeding's own: the same bubbles under it, and the limit
+    /// (twice max_bubbles) judged by it.
+    #[test]
+    fn a_callers_estimate_stands_for_the_quadtrees() {
+        let d = plate();
+        let size = SizeField::expr(
+            Expr::parse("min(0.1, 0.01 + 0.3*abs(sqrt((x-1)^2 + (y-0.5)^2) - 0.25))").unwrap(),
+        );
+        let own = PackingParams::default();
+        let b = seed(&d, &size, &own).unwrap();
+        let told = PackingParams {
+            estimated_bubbles: Some(b.len() as f64),
+            ..own.clone()
+        };
+        let c = seed(&d, &size, &told).unwrap();
+        assert_eq!((&b.pos, &b.radius), (&c.pos, &c.radius));
+        let tight = PackingParams {
+            max_bubbles: b.len(),
+            ..told
+        };
+        assert!(seed(&d, &size, &tight).is_ok());
+        let refused = PackingParams {
+            estimated_bubbles: Some(2.5 * b.len() as f64),
+            ..tight
+        };
+        let e = seed(&d, &size, &refused).unwrap_err().to_string();
+        let want = format!(
+            "size: h asks for about {:.3e} bubbles, more than packing.max_bubbles = {}",
+            2.5 * b.len() as f64,
+            b.len()
+        );
+        assert_eq!(e, want);
     }
 }
