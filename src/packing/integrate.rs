@@ -116,55 +116,60 @@ impl Rk4 {
     {
         let m = idx.len();
         let dt = self.dt;
+        let w = dt / 6.0;
         // stage s starts from the state plus nodes[s] times stage s-1's slope
         let nodes = [0.0, 0.5 * dt, 0.5 * dt, dt];
-        let mut k: [Vec<State<D>>; 4] = std::array::from_fn(|_| vec![([0.0; D], [0.0; D]); m]);
+        let zero = ([0.0; D], [0.0; D]);
+        let mut k: [Vec<State<D>>; 4] = std::array::from_fn(|_| vec![zero; m]);
         let mut f0 = vec![0.0f64; m];
+        let mut stage: Vec<State<D>> = idx
+            .iter()
+            .map(|&i| (x[i as usize], v[i as usize]))
+            .collect();
+        for t in 0..m {
+            xs[idx[t] as usize] = stage[t].0;
+        }
+        // each bubble's next stage (or, after the last, its new state) is made in the loop that
+        // finds its slope: one parallel loop a stage, where a second had built the stage's
+        // states (9 loops a step -> 4)
+        let mut next: Vec<State<D>> = vec![zero; m];
         for s in 0..4 {
             let (done, rest) = k.split_at_mut(s);
-            let prev = done.last();
-            let a = nodes[s];
-            let stage: Vec<State<D>> = (0..m)
-                .into_par_iter()
-                .with_min_len(PAR_MIN)
-                .map(|t| {
-                    let i = idx[t] as usize;
-                    match prev {
-                        None => (x[i], v[i]),
-                        Some(p) => (axpy(x[i], a, p[t].0), axpy(v[i], a, p[t].1)),
-                    }
-                })
-                .collect();
-            for t in 0..m {
-                xs[idx[t] as usize] = stage[t].0;
-            }
+            let done = &*done;
             let xs_ref = &*xs;
+            let here = &stage;
             rest[0]
                 .par_iter_mut()
                 .zip(f0.par_iter_mut())
+                .zip(next.par_iter_mut())
                 .enumerate()
                 .with_min_len(PAR_MIN)
-                .for_each(|(t, (slope, fmag))| {
-                    let f = force(idx[t] as usize, xs_ref);
-                    *slope = self.slope(stage[t].1, f);
+                .for_each(|(t, ((slope, fmag), after))| {
+                    let i = idx[t] as usize;
+                    let f = force(i, xs_ref);
+                    *slope = self.slope(here[t].1, f);
                     if s == 0 {
                         *fmag = norm(f);
                     }
+                    *after = if s < 3 {
+                        let a = nodes[s + 1];
+                        (axpy(x[i], a, slope.0), axpy(v[i], a, slope.1))
+                    } else {
+                        let ks = [done[0][t], done[1][t], done[2][t], *slope];
+                        (
+                            rk4_update(x[i], w, ks.map(|s| s.0)),
+                            rk4_update(v[i], w, ks.map(|s| s.1)),
+                        )
+                    };
                 });
+            std::mem::swap(&mut stage, &mut next);
+            if s < 3 {
+                for t in 0..m {
+                    xs[idx[t] as usize] = stage[t].0;
+                }
+            }
         }
-        let w = dt / 6.0;
-        let moved = (0..m)
-            .into_par_iter()
-            .with_min_len(PAR_MIN)
-            .map(|t| {
-                let i = idx[t] as usize;
-                let ks = [k[0][t], k[1][t], k[2][t], k[3][t]];
-                (
-                    rk4_update(x[i], w, ks.map(|s| s.0)),
-                    rk4_update(v[i], w, ks.map(|s| s.1)),
-                )
-            })
-            .collect();
+        let moved = stage;
         (moved, f0)
     }
 }
