@@ -16,8 +16,8 @@ fn median(mut t: Vec<f64>) -> f64 {
 }
 
 fn main() {
-    println!("| file | estimated elements | estimate s | grading s |");
-    println!("|---|---|---|---|");
+    println!("| file | estimated elements | estimate s | grading s | both, as read s |");
+    println!("|---|---|---|---|---|");
     for path in std::env::args().skip(1) {
         let problem = match Problem::read(Path::new(&path)) {
             Ok(p) => p,
@@ -58,6 +58,10 @@ fn main() {
         } else {
             format!("{:.5}", median(tg))
         };
-        println!("| {path} | {estimate:.0} | {:.5} | {grading} |", median(te));
+        println!(
+            "| {path} | {estimate:.0} | {:.5} | {grading} | {:.5} |",
+            median(te),
+            problem.seconds_size
+        );
     }
 }

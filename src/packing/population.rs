@@ -14,8 +14,26 @@ use crate::size::SizeField;
 use crate::{Error, Result};
 use rayon::prelude::*;
 
-/// A bubble's neighbours within the proximity range: (index, distance / r0), by index.
-type Near = Vec<Vec<(u32, f64)>>;
+/// Every bubble's neighbours within the proximity range: (index, distance / r0), by index;
+/// row i is `near[i]` (CSR: one list for all, not a vector per bubble).
+struct Near {
+    start: Vec<usize>,
+    list: Vec<(u32, f64)>,
+}
+
+impl std::ops::Index<usize> for Near {
+    type Output = [(u32, f64)];
+
+    fn index(&self, i: usize) -> &[(u32, f64)] {
+        &self.list[self.start[i]..self.start[i + 1]]
+    }
+}
+
+/// Bubbles per task of [`near_lists`].
+const BLOCK: usize = 256;
+
+/// A block's half rows: their lengths, and the rows one after another.
+type HalfRows = (Vec<usize>, Vec<(u32, f64)>);
 
 /// What one population control did.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -139,34 +157,70 @@ fn swaps<const D: usize>(gone: &[([f64; D], f64)], added: &[([f64; D], f64)]) ->
 fn near_lists<const D: usize>(b: &Bubbles<D>) -> Near {
     let tree = KdTree::new(&b.pos);
     let n = b.len();
-    let half: Vec<Vec<(u32, f64)>> = (0..n)
+    // in blocks of bubbles, each with one flat list of its half rows and their lengths
+    let blocks: Vec<HalfRows> = (0..n.div_ceil(BLOCK))
         .into_par_iter()
-        .with_min_len(PAR_MIN)
-        .map(|i| {
-            let mut out = Vec::new();
-            let ri = b.radius[i];
-            tree.within(&b.pos[i], 2.0 * RANGE * ri, |j, d2| {
-                let rj = b.radius[j as usize];
-                let smaller = rj < ri || (rj == ri && j as usize > i);
-                let r0 = ri + rj;
-                if smaller && d2 < (RANGE * r0) * (RANGE * r0) * COUNT_MARGIN {
-                    out.push((j, d2.sqrt() / r0));
-                }
-            });
-            out
+        .map(|k| {
+            let (lo, hi) = (k * BLOCK, ((k + 1) * BLOCK).min(n));
+            let mut lens = Vec::with_capacity(hi - lo);
+            let mut flat = Vec::with_capacity(4 * (hi - lo));
+            for i in lo..hi {
+                let before = flat.len();
+                let ri = b.radius[i];
+                tree.within(&b.pos[i], 2.0 * RANGE * ri, |j, d2| {
+                    let rj = b.radius[j as usize];
+                    let smaller = rj < ri || (rj == ri && j as usize > i);
+                    let r0 = ri + rj;
+                    if smaller && d2 < (RANGE * r0) * (RANGE * r0) * COUNT_MARGIN {
+                        flat.push((j, d2.sqrt() / r0));
+                    }
+                });
+                lens.push(flat.len() - before);
+            }
+            (lens, flat)
         })
         .collect();
-    let mut near: Near = (0..n).map(|i| Vec::with_capacity(half[i].len())).collect();
-    for (i, row) in half.iter().enumerate() {
-        for &(j, w) in row {
-            near[i].push((j, w));
-            near[j as usize].push((i as u32, w));
+    let half = || {
+        blocks.iter().flat_map(|(lens, flat)| {
+            let mut at = 0;
+            lens.iter().map(move |&l| {
+                let row = &flat[at..at + l];
+                at += l;
+                row
+            })
+        })
+    };
+    let mut start = vec![0usize; n + 1];
+    for (i, row) in half().enumerate() {
+        start[i + 1] += row.len();
+        for &(j, _) in row {
+            start[j as usize + 1] += 1;
         }
     }
-    near.par_iter_mut()
+    for i in 0..n {
+        start[i + 1] += start[i];
+    }
+    let mut fill = start.clone();
+    let mut list = vec![(0u32, 0.0f64); start[n]];
+    for (i, row) in half().enumerate() {
+        for &(j, w) in row {
+            list[fill[i]] = (j, w);
+            fill[i] += 1;
+            list[fill[j as usize]] = (i as u32, w);
+            fill[j as usize] += 1;
+        }
+    }
+    let mut rows: Vec<&mut [(u32, f64)]> = Vec::with_capacity(n);
+    let mut rest = list.as_mut_slice();
+    for i in 0..n {
+        let (row, r) = rest.split_at_mut(start[i + 1] - start[i]);
+        rows.push(row);
+        rest = r;
+    }
+    rows.par_iter_mut()
         .with_min_len(PAR_MIN)
-        .for_each(|row| row.sort_by_key(|a| a.0));
-    near
+        .for_each(|row| row.sort_unstable_by_key(|a| a.0));
+    Near { start, list }
 }
 
 /// Which bubbles stay: an interior bubble goes when it has more than `upper` neighbours,
