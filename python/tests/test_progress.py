@@ -28,13 +28,19 @@ def test_an_exception_in_progress_stops_the_run():
 
 def test_ctrl_c_stops_a_long_run():
     # SIGINT 0.3 s into a run of several seconds: KeyboardInterrupt at the next stage, and
-    # the library's state is dropped cleanly (the next call works)
-    stages = []
-    timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
-    timer.start()
-    with pytest.raises(KeyboardInterrupt):
-        bubblemesh.mesh(SQUARE, h=0.002, progress=stages.append)
-    timer.join()
+    # the library's state is dropped cleanly (the next call works). Python's own handler is
+    # set for the test, as an interactive session has it: a process started in the background
+    # by a shell without job control inherits SIGINT ignored, and Python then installs none
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        stages = []
+        timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
+        timer.start()
+        with pytest.raises(KeyboardInterrupt):
+            bubblemesh.mesh(SQUARE, h=0.002, progress=stages.append)
+        timer.join()
+    finally:
+        signal.signal(signal.SIGINT, previous)
     assert "triangulating" not in stages
     assert len(bubblemesh.mesh(SQUARE, h=0.1).cells) > 100
 
