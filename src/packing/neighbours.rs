@@ -17,8 +17,79 @@ fn top_two(a: (f64, f64), c: (f64, f64)) -> (f64, f64) {
     }
 }
 
-/// Bubbles per task of a list build (about as many as [`PAR_MIN`]).
+/// Bubbles per task of [`mirrored_rows`] (about as many as [`PAR_MIN`]).
 const BLOCK: usize = 256;
+
+/// Symmetric rows of pairs, in CSR form (row i is `list[start[i]..start[i + 1]]`), from half
+/// rows in which each pair is found once: `half(i, row)` pushes onto `row` the entries of the
+/// pairs bubble i finds; each entry goes to row i, and `mirror(i, entry)` to the row of its
+/// partner `partner(entry)`. The half rows are found in parallel in blocks of [`BLOCK`]
+/// bubbles with one flat list each (a vector per bubble had made the allocator a third of a
+/// list build); every row comes out in increasing order of partner.
+pub(super) fn mirrored_rows<E: Copy + Default + Send + Sync>(
+    n: usize,
+    half: impl Fn(usize, &mut Vec<E>) + Sync,
+    partner: impl Fn(&E) -> u32 + Sync,
+    mirror: impl Fn(u32, &E) -> E,
+) -> (Vec<u32>, Vec<E>) {
+    let blocks: Vec<(Vec<u32>, Vec<E>)> = (0..n.div_ceil(BLOCK))
+        .into_par_iter()
+        .map(|k| {
+            let (lo, hi) = (k * BLOCK, ((k + 1) * BLOCK).min(n));
+            let mut lens = Vec::with_capacity(hi - lo);
+            let mut flat = Vec::with_capacity(8 * (hi - lo));
+            for i in lo..hi {
+                let before = flat.len();
+                half(i, &mut flat);
+                lens.push((flat.len() - before) as u32);
+            }
+            (lens, flat)
+        })
+        .collect();
+    let rows = || {
+        blocks.iter().flat_map(|(lens, flat)| {
+            let mut at = 0;
+            lens.iter().map(move |&l| {
+                let row = &flat[at..at + l as usize];
+                at += l as usize;
+                row
+            })
+        })
+    };
+    let mut start = vec![0u32; n + 1];
+    for (i, row) in rows().enumerate() {
+        start[i + 1] += row.len() as u32;
+        for e in row {
+            start[partner(e) as usize + 1] += 1;
+        }
+    }
+    for i in 0..n {
+        start[i + 1] += start[i];
+    }
+    let mut fill = start.clone();
+    let mut list = vec![E::default(); start[n] as usize];
+    for (i, row) in rows().enumerate() {
+        for e in row {
+            let j = partner(e) as usize;
+            list[fill[i] as usize] = *e;
+            fill[i] += 1;
+            list[fill[j] as usize] = mirror(i as u32, e);
+            fill[j] += 1;
+        }
+    }
+    let mut sorted: Vec<&mut [E]> = Vec::with_capacity(n);
+    let mut rest = list.as_mut_slice();
+    for i in 0..n {
+        let (row, r) = rest.split_at_mut((start[i + 1] - start[i]) as usize);
+        sorted.push(row);
+        rest = r;
+    }
+    sorted
+        .par_iter_mut()
+        .with_min_len(PAR_MIN)
+        .for_each(|row| row.sort_unstable_by_key(|e| partner(e)));
+    (start, list)
+}
 
 /// What a refresh of the lists did.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -72,75 +143,26 @@ impl<const D: usize> Neighbours<D> {
         let tree = KdTree::new(&b.pos);
         // each bubble finds the partners no larger than itself; the larger one of a pair always
         // reaches the smaller, since RANGE (r_i + r_j) <= 2 RANGE r_i when r_j <= r_i
-        // in blocks of bubbles, each with one flat list: a vector per bubble had made the
-        // allocator a third of the build
-        let n = b.len();
-        let blocks: Vec<(Vec<u32>, Vec<u32>)> = (0..n.div_ceil(BLOCK))
-            .into_par_iter()
-            .map(|k| {
-                let (lo, hi) = (k * BLOCK, ((k + 1) * BLOCK).min(n));
-                let mut lens = Vec::with_capacity(hi - lo);
-                let mut flat = Vec::with_capacity(8 * (hi - lo));
-                for i in lo..hi {
-                    let ri = b.radius[i];
-                    let before = flat.len();
-                    tree.within(&b.pos[i], 2.0 * RANGE * ri * (1.0 + SKIN), |j, d2| {
-                        let j = j as usize;
-                        if j == i {
-                            return;
-                        }
-                        let rj = b.radius[j];
-                        let smaller = rj < ri || (rj == ri && j > i);
-                        let reach = RANGE * (ri + rj) * (1.0 + SKIN);
-                        if smaller && d2 < reach * reach {
-                            flat.push(j as u32);
-                        }
-                    });
-                    lens.push((flat.len() - before) as u32);
-                }
-                (lens, flat)
-            })
-            .collect();
-        let half = || {
-            blocks.iter().flat_map(|(lens, flat)| {
-                let mut at = 0;
-                lens.iter().map(move |&l| {
-                    let row = &flat[at..at + l as usize];
-                    at += l as usize;
-                    row
-                })
-            })
-        };
-        let mut count = vec![0u32; n + 1];
-        for (i, l) in half().enumerate() {
-            count[i + 1] += l.len() as u32;
-            for &j in l {
-                count[j as usize + 1] += 1;
-            }
-        }
-        for i in 0..n {
-            count[i + 1] += count[i];
-        }
-        let mut fill = count.clone();
-        let mut list = vec![0u32; count[n] as usize];
-        for (i, l) in half().enumerate() {
-            for &j in l {
-                list[fill[i] as usize] = j;
-                fill[i] += 1;
-                list[fill[j as usize] as usize] = i as u32;
-                fill[j as usize] += 1;
-            }
-        }
-        let mut rows: Vec<&mut [u32]> = Vec::with_capacity(n);
-        let mut rest = list.as_mut_slice();
-        for i in 0..n {
-            let (a, r) = rest.split_at_mut((count[i + 1] - count[i]) as usize);
-            rows.push(a);
-            rest = r;
-        }
-        rows.par_iter_mut()
-            .with_min_len(PAR_MIN)
-            .for_each(|r| r.sort_unstable());
+        let (count, list) = mirrored_rows(
+            b.len(),
+            |i, row| {
+                let ri = b.radius[i];
+                tree.within(&b.pos[i], 2.0 * RANGE * ri * (1.0 + SKIN), |j, d2| {
+                    let j = j as usize;
+                    if j == i {
+                        return;
+                    }
+                    let rj = b.radius[j];
+                    let smaller = rj < ri || (rj == ri && j > i);
+                    let reach = RANGE * (ri + rj) * (1.0 + SKIN);
+                    if smaller && d2 < reach * reach {
+                        row.push(j as u32);
+                    }
+                });
+            },
+            |&j| j,
+            |i, _| i,
+        );
         Neighbours {
             start: count,
             list,

@@ -3,7 +3,7 @@
 //! where one has too few neighbours or, in 2D, an angular gap wider than a lattice leaves.
 
 use super::force::RANGE;
-use super::neighbours::Triangulate;
+use super::neighbours::{mirrored_rows, Triangulate};
 use super::tunables::{
     ANGULAR_GAP_DEGREES, COUNT_MARGIN, INSERT_CLEARANCE, INSERT_SPACING, OFF_BOUNDARY, OVERLAP,
     PAR_MIN,
@@ -15,9 +15,9 @@ use crate::{Error, Result};
 use rayon::prelude::*;
 
 /// Every bubble's neighbours within the proximity range: (index, distance / r0), by index;
-/// row i is `near[i]` (CSR: one list for all, not a vector per bubble).
+/// row i is `near[i]` (CSR, from [`mirrored_rows`]).
 struct Near {
-    start: Vec<usize>,
+    start: Vec<u32>,
     list: Vec<(u32, f64)>,
 }
 
@@ -25,15 +25,9 @@ impl std::ops::Index<usize> for Near {
     type Output = [(u32, f64)];
 
     fn index(&self, i: usize) -> &[(u32, f64)] {
-        &self.list[self.start[i]..self.start[i + 1]]
+        &self.list[self.start[i] as usize..self.start[i + 1] as usize]
     }
 }
-
-/// Bubbles per task of [`near_lists`].
-const BLOCK: usize = 256;
-
-/// A block's half rows: their lengths, and the rows one after another.
-type HalfRows = (Vec<usize>, Vec<(u32, f64)>);
 
 /// What one population control did.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -156,70 +150,22 @@ fn swaps<const D: usize>(gone: &[([f64; D], f64)], added: &[([f64; D], f64)]) ->
 /// (radius 6 r) had visited four times the points, half of a control's time on graded_1e4.
 fn near_lists<const D: usize>(b: &Bubbles<D>) -> Near {
     let tree = KdTree::new(&b.pos);
-    let n = b.len();
-    // in blocks of bubbles, each with one flat list of its half rows and their lengths
-    let blocks: Vec<HalfRows> = (0..n.div_ceil(BLOCK))
-        .into_par_iter()
-        .map(|k| {
-            let (lo, hi) = (k * BLOCK, ((k + 1) * BLOCK).min(n));
-            let mut lens = Vec::with_capacity(hi - lo);
-            let mut flat = Vec::with_capacity(4 * (hi - lo));
-            for i in lo..hi {
-                let before = flat.len();
-                let ri = b.radius[i];
-                tree.within(&b.pos[i], 2.0 * RANGE * ri, |j, d2| {
-                    let rj = b.radius[j as usize];
-                    let smaller = rj < ri || (rj == ri && j as usize > i);
-                    let r0 = ri + rj;
-                    if smaller && d2 < (RANGE * r0) * (RANGE * r0) * COUNT_MARGIN {
-                        flat.push((j, d2.sqrt() / r0));
-                    }
-                });
-                lens.push(flat.len() - before);
-            }
-            (lens, flat)
-        })
-        .collect();
-    let half = || {
-        blocks.iter().flat_map(|(lens, flat)| {
-            let mut at = 0;
-            lens.iter().map(move |&l| {
-                let row = &flat[at..at + l];
-                at += l;
-                row
-            })
-        })
-    };
-    let mut start = vec![0usize; n + 1];
-    for (i, row) in half().enumerate() {
-        start[i + 1] += row.len();
-        for &(j, _) in row {
-            start[j as usize + 1] += 1;
-        }
-    }
-    for i in 0..n {
-        start[i + 1] += start[i];
-    }
-    let mut fill = start.clone();
-    let mut list = vec![(0u32, 0.0f64); start[n]];
-    for (i, row) in half().enumerate() {
-        for &(j, w) in row {
-            list[fill[i]] = (j, w);
-            fill[i] += 1;
-            list[fill[j as usize]] = (i as u32, w);
-            fill[j as usize] += 1;
-        }
-    }
-    let mut rows: Vec<&mut [(u32, f64)]> = Vec::with_capacity(n);
-    let mut rest = list.as_mut_slice();
-    for i in 0..n {
-        let (row, r) = rest.split_at_mut(start[i + 1] - start[i]);
-        rows.push(row);
-        rest = r;
-    }
-    rows.par_iter_mut()
-        .with_min_len(PAR_MIN)
-        .for_each(|row| row.sort_unstable_by_key(|a| a.0));
+    let (start, list) = mirrored_rows(
+        b.len(),
+        |i, row| {
+            let ri = b.radius[i];
+            tree.within(&b.pos[i], 2.0 * RANGE * ri, |j, d2| {
+                let rj = b.radius[j as usize];
+                let smaller = rj < ri || (rj == ri && j as usize > i);
+                let r0 = ri + rj;
+                if smaller && d2 < (RANGE * r0) * (RANGE * r0) * COUNT_MARGIN {
+                    row.push((j, d2.sqrt() / r0));
+                }
+            });
+        },
+        |e| e.0,
+        |i, e| (i, e.1),
+    );
     Near { start, list }
 }
 
