@@ -97,7 +97,7 @@ fn build<const D: usize>(pts: &[[f64; D]], idx: &mut [u32], start: usize) -> Vec
     if n <= PAR_BUILD {
         return build_serial(pts, idx, start);
     }
-    let (axis, mid) = split(pts, idx);
+    let (axis, mid) = split(pts, idx, &mut Vec::with_capacity(n));
     let at = pts[idx[mid] as usize][axis];
     let (l, r) = idx.split_at_mut(mid);
     let (ln, rn) = rayon::join(|| build(pts, l, start), || build(pts, r, start + mid));
@@ -128,8 +128,16 @@ fn build<const D: usize>(pts: &[[f64; D]], idx: &mut [u32], start: usize) -> Vec
 }
 
 /// The widest extent of the points of `idx` and the median along it, selected into place
-/// (ties by index, so that the permutation is the same on every run).
-fn split<const D: usize>(pts: &[[f64; D]], idx: &mut [u32]) -> (usize, usize) {
+/// (ties by index, so that the permutation is the same on every run). The selection runs on
+/// `keys`, each point's coordinate as an integer of the same order as `f64::total_cmp` beside
+/// its index: contiguous and compared in two integer steps, where comparing through `idx` had
+/// loaded two points and converted two floats at every comparison (two thirds of a build). The
+/// outcome of every comparison, and so the permutation, is the same.
+fn split<const D: usize>(
+    pts: &[[f64; D]],
+    idx: &mut [u32],
+    keys: &mut Vec<(u64, u32)>,
+) -> (usize, usize) {
     let mut lo = [f64::INFINITY; D];
     let mut hi = [f64::NEG_INFINITY; D];
     for &i in idx.iter() {
@@ -143,12 +151,25 @@ fn split<const D: usize>(pts: &[[f64; D]], idx: &mut [u32]) -> (usize, usize) {
         .max_by(|&a, &b| (hi[a] - lo[a]).total_cmp(&(hi[b] - lo[b])))
         .unwrap_or(0);
     let mid = idx.len() / 2;
-    idx.select_nth_unstable_by(mid, |&a, &b| {
-        pts[a as usize][axis]
-            .total_cmp(&pts[b as usize][axis])
-            .then(a.cmp(&b))
-    });
+    keys.clear();
+    keys.extend(idx.iter().map(|&i| (ordered(pts[i as usize][axis]), i)));
+    keys.select_nth_unstable(mid);
+    for (slot, &(_, i)) in idx.iter_mut().zip(keys.iter()) {
+        *slot = i;
+    }
     (axis, mid)
+}
+
+/// `x`'s bits as an unsigned integer whose order is `f64::total_cmp`'s: negatives reversed
+/// below the positives.
+#[inline]
+fn ordered(x: f64) -> u64 {
+    let b = x.to_bits();
+    if b >> 63 == 1 {
+        !b
+    } else {
+        b | (1 << 63)
+    }
 }
 
 /// [`build`] on one thread: nodes are split in stack order, each pair of children appended.
@@ -161,6 +182,7 @@ fn build_serial<const D: usize>(pts: &[[f64; D]], idx: &mut [u32], start: usize)
         left: 0,
     }];
     let mut stack = vec![0usize];
+    let mut keys = Vec::with_capacity(idx.len());
     while let Some(k) = stack.pop() {
         let Node {
             start: s, end: e, ..
@@ -169,7 +191,7 @@ fn build_serial<const D: usize>(pts: &[[f64; D]], idx: &mut [u32], start: usize)
         if e - s <= LEAF {
             continue;
         }
-        let (axis, m) = split(pts, &mut idx[s - start..e - start]);
+        let (axis, m) = split(pts, &mut idx[s - start..e - start], &mut keys);
         let mid = s + m;
         let left = nodes.len() as u32;
         nodes[k] = Node {
@@ -211,6 +233,74 @@ impl<const D: usize> KdTree<D> {
             };
         }
         m
+    }
+
+    /// The greatest of `w` over each node's points, for [`KdTree::within_weighted`].
+    pub fn node_maxima(&self, w: &[f64]) -> Vec<f64> {
+        let neg: Vec<f64> = w.iter().map(|x| -x).collect();
+        self.node_minima(&neg).into_iter().map(|x| -x).collect()
+    }
+
+    /// [`KdTree::within`] for a caller that keeps only the points nearer than `a + b w[j]`
+    /// (a, b >= 0, a radius growing with each point's weight): a subtree is skipped when the
+    /// distance from `q` to its points' box is at least `a + b` times its greatest `w`, so that
+    /// a small radius is not searched as far as the largest weight could reach. Every point with
+    /// d2 < min(r, a + b w[j])^2 is still visited, in floating point too: the box's distance
+    /// never exceeds a point's, and the bound is widened by a relative 1e-12 against the
+    /// rounding of a caller's own `a + b w[j]`. `maxima` is [`KdTree::node_maxima`] of `w`,
+    /// `boxes` is [`KdTree::node_boxes`].
+    #[allow(clippy::too_many_arguments)]
+    pub fn within_weighted(
+        &self,
+        q: &[f64; D],
+        r: f64,
+        (a, b): (f64, f64),
+        maxima: &[f64],
+        boxes: &[[[f64; D]; 2]],
+        mut f: impl FnMut(u32, f64),
+    ) {
+        if self.pts.is_empty() {
+            return;
+        }
+        let r2 = r * r;
+        let open = |n: u32| {
+            let [lo, hi] = &boxes[n as usize];
+            let mut d2 = 0.0;
+            for d in 0..D {
+                let o = (lo[d] - q[d]).max(q[d] - hi[d]).max(0.0);
+                d2 += o * o;
+            }
+            let reach = (a + b * maxima[n as usize]) * (1.0 + 1e-12);
+            d2 < r2 && d2 < reach * reach
+        };
+        let mut stack = [0u32; 64];
+        let mut top = 0usize;
+        if open(0) {
+            top = 1;
+        }
+        while top > 0 {
+            top -= 1;
+            let n = self.nodes[stack[top] as usize];
+            if n.left == 0 {
+                let (s, e) = (n.start as usize, n.end as usize);
+                for (p, &i) in self.pts[s..e].iter().zip(&self.idx[s..e]) {
+                    let mut d2 = 0.0;
+                    for d in 0..D {
+                        d2 += (p[d] - q[d]) * (p[d] - q[d]);
+                    }
+                    if d2 < r2 {
+                        f(i, d2);
+                    }
+                }
+                continue;
+            }
+            for c in [n.left, n.left + 1] {
+                if open(c) {
+                    stack[top] = c;
+                    top += 1;
+                }
+            }
+        }
     }
 
     /// The bounding box (least and greatest corner) of each node's points, for
@@ -315,6 +405,74 @@ mod tests {
                 .wrapping_mul(6364136223846793005)
                 .wrapping_add(1442695040888963407);
             (s >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
+    /// The keyed selection puts every point where selecting through the index permutation
+    /// with `total_cmp` (ties by index) had put it, so trees and their visits stay as they were;
+    /// the keys order as `total_cmp` does, signed zeros and infinities included.
+    #[test]
+    fn keyed_selection_is_the_comparator_selection() {
+        let special = [-f64::INFINITY, -1.5, -0.0, 0.0, 1e-300, 2.0, f64::INFINITY];
+        for a in special {
+            for b in special {
+                assert_eq!(
+                    ordered(a).cmp(&ordered(b)),
+                    a.total_cmp(&b),
+                    "{a} against {b}"
+                );
+            }
+        }
+        let mut rnd = lcg(99);
+        for n in [2usize, 15, 17, 100, 1000, 5000] {
+            // coarse coordinates, so that many ties fall to the index
+            let pts: Vec<[f64; 2]> = (0..n)
+                .map(|_| [(rnd() * 20.0).floor() - 10.0, rnd() - 0.5])
+                .collect();
+            let mut old: Vec<u32> = (0..n as u32).rev().collect();
+            let mut new = old.clone();
+            let (axis, mid) = split(&pts, &mut new, &mut Vec::new());
+            old.select_nth_unstable_by(mid, |&a, &b| {
+                pts[a as usize][axis]
+                    .total_cmp(&pts[b as usize][axis])
+                    .then(a.cmp(&b))
+            });
+            assert_eq!(old, new, "{n} points");
+        }
+    }
+
+    /// The weighted search visits every point that the caller's growing radius keeps (and
+    /// none beyond r), on weights spread over two orders of magnitude.
+    #[test]
+    fn within_weighted_keeps_what_within_keeps() {
+        let mut rnd = lcg(7);
+        let pts: Vec<[f64; 2]> = (0..3000).map(|_| [rnd(), rnd()]).collect();
+        let w: Vec<f64> = pts.iter().map(|p| 0.002 + 0.2 * p[0] * p[0]).collect();
+        let tree = KdTree::new(&pts);
+        let (maxima, boxes) = (tree.node_maxima(&w), tree.node_boxes());
+        for k in 0..300 {
+            let q = pts[k * 7];
+            let (r, a, b) = (0.1 * rnd(), 0.01 * rnd(), 0.5);
+            let keep = |j: u32, d2: f64| {
+                let s = a + b * w[j as usize];
+                d2 < s * s
+            };
+            let mut all = Vec::new();
+            tree.within(&q, r, |j, d2| {
+                if keep(j, d2) {
+                    all.push(j)
+                }
+            });
+            let mut some = Vec::new();
+            tree.within_weighted(&q, r, (a, b), &maxima, &boxes, |j, d2| {
+                assert!(d2 < r * r);
+                if keep(j, d2) {
+                    some.push(j)
+                }
+            });
+            all.sort_unstable();
+            some.sort_unstable();
+            assert_eq!(all, some, "query {k}");
         }
     }
 
