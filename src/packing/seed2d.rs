@@ -480,15 +480,31 @@ pub fn seed(domain: &Domain2, size: &SizeField, params: &PackingParams) -> Resul
         )?),
     };
     check_estimate(estimate, params)?;
+    let t0 = std::time::Instant::now();
     if params.edge_bubbles {
         edge_bubbles(domain, size, params, &mut b)?;
     }
+    let t1 = t0.elapsed().as_secs_f64();
     let boundary: Vec<([f64; 2], f64)> = (0..b.len())
         .map(|i| (b.pos[i], 2.0 * b.radius[i]))
         .collect();
     let leaves = quadtree_leaves(domain, size, &boundary, LEAF_MAX_SIDE, LEAF_VARIATION)?;
+    let t2 = t0.elapsed().as_secs_f64();
     let cand = lattice_points(domain, size, &leaves)?;
+    let t3 = t0.elapsed().as_secs_f64();
     interior_bubbles(domain, &cand, &mut b);
+    let t4 = t0.elapsed().as_secs_f64();
+    if params.trace {
+        eprintln!(
+            "seeding: edges {t1:.4}s, quadtree {:.4}s ({} leaves), lattices {:.4}s ({} \
+             candidates), thinning {:.4}s",
+            t2 - t1,
+            leaves.len(),
+            t3 - t2,
+            cand.len(),
+            t4 - t3
+        );
+    }
     Ok(b)
 }
 
@@ -607,10 +623,15 @@ fn lattice_points(domain: &Domain2, size: &SizeField, leaves: &[Leaf]) -> Result
 fn interior_bubbles(domain: &Domain2, cand: &[Candidate], b: &mut Bubbles<2>) {
     let pts: Vec<[f64; 2]> = cand.iter().map(|c| c.0).collect();
     let tree = KdTree::new(&pts);
+    // the searches reach only as far as the h of the candidates around can carry a drop: on a
+    // smooth field about half the radius that the largest h they allow (3 h) would need
+    let hs: Vec<f64> = cand.iter().map(|c| c.1).collect();
+    let (hmax, boxes) = (tree.node_maxima(&hs), tree.node_boxes());
     let mut alive = vec![true; cand.len()];
     for i in 0..b.len() {
         let (p, hb) = (b.pos[i], 2.0 * b.radius[i]);
-        tree.within(&p, 2.0 * hb, |j, d2| {
+        let ab = (EDGE_CLEARANCE * 0.5 * hb, EDGE_CLEARANCE * 0.5);
+        tree.within_weighted(&p, 2.0 * hb, ab, &hmax, &boxes, |j, d2| {
             let r = EDGE_CLEARANCE * 0.5 * (hb + cand[j as usize].1);
             if d2 < r * r {
                 alive[j as usize] = false;
@@ -643,7 +664,8 @@ fn interior_bubbles(domain: &Domain2, cand: &[Candidate], b: &mut Bubbles<2>) {
         }
         let (p, h, ..) = cand[i as usize];
         kept.push(i);
-        tree.within(&p, 2.0 * THINNING * h, |j, d2| {
+        let ab = (THINNING * 0.5 * h, THINNING * 0.5);
+        tree.within_weighted(&p, 2.0 * THINNING * h, ab, &hmax, &boxes, |j, d2| {
             let r = THINNING * 0.5 * (h + cand[j as usize].1);
             if j != i && d2 < r * r {
                 alive[j as usize] = false;
