@@ -3,7 +3,7 @@
 //! the paper names (section 2.2), with f the resultant proximity force of eq. 2.
 
 use super::force::{proximity_force, RANGE};
-use super::neighbours::Neighbours;
+use super::neighbours::{Neighbours, PairMap};
 use super::tunables::PAR_MIN;
 use super::{Bubbles, PackingDomain};
 use rayon::prelude::*;
@@ -15,6 +15,24 @@ pub(super) type State<const D: usize> = ([f64; D], [f64; D]);
 #[inline]
 pub(super) fn norm<const D: usize>(a: [f64; D]) -> f64 {
     a.iter().map(|x| x * x).sum::<f64>().sqrt()
+}
+
+/// The force of eq. 2 on a bubble at `xi` from one at `xj`, their stable distance `r0`; None
+/// beyond the force's range (and for coincident bubbles, which have no direction).
+#[inline]
+fn pair_term<const D: usize>(xi: [f64; D], xj: [f64; D], r0: f64) -> Option<[f64; D]> {
+    let mut d = [0.0; D];
+    let mut r2 = 0.0;
+    for k in 0..D {
+        d[k] = xi[k] - xj[k];
+        r2 += d[k] * d[k];
+    }
+    if r2 >= (RANGE * r0) * (RANGE * r0) || r2 == 0.0 {
+        return None;
+    }
+    let r = r2.sqrt();
+    let m = proximity_force(r, r0) / r;
+    Some(d.map(|c| m * c))
 }
 
 /// The resultant proximity force on bubble `i` at positions `x` (eq. 1's f_i), projected on
@@ -33,24 +51,84 @@ pub(super) fn force_on<const D: usize, G: PackingDomain<D>>(
     }
     let xi = x[i];
     for &j in nb.of(i) {
-        let xj = x[j as usize];
-        let mut d = [0.0; D];
-        let mut r2 = 0.0;
-        for k in 0..D {
-            d[k] = xi[k] - xj[k];
-            r2 += d[k] * d[k];
-        }
         let r0 = b.radius[i] + b.radius[j as usize];
-        if r2 >= (RANGE * r0) * (RANGE * r0) || r2 == 0.0 {
-            continue;
-        }
-        let r = r2.sqrt();
-        let m = proximity_force(r, r0) / r;
-        for k in 0..D {
-            acc[k] += m * d[k];
+        if let Some(f) = pair_term(xi, x[j as usize], r0) {
+            for k in 0..D {
+                acc[k] += f[k];
+            }
         }
     }
     dom.tangent(b.constraint[i], acc)
+}
+
+/// How an RK4 stage finds its forces: `prepare` sees every bubble's positions first, then
+/// `force(i, x)` gives bubble i's.
+pub(super) trait StageForces<const D: usize>: Sync {
+    /// Work on all the positions before the stage's forces are asked for.
+    fn prepare(&mut self, _x: &[[f64; D]]) {}
+    /// The force on bubble `i` at positions `x`.
+    fn force(&self, i: usize, x: &[[f64; D]]) -> [f64; D];
+}
+
+/// Forces found bubble by bubble, by a function of (i, positions).
+pub(super) struct EachBubble<F>(pub F);
+
+impl<const D: usize, F: Fn(usize, &[[f64; D]]) -> [f64; D] + Sync> StageForces<D>
+    for EachBubble<F>
+{
+    fn force(&self, i: usize, x: &[[f64; D]]) -> [f64; D] {
+        (self.0)(i, x)
+    }
+}
+
+/// [`force_on`] with each pair's force found once, for i and (negated) for j, where
+/// `force_on` finds it from both ends: a third fewer operations when most bubbles are
+/// integrated. The sums run over each row in the same order with the same terms (x_j - x_i is
+/// exactly -(x_i - x_j), r_j + r_i is r_i + r_j, and a term out of range adds zero to a sum
+/// that is never -0), so every force is the same to the bit.
+pub(super) struct PairForces<'a, const D: usize, G> {
+    pub b: &'a Bubbles<D>,
+    pub nb: &'a Neighbours<D>,
+    pub map: &'a PairMap,
+    pub dom: &'a G,
+    /// Each pair's force on its first bubble (zero out of range).
+    pub f: &'a mut Vec<[f64; D]>,
+}
+
+impl<const D: usize, G: PackingDomain<D>> StageForces<D> for PairForces<'_, D, G> {
+    fn prepare(&mut self, x: &[[f64; D]]) {
+        let b = self.b;
+        self.f.resize(self.map.pairs.len(), [0.0; D]);
+        self.f
+            .par_iter_mut()
+            .zip(self.map.pairs.par_iter())
+            .with_min_len(4 * PAR_MIN)
+            .for_each(|(f, &(i, j))| {
+                let (i, j) = (i as usize, j as usize);
+                *f = pair_term(x[i], x[j], b.radius[i] + b.radius[j]).unwrap_or([0.0; D]);
+            });
+    }
+
+    fn force(&self, i: usize, _x: &[[f64; D]]) -> [f64; D] {
+        let mut acc = [0.0; D];
+        if self.b.constraint[i].is_held() {
+            return acc;
+        }
+        let row = self.nb.row(i);
+        for (&j, &p) in self.nb.of(i).iter().zip(&self.map.id[row]) {
+            let f = self.f[p as usize];
+            if j as usize > i {
+                for k in 0..D {
+                    acc[k] += f[k];
+                }
+            } else {
+                for k in 0..D {
+                    acc[k] -= f[k];
+                }
+            }
+        }
+        self.dom.tangent(self.b.constraint[i], acc)
+    }
 }
 
 /// y + a k.
@@ -99,21 +177,17 @@ impl Rk4 {
     }
 
     /// One step of the bubbles `idx` from positions `x` and velocities `v`, the others held
-    /// where they are; `force(i, positions)` is the force on bubble i. `xs` holds every bubble's
-    /// position on entry (equal to `x`) and the last stage's positions of `idx` on return.
-    /// Returns the new states of `idx`, before their constraints admit them, and |f| at the
+    /// where they are; `forces` gives each stage's forces. `xs` holds every bubble's position on
+    /// entry (equal to `x`) and the last stage's positions of `idx` on return. Returns the new states of `idx`, before their constraints admit them, and |f| at the
     /// start of the step.
-    pub(super) fn step<const D: usize, F>(
+    pub(super) fn step<const D: usize>(
         &self,
         x: &[[f64; D]],
         v: &[[f64; D]],
         idx: &[u32],
         xs: &mut [[f64; D]],
-        force: F,
-    ) -> (Vec<State<D>>, Vec<f64>)
-    where
-        F: Fn(usize, &[[f64; D]]) -> [f64; D] + Sync,
-    {
+        forces: &mut impl StageForces<D>,
+    ) -> (Vec<State<D>>, Vec<f64>) {
         let m = idx.len();
         let dt = self.dt;
         let w = dt / 6.0;
@@ -134,6 +208,8 @@ impl Rk4 {
         // states (9 loops a step -> 4)
         let mut next: Vec<State<D>> = vec![zero; m];
         for s in 0..4 {
+            forces.prepare(xs);
+            let forces = &*forces;
             let (done, rest) = k.split_at_mut(s);
             let done = &*done;
             let xs_ref = &*xs;
@@ -146,7 +222,7 @@ impl Rk4 {
                 .with_min_len(PAR_MIN)
                 .for_each(|(t, ((slope, fmag), after))| {
                     let i = idx[t] as usize;
-                    let f = force(i, xs_ref);
+                    let f = forces.force(i, xs_ref);
                     *slope = self.slope(here[t].1, f);
                     if s == 0 {
                         *fmag = norm(f);
@@ -178,6 +254,50 @@ impl Rk4 {
 mod tests {
     use super::*;
 
+    /// Forces found once a pair are force_on's to the bit, for interior, edge and held bubbles
+    /// of a graded random packing with coincident and out-of-range pairs among them.
+    #[test]
+    fn pair_forces_are_force_on_to_the_bit() {
+        use crate::packing::{Constraint, SplitMix64};
+        let d = crate::geometry::Domain2::from_loops(
+            vec![vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]],
+            vec![vec![1; 4]],
+        )
+        .unwrap();
+        let mut rng = SplitMix64::new(5);
+        let mut b = Bubbles::<2>::default();
+        for k in 0..2000 {
+            let p = [rng.next_f64(), rng.next_f64()];
+            let r = 0.005 * (1.0 + 5.0 * rng.next_f64() * p[0]);
+            let c = match k % 50 {
+                0 => Constraint::Fixed,
+                1 => Constraint::Edge(0),
+                _ => Constraint::Interior,
+            };
+            b.push(p, r, c);
+        }
+        let twin = b.pos[7];
+        b.push(twin, 0.01, Constraint::Interior);
+        let nb = Neighbours::build(&b);
+        let map = nb.pair_map().expect("range lists are symmetric");
+        let mut f = Vec::new();
+        let mut pf = PairForces {
+            b: &b,
+            nb: &nb,
+            map: &map,
+            dom: &d,
+            f: &mut f,
+        };
+        pf.prepare(&b.pos);
+        let mut in_range = 0;
+        for i in 0..b.len() {
+            let (want, got) = (force_on(i, &b.pos, &b, &nb, &d), pf.force(i, &b.pos));
+            assert_eq!(want.map(f64::to_bits), got.map(f64::to_bits), "bubble {i}");
+            in_range += usize::from(want != [0.0; 2]);
+        }
+        assert!(in_range > 1800, "{in_range} bubbles pushed");
+    }
+
     /// Free bubbles (no force) obey v' = -c v: one RK4 step multiplies v by the degree-4
     /// Taylor polynomial of exp(-c dt), and moves x by the integral of v to the same order.
     #[test]
@@ -185,7 +305,13 @@ mod tests {
         let rk4 = Rk4::new(0.7, 0.5);
         let (x, v) = (vec![[0.0, 1.0], [2.0, 0.0]], vec![[1.0, -2.0], [0.0, 0.0]]);
         let mut xs = x.clone();
-        let (moved, f0) = rk4.step(&x, &v, &[0], &mut xs, |_, _| [0.0; 2]);
+        let (moved, f0) = rk4.step(
+            &x,
+            &v,
+            &[0],
+            &mut xs,
+            &mut EachBubble(|_: usize, _: &[[f64; 2]]| [0.0; 2]),
+        );
         let z = -1.4 * 0.5;
         let g = 1.0 + z + z * z / 2.0 + z * z * z / 6.0 + z * z * z * z / 24.0;
         let (nx, nv) = moved[0];

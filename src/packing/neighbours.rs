@@ -383,6 +383,65 @@ impl<const D: usize> Neighbours<D> {
     }
 }
 
+/// Each pair of symmetric rows once, for forces found once a pair (eq. 2 is antisymmetric):
+/// `pairs` lists (i, j), i < j, row by row; `id[e]` is the pair of the row entry `e` (an index
+/// into the lists), seen from i or from j.
+pub(super) struct PairMap {
+    pub pairs: Vec<(u32, u32)>,
+    pub id: Vec<u32>,
+}
+
+impl<const D: usize> Neighbours<D> {
+    /// The positions in the lists of bubble `i`'s row.
+    pub(super) fn row(&self, i: usize) -> std::ops::Range<usize> {
+        self.start[i] as usize..self.start[i + 1] as usize
+    }
+
+    /// The rows' pairs; None when some row holds a partner whose own row does not hold it
+    /// back (the rows are not symmetric).
+    pub(super) fn pair_map(&self) -> Option<PairMap> {
+        let n = self.start.len() - 1;
+        // a row is sorted, so its partners above i are its tail
+        let first_above = |i: usize| self.of(i).partition_point(|&j| (j as usize) < i);
+        let above: Vec<u32> = (0..n)
+            .into_par_iter()
+            .with_min_len(PAR_MIN)
+            .map(|i| (self.of(i).len() - first_above(i)) as u32)
+            .collect();
+        let mut base = vec![0u32; n + 1];
+        for i in 0..n {
+            base[i + 1] = base[i] + above[i];
+        }
+        let id: Vec<Option<u32>> = (0..n)
+            .into_par_iter()
+            .with_min_len(PAR_MIN)
+            .flat_map_iter(|i| {
+                let (fa, base) = (first_above(i), &base);
+                self.of(i).iter().enumerate().map(move |(k, &j)| {
+                    if k >= fa {
+                        return Some(base[i] + (k - fa) as u32);
+                    }
+                    let j = j as usize;
+                    let at = self.of(j)[first_above(j)..]
+                        .binary_search(&(i as u32))
+                        .ok()?;
+                    Some(base[j] + at as u32)
+                })
+            })
+            .collect();
+        let id = id.into_iter().collect::<Option<Vec<u32>>>()?;
+        let pairs = (0..n)
+            .into_par_iter()
+            .with_min_len(PAR_MIN)
+            .flat_map_iter(|i| {
+                let fa = first_above(i);
+                self.of(i)[fa..].iter().map(move |&j| (i as u32, j))
+            })
+            .collect();
+        Some(PairMap { pairs, id })
+    }
+}
+
 /// The edges of flat simplices of `D + 1` indices over `n` points as CSR rows, each sorted
 /// and without repeats (an index of `n` or more, or a repeated one, makes no edge): one
 /// counting pass and one flat array, not a vector per point.

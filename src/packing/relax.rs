@@ -3,8 +3,8 @@
 //! bubbles that are still restless and their neighbours.
 
 use super::force::RANGE;
-use super::integrate::{force_on, norm, Rk4, State};
-use super::neighbours::{Neighbours, Refresh, Triangulate};
+use super::integrate::{force_on, norm, EachBubble, PairForces, Rk4, State};
+use super::neighbours::{Neighbours, PairMap, Refresh, Triangulate};
 use super::tunables::{H_REFRESH, PAR_MIN, SKIN};
 use super::{Bubbles, Constraint, PackingDomain, PackingParams};
 use crate::size::SizeField;
@@ -17,6 +17,11 @@ const CLEAR_SHRINK: f64 = 0.999;
 
 /// The boundary distance is looked for up to this many radii (farther counts as that far).
 const CLEAR_REACH: f64 = 8.0;
+
+/// Forces are found once a pair ([`PairForces`]) when at least this share of the bubbles is
+/// integrated; bubble by bubble ([`force_on`]) when fewer are, where the pairs of sleepers
+/// would be work wasted. Both give the same bits, so it decides only time; not measured.
+const PAIRWISE: f64 = 0.5;
 
 /// A bubble after a step: position, velocity, radius, whether it is still restless, whether
 /// its radius was looked up afresh, and its new boundary clearance when one was measured.
@@ -64,26 +69,58 @@ pub fn relax_with<const D: usize, G: PackingDomain<D>>(
     // closer to it than that is inside without the domain's test (negative: not known)
     let mut clear_at = b.pos.clone();
     let mut clear = vec![-1.0f64; n];
+    // the lists' pairs (None inside: the rows are not symmetric), made again after a refresh,
+    // and each pair's force of a stage
+    let mut pair_map: Option<Option<PairMap>> = None;
+    let mut pair_f: Vec<[f64; D]> = Vec::new();
     let mut vmax = f64::INFINITY;
     let mut steps = 0;
     let (mut rebuilds, mut repairs) = (0, 0);
     let mut rebuild_secs = 0.0;
     for _ in 0..iterations {
         let tr = std::time::Instant::now();
-        match nb.refresh_with(b, tri) {
-            Refresh::None => {}
-            Refresh::Local => repairs += 1,
-            Refresh::Full => rebuilds += 1,
-        }
+        let refreshed = match nb.refresh_with(b, tri) {
+            Refresh::None => false,
+            Refresh::Local => {
+                repairs += 1;
+                true
+            }
+            Refresh::Full => {
+                rebuilds += 1;
+                true
+            }
+        };
         rebuild_secs += tr.elapsed().as_secs_f64();
         let idx = integrated(b, &nb, &awake);
         if idx.is_empty() {
             vmax = 0.0;
             break;
         }
-        let (moved, f0) = rk4.step(&b.pos, &b.vel, &idx, &mut xs, |i, x| {
-            force_on(i, x, b, &nb, dom)
-        });
+        if refreshed {
+            pair_map = None;
+        }
+        let (bb, nbr) = (&*b, &nb);
+        let each = |i: usize, x: &[[f64; D]]| force_on(i, x, bb, nbr, dom);
+        let (moved, f0) = if idx.len() as f64 >= PAIRWISE * n as f64 {
+            if pair_map.is_none() {
+                pair_map = Some(nb.pair_map());
+            }
+            match pair_map.as_ref().and_then(|m| m.as_ref()) {
+                Some(map) => {
+                    let mut forces = PairForces {
+                        b: bb,
+                        nb: nbr,
+                        map,
+                        dom,
+                        f: &mut pair_f,
+                    };
+                    rk4.step(&bb.pos, &bb.vel, &idx, &mut xs, &mut forces)
+                }
+                None => rk4.step(&bb.pos, &bb.vel, &idx, &mut xs, &mut EachBubble(each)),
+            }
+        } else {
+            rk4.step(&bb.pos, &bb.vel, &idx, &mut xs, &mut EachBubble(each))
+        };
         let settled = settle(
             b,
             dom,
