@@ -5,7 +5,7 @@
 use super::force::RANGE;
 use super::integrate::{force_on, norm, EachBubble, PairForces, Rk4, State};
 use super::neighbours::{Neighbours, PairMap, Refresh, Triangulate};
-use super::tunables::{H_REFRESH, PAR_MIN, SKIN};
+use super::tunables::{H_REFRESH, PAIRWISE, PAIRWISE_MAX, PAR_MIN, SKIN};
 use super::{Bubbles, Constraint, PackingDomain, PackingParams};
 use crate::size::SizeField;
 use crate::Result;
@@ -17,11 +17,6 @@ const CLEAR_SHRINK: f64 = 0.999;
 
 /// The boundary distance is looked for up to this many radii (farther counts as that far).
 const CLEAR_REACH: f64 = 8.0;
-
-/// Forces are found once a pair ([`PairForces`]) when at least this share of the bubbles is
-/// integrated; bubble by bubble ([`force_on`]) when fewer are, where the pairs of sleepers
-/// would be work wasted. Both give the same bits, so it decides only time; not measured.
-const PAIRWISE: f64 = 0.5;
 
 /// A bubble after a step: position, velocity, radius, whether it is still restless, whether
 /// its radius was looked up afresh, and its new boundary clearance when one was measured.
@@ -101,7 +96,7 @@ pub fn relax_with<const D: usize, G: PackingDomain<D>>(
         }
         let (bb, nbr) = (&*b, &nb);
         let each = |i: usize, x: &[[f64; D]]| force_on(i, x, bb, nbr, dom);
-        let (moved, f0) = if idx.len() as f64 >= PAIRWISE * n as f64 {
+        let (moved, f0) = if n <= PAIRWISE_MAX && idx.len() as f64 >= PAIRWISE * n as f64 {
             if pair_map.is_none() {
                 pair_map = Some(nb.pair_map());
             }

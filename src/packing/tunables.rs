@@ -144,6 +144,22 @@ pub const H_REFRESH: f64 = 0.05;
 /// 0.270 (0.163); the bytes are the same for every value.
 pub const PAR_MIN: usize = 512;
 
+/// A relaxation step finds its forces once a pair (`integrate::PairForces`) when at least this
+/// share of the bubbles is integrated, and bubble by bubble (`integrate::force_on`) when fewer
+/// are, where the pairs of sleeping bubbles would be work wasted. Both give the same bits, so
+/// this and [`PAIRWISE_MAX`] decide only time; the share where the two cost the same is not
+/// measured.
+pub const PAIRWISE: f64 = 0.5;
+
+/// Forces are found once a pair only in packings of at most this many bubbles, where the pairs'
+/// forces (16 bytes a pair, about 9 pairs a bubble, written and read back each stage) stay in
+/// the caches. Relaxation, pairwise against bubble by bubble (medians of 5-7 alternating, two
+/// threads): graded_1e4 (4.8k bubbles) 0.048 / 0.052 s, its field made finer, 7.2k bubbles 0.074
+/// / 0.080 and 10.7k 0.112 / 0.117; graded_1e5 (37k) 0.275 / 0.256, the square at h = 0.004
+/// (72k) 0.189 / 0.141, graded_1e6 (217k) 2.48 / 1.93 (speed2d.py). The gain falls to zero near
+/// 20k bubbles, between the two measured sides.
+pub const PAIRWISE_MAX: usize = 20_000;
+
 // ---- population control (the paper's section 2.3) ------------------------------------------
 
 /// A neighbour is counted when closer than RANGE r0 by this factor on the squared distance
