@@ -7,9 +7,10 @@ in the boundary vertex count). The meshers run alternately, --reps times; median
 usage (from the crate root, after `cargo build --release`):
     PY=$(../shared/referee/setup.sh)
     $PY benches/speed2d.py [--cases graded,square,circles] [--reps 3] [--bin BIN] [--base BIN]
-                           [--no-gmsh] [--out DIR] [--callgrind]
+                           [--no-gmsh] [--out DIR] [--callgrind] [--threads N]
 
-(--cases graded1e4, graded1e5 or graded1e6 picks one graded size.)
+(--cases graded1e4, graded1e5 or graded1e6 picks one graded size; --threads 1 runs bubblemesh on
+one thread, as Gmsh runs here.)
 Prints per case and mesher: elements, the median of bubblemesh's `seconds` and of its phases
 (size, seed, relax, triangulate) or Gmsh's seconds, and the ratios to Gmsh and to the base.
 `seconds` counts the size field's preparation (the element estimate and the grading) since stop
@@ -77,8 +78,9 @@ def cases(which):
     return out
 
 
-def bm(binary, prob, mesh):
-    p = subprocess.run([binary, "mesh", prob, "-o", mesh, "--json", "--quiet"], capture_output=True, text=True)
+def bm(binary, prob, mesh, threads=0):
+    flags = ["--threads", str(threads)] if threads else []
+    p = subprocess.run([binary] + flags + ["mesh", prob, "-o", mesh, "--json", "--quiet"], capture_output=True, text=True)
     if p.returncode != 0:
         return {"error": p.stderr.strip()[-200:]}
     return json.loads(p.stdout.strip().splitlines()[-1])
@@ -137,6 +139,7 @@ def main():
     ap.add_argument("--out", default=os.path.join(tempfile.gettempdir(), "speed2d"))
     ap.add_argument("--max-vertices", type=int, default=100000, help="largest circle polygon")
     ap.add_argument("--callgrind", action="store_true", help="count instructions (one run each)")
+    ap.add_argument("--threads", type=int, default=0, help="bubblemesh's --threads (0: every core)")
     a = ap.parse_args()
     os.makedirs(a.out, exist_ok=True)
     py = sys.executable
@@ -156,9 +159,9 @@ def main():
             continue
         runs = {"bubblemesh": [], "base": [], "gmsh": []}
         for _ in range(a.reps):
-            runs["bubblemesh"].append(bm(a.bin, prob, prob[:-5] + ".msh"))
+            runs["bubblemesh"].append(bm(a.bin, prob, prob[:-5] + ".msh", a.threads))
             if a.base:
-                runs["base"].append(bm(a.base, prob, prob[:-5] + "_base.msh"))
+                runs["base"].append(bm(a.base, prob, prob[:-5] + "_base.msh", a.threads))
             if not a.no_gmsh:
                 runs["gmsh"].append(gmsh(py, prob, prob[:-5] + "_gmsh.msh"))
         med = {}
