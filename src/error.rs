@@ -146,6 +146,47 @@ impl Error {
 /// The crate's result type.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
 
+/// Quoted strings longer than this many characters are shortened in a message.
+const QUOTE_MAX: usize = 60;
+
+/// `msg` with every quoted string (between unescaped double quotes) longer than [`QUOTE_MAX`]
+/// characters cut to its start, an ellipsis and its length: a parser that echoes a bad value
+/// had made a one-line error of a 40,000-character string as long as the string.
+pub fn shorten_quoted(msg: &str) -> String {
+    let mut out = String::with_capacity(msg.len().min(4 * QUOTE_MAX));
+    let mut quoted: Option<String> = None;
+    let mut escaped = false;
+    for c in msg.chars() {
+        match quoted.as_mut() {
+            None => {
+                out.push(c);
+                if c == '"' {
+                    quoted = Some(String::new());
+                }
+            }
+            Some(q) if c == '"' && !escaped => {
+                let n = q.chars().count();
+                if n > QUOTE_MAX {
+                    out.extend(q.chars().take(QUOTE_MAX / 2));
+                    out.push_str(&format!("...\" ({n} characters)"));
+                } else {
+                    out.push_str(q);
+                    out.push('"');
+                }
+                quoted = None;
+            }
+            Some(q) => {
+                escaped = c == '\\' && !escaped;
+                q.push(c);
+            }
+        }
+    }
+    if let Some(q) = quoted {
+        out.push_str(&q);
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -163,6 +204,22 @@ mod tests {
         let e = Error::internal("pivot").context("step 2").context("l.toml");
         assert_eq!(e.to_string(), "internal error: l.toml: step 2: pivot");
         assert!(!e.is_input());
+    }
+
+    #[test]
+    fn long_quoted_values_are_shortened() {
+        let long = "x".repeat(40_000);
+        let msg = format!("invalid type: string \"{long}\", expected a sequence");
+        assert_eq!(
+            shorten_quoted(&msg),
+            format!(
+                "invalid type: string \"{}...\" (40000 characters), expected a sequence",
+                "x".repeat(30)
+            )
+        );
+        let short = r#"unknown field `hh`, expected one of "h", "expr" and "a \"b\" c""#;
+        assert_eq!(shorten_quoted(short), short);
+        assert_eq!(shorten_quoted("an open \"quote"), "an open \"quote");
     }
 
     #[test]

@@ -148,6 +148,7 @@ fn cases() -> Vec<Case> {
         problem("unknown function", "2D", square_with("expr = \"foo(x) + 1\""), "size.expr"),
         problem("unknown variable", "2D", square_with("expr = \"w + 1\""), "size.expr"),
         problem("expression nested 100,000 deep", "2D", square_with(&format!("expr = \"{}x{}\"", "(".repeat(100_000), ")".repeat(100_000))), "size.expr"),
+        problem("40,000-character string for the outline", "2D", format!("dimension = 2\n[geometry]\nouter = \"{}\"\n{H}", "x".repeat(40_000)), "(40000 characters)"),
         problem("background file missing", "2D", square_with("background = \"bg.msh\""), "bg.msh"),
         // 3D geometry.
         problem("flat box", "3D", format!("dimension = 3\n[geometry]\nbox = {{ min = [0, 0, 0], max = [1, 1, 0] }}\n{H}"), "geometry.box"),

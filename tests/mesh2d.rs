@@ -261,6 +261,8 @@ fn more_bad_input() {
         (format!("dimension = 2\n[geometry]\n{sq}\n[size]\nh = 0.1\n[packing]\niterations = -3\n"), "p.toml:7: packing.iterations: invalid value: integer `-3`"),
         (format!("dimension = 2\n[geometry]\n{sq}\n[size]\nh = \"abc\"\n"), "p.toml:5: size.h: invalid type: string \"abc\", expected f64"),
         ("dimension = 2\n[geometry]\nouter = [[0,0],[1,0],[1,1],\"x\"]\n[size]\nh = 0.1\n".to_string(), "p.toml:3: geometry.outer[3]: invalid type: string \"x\""),
+        // a long bad value is shortened, not echoed whole on the one line
+        (format!("dimension = 2\n[geometry]\nouter = \"{}\"\n[size]\nh = 0.1\n", "x".repeat(40_000)), "p.toml:3: geometry.outer: invalid type: string \"xxxxxxxxxxxxxxxxxxxxxxxxxxxxxx...\" (40000 characters), expected"),
     ];
     std::fs::write(
         dir.path().join("bad.poly"),

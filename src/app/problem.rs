@@ -212,7 +212,7 @@ impl Problem {
     pub fn parse_limited(text: &str, path: &Path, max_elements: Option<f64>) -> Result<Problem> {
         let file = path.display().to_string();
         let toml_error = |e: toml::de::Error, key: String| {
-            let msg = e.message().trim().replace('\n', " ");
+            let msg = crate::error::shorten_quoted(e.message().trim()).replace('\n', " ");
             // serde_path_to_error names the key of a wrongly typed value ("size.h"), which
             // toml's own message leaves out.
             let msg = if key.is_empty() || key == "." || msg.contains("unknown field") {
