@@ -5,6 +5,8 @@ use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use std::panic::{catch_unwind, resume_unwind, AssertUnwindSafe};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::RecvTimeoutError;
 use std::sync::Mutex;
 
 /// The payload of the unwind that stops the library when Python has an error to raise
@@ -37,32 +39,61 @@ pub fn py_err(e: bubblemesh::Error) -> PyErr {
     }
 }
 
-/// Runs `work` without the GIL. It gets a progress callback that, between the library's
-/// stages, calls `progress(stage)` when given and checks for Ctrl-C; a Python error there (a
-/// `KeyboardInterrupt`, or the callback's own) unwinds out of the library and is raised here.
-/// Callbacks of `work` that meet a Python error put it in the [`Slot`] and fail; it is then
-/// raised instead of the library's error.
+/// How often the caller's thread looks for Ctrl-C while the pool works.
+const SIGNAL_POLL: std::time::Duration = std::time::Duration::from_millis(20);
+
+/// Runs `work` without the GIL, on rayon's pool. It gets a progress callback that, between the
+/// library's stages, calls `progress(stage)` when given and stops when Ctrl-C came; a Python
+/// error there (a `KeyboardInterrupt`, or the callback's own) unwinds out of the library and
+/// is raised here. Callbacks of `work` that meet a Python error put it in the [`Slot`] and
+/// fail; it is then raised instead of the library's error.
+///
+/// The work runs on a pool thread, as the `bubblemesh` command's does: from the caller's thread,
+/// outside the pool, each of the library's parallel loops would be a job sent into the pool
+/// that wakes a sleeping worker (graded_1e4's relaxation 7 % slower so). Python looks for
+/// signals on its main thread only, so the caller's thread does that meanwhile, every
+/// [`SIGNAL_POLL`], and tells the work to stop at its next stage.
 pub fn detached<T: Send>(
     py: Python<'_>,
     progress: Option<&Py<PyAny>>,
     work: impl FnOnce(&mut dyn FnMut(&str), &Slot) -> bubblemesh::Result<T> + Send,
 ) -> PyResult<T> {
     let slot = Slot::default();
+    let stop = AtomicBool::new(false);
     let result = py.detach(|| {
-        let mut hear = |stage: &str| {
-            let failed = Python::attach(|py| {
-                py.check_signals()?;
-                if let Some(cb) = progress {
-                    cb.call1(py, (stage,))?;
-                }
-                Ok::<(), PyErr>(())
+        let (done, outcome) = std::sync::mpsc::channel();
+        rayon::in_place_scope(|s| {
+            let (slot, stop) = (&slot, &stop);
+            s.spawn(move |_| {
+                let mut hear = |stage: &str| {
+                    let failed = stop.load(Ordering::Acquire)
+                        || progress.is_some_and(|cb| {
+                            Python::attach(|py| cb.call1(py, (stage,)).map_err(|e| slot.put(e)))
+                                .is_err()
+                        });
+                    if failed {
+                        resume_unwind(Box::new(Stop));
+                    }
+                };
+                let r = catch_unwind(AssertUnwindSafe(|| work(&mut hear, slot)));
+                // the receiver waits below until this comes
+                let _ = done.send(r);
             });
-            if let Err(e) = failed {
-                slot.put(e);
-                resume_unwind(Box::new(Stop));
+            loop {
+                match outcome.recv_timeout(SIGNAL_POLL) {
+                    Ok(r) => return r,
+                    Err(RecvTimeoutError::Timeout) => {
+                        if let Err(e) = Python::attach(|py| py.check_signals()) {
+                            slot.put(e);
+                            stop.store(true, Ordering::Release);
+                        }
+                    }
+                    Err(RecvTimeoutError::Disconnected) => {
+                        return Err(Box::new("the pool dropped the work") as Box<_>);
+                    }
+                }
             }
-        };
-        catch_unwind(AssertUnwindSafe(|| work(&mut hear, &slot)))
+        })
     });
     match result {
         Ok(Ok(v)) => Ok(v),
