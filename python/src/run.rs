@@ -60,24 +60,19 @@ pub fn detached<T: Send>(
 ) -> PyResult<T> {
     let slot = Slot::default();
     let stop = AtomicBool::new(false);
+    if rayon::current_thread_index().is_some() {
+        // called back from the library's own work (a callback meshing again): on this pool
+        // thread, as waiting here for a job of the pool could wait for ever on one thread;
+        // the outer call looks for Ctrl-C
+        return finish(py.detach(|| inline(progress, &slot, None, work)), &slot);
+    }
     let result = py.detach(|| {
         let (done, outcome) = std::sync::mpsc::channel();
         rayon::in_place_scope(|s| {
             let (slot, stop) = (&slot, &stop);
             s.spawn(move |_| {
-                let mut hear = |stage: &str| {
-                    let failed = stop.load(Ordering::Acquire)
-                        || progress.is_some_and(|cb| {
-                            Python::attach(|py| cb.call1(py, (stage,)).map_err(|e| slot.put(e)))
-                                .is_err()
-                        });
-                    if failed {
-                        resume_unwind(Box::new(Stop));
-                    }
-                };
-                let r = catch_unwind(AssertUnwindSafe(|| work(&mut hear, slot)));
                 // the receiver waits below until this comes
-                let _ = done.send(r);
+                let _ = done.send(inline(progress, slot, Some(stop), work));
             });
             loop {
                 match outcome.recv_timeout(SIGNAL_POLL) {
@@ -95,6 +90,34 @@ pub fn detached<T: Send>(
             }
         })
     });
+    finish(result, &slot)
+}
+
+/// The work's outcome as Python sees it.
+type Outcome<T> = std::thread::Result<bubblemesh::Result<T>>;
+
+/// Runs `work` on this thread, its progress callback as in [`detached`], stopping at a stage
+/// once `stop` is set.
+fn inline<T>(
+    progress: Option<&Py<PyAny>>,
+    slot: &Slot,
+    stop: Option<&AtomicBool>,
+    work: impl FnOnce(&mut dyn FnMut(&str), &Slot) -> bubblemesh::Result<T>,
+) -> Outcome<T> {
+    let mut hear = |stage: &str| {
+        let failed = stop.is_some_and(|s| s.load(Ordering::Acquire))
+            || progress.is_some_and(|cb| {
+                Python::attach(|py| cb.call1(py, (stage,)).map_err(|e| slot.put(e))).is_err()
+            });
+        if failed {
+            resume_unwind(Box::new(Stop));
+        }
+    };
+    catch_unwind(AssertUnwindSafe(|| work(&mut hear, slot)))
+}
+
+/// The value, or the Python error of the slot, of the library's error or of a stop.
+fn finish<T>(result: Outcome<T>, slot: &Slot) -> PyResult<T> {
     match result {
         Ok(Ok(v)) => Ok(v),
         Ok(Err(e)) => Err(slot.take().unwrap_or_else(|| py_err(e))),

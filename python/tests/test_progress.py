@@ -2,6 +2,8 @@
 
 import os
 import signal
+import subprocess
+import sys
 import threading
 import time
 
@@ -24,6 +26,26 @@ def test_an_exception_in_progress_stops_the_run():
 
     with pytest.raises(KeyboardInterrupt):
         bubblemesh.mesh(SQUARE, h=0.01, progress=stop)
+
+
+def test_a_progress_callback_may_mesh_again():
+    # the callback runs on the pool's thread; a call from there runs on that thread, as
+    # waiting for a job of a pool of one thread would wait for ever (the run has a timeout)
+    code = (
+        "import bubblemesh\n"
+        "sq = [[0, 0], [1, 0], [1, 1], [0, 1]]\n"
+        "inner = []\n"
+        "def again(stage):\n"
+        "    if not inner:\n"
+        "        inner.append(len(bubblemesh.mesh(sq, h=0.2).cells))\n"
+        "outer = bubblemesh.mesh(sq, h=0.1, progress=again)\n"
+        "print(inner[0], len(outer.cells))\n"
+    )
+    env = dict(os.environ, RAYON_NUM_THREADS="1")
+    out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0, out.stderr
+    inner, outer = map(int, out.stdout.split())
+    assert 40 < inner < outer
 
 
 def test_ctrl_c_stops_a_long_run():
