@@ -178,8 +178,8 @@ impl Rk4 {
 
     /// One step of the bubbles `idx` from positions `x` and velocities `v`, the others held
     /// where they are; `forces` gives each stage's forces. `xs` holds every bubble's position on
-    /// entry (equal to `x`) and the last stage's positions of `idx` on return. Returns the new states of `idx`, before their constraints admit them, and |f| at the
-    /// start of the step.
+    /// entry (equal to `x`) and the last stage's positions of `idx` on return. Returns the new
+    /// states of `idx`, before their constraints admit them, and |f| at the start of the step.
     pub(super) fn step<const D: usize>(
         &self,
         x: &[[f64; D]],
