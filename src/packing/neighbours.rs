@@ -398,47 +398,54 @@ impl<const D: usize> Neighbours<D> {
     }
 
     /// The rows' pairs; None when some row holds a partner whose own row does not hold it
-    /// back (the rows are not symmetric).
+    /// back (the rows are not symmetric). Each row is filled in its own slice, in parallel.
     pub(super) fn pair_map(&self) -> Option<PairMap> {
         let n = self.start.len() - 1;
-        // a row is sorted, so its partners above i are its tail
-        let first_above = |i: usize| self.of(i).partition_point(|&j| (j as usize) < i);
-        let above: Vec<u32> = (0..n)
+        // a row is sorted, so its partners above i are its tail, from first_above[i]
+        let first_above: Vec<u32> = (0..n)
             .into_par_iter()
             .with_min_len(PAR_MIN)
-            .map(|i| (self.of(i).len() - first_above(i)) as u32)
+            .map(|i| self.of(i).partition_point(|&j| (j as usize) < i) as u32)
             .collect();
         let mut base = vec![0u32; n + 1];
         for i in 0..n {
-            base[i + 1] = base[i] + above[i];
+            base[i + 1] = base[i] + (self.start[i + 1] - self.start[i]) - first_above[i];
         }
-        let id: Vec<Option<u32>> = (0..n)
+        let mut id = vec![0u32; self.list.len()];
+        let mut pairs = vec![(0u32, 0u32); base[n] as usize];
+        let (mut id_rows, mut pair_rows) = (Vec::with_capacity(n), Vec::with_capacity(n));
+        let (mut id_rest, mut pair_rest) = (id.as_mut_slice(), pairs.as_mut_slice());
+        for i in 0..n {
+            let (a, r) = id_rest.split_at_mut(self.of(i).len());
+            let (p, q) = pair_rest.split_at_mut((base[i + 1] - base[i]) as usize);
+            id_rows.push(a);
+            pair_rows.push(p);
+            (id_rest, pair_rest) = (r, q);
+        }
+        let symmetric = id_rows
             .into_par_iter()
+            .zip(pair_rows)
+            .enumerate()
             .with_min_len(PAR_MIN)
-            .flat_map_iter(|i| {
-                let (fa, base) = (first_above(i), &base);
-                self.of(i).iter().enumerate().map(move |(k, &j)| {
-                    if k >= fa {
-                        return Some(base[i] + (k - fa) as u32);
-                    }
+            .all(|(i, (ids, prs))| {
+                let fa = first_above[i] as usize;
+                let row = self.of(i);
+                for (k, &j) in row[fa..].iter().enumerate() {
+                    ids[fa + k] = base[i] + k as u32;
+                    prs[k] = (i as u32, j);
+                }
+                row[..fa].iter().zip(ids.iter_mut()).all(|(&j, slot)| {
                     let j = j as usize;
-                    let at = self.of(j)[first_above(j)..]
-                        .binary_search(&(i as u32))
-                        .ok()?;
-                    Some(base[j] + at as u32)
+                    match self.of(j)[first_above[j] as usize..].binary_search(&(i as u32)) {
+                        Ok(at) => {
+                            *slot = base[j] + at as u32;
+                            true
+                        }
+                        Err(_) => false,
+                    }
                 })
-            })
-            .collect();
-        let id = id.into_iter().collect::<Option<Vec<u32>>>()?;
-        let pairs = (0..n)
-            .into_par_iter()
-            .with_min_len(PAR_MIN)
-            .flat_map_iter(|i| {
-                let fa = first_above(i);
-                self.of(i)[fa..].iter().map(move |&j| (i as u32, j))
-            })
-            .collect();
-        Some(PairMap { pairs, id })
+            });
+        symmetric.then_some(PairMap { pairs, id })
     }
 }
 
