@@ -41,6 +41,21 @@ impl<const D: usize> KdTree<D> {
         KdTree { pts, idx, nodes }
     }
 
+    /// Calls `f(j, d2)` for the points j of leaf `n` with squared distance d2 < r2 from `q`.
+    #[inline]
+    fn leaf_within(&self, n: Node, q: &[f64; D], r2: f64, f: &mut impl FnMut(u32, f64)) {
+        let (s, e) = (n.start as usize, n.end as usize);
+        for (p, &i) in self.pts[s..e].iter().zip(&self.idx[s..e]) {
+            let mut d2 = 0.0;
+            for d in 0..D {
+                d2 += (p[d] - q[d]) * (p[d] - q[d]);
+            }
+            if d2 < r2 {
+                f(i, d2);
+            }
+        }
+    }
+
     /// Number of points.
     pub fn len(&self) -> usize {
         self.pts.len()
@@ -64,16 +79,7 @@ impl<const D: usize> KdTree<D> {
             top -= 1;
             let n = self.nodes[stack[top] as usize];
             if n.left == 0 {
-                let (s, e) = (n.start as usize, n.end as usize);
-                for (p, &i) in self.pts[s..e].iter().zip(&self.idx[s..e]) {
-                    let mut d2 = 0.0;
-                    for d in 0..D {
-                        d2 += (p[d] - q[d]) * (p[d] - q[d]);
-                    }
-                    if d2 < r2 {
-                        f(i, d2);
-                    }
-                }
+                self.leaf_within(n, q, r2, &mut f);
                 continue;
             }
             let diff = q[n.axis as usize] - n.split;
@@ -88,6 +94,19 @@ impl<const D: usize> KdTree<D> {
             }
         }
     }
+}
+
+/// The squared distance from `q` to the box `[lo, hi]` (0 inside). It never exceeds the squared
+/// distance to a point of the box as the leaves compute it, in floating point too: each term is
+/// a difference of the same coordinates with one of them moved towards `q`.
+#[inline]
+fn box_distance2<const D: usize>([lo, hi]: &[[f64; D]; 2], q: &[f64; D]) -> f64 {
+    let mut d2 = 0.0;
+    for d in 0..D {
+        let o = (lo[d] - q[d]).max(q[d] - hi[d]).max(0.0);
+        d2 += o * o;
+    }
+    d2
 }
 
 /// The nodes of the subtree over `idx` (which starts at `start` in the whole permutation), its
@@ -264,12 +283,7 @@ impl<const D: usize> KdTree<D> {
         }
         let r2 = r * r;
         let open = |n: u32| {
-            let [lo, hi] = &boxes[n as usize];
-            let mut d2 = 0.0;
-            for d in 0..D {
-                let o = (lo[d] - q[d]).max(q[d] - hi[d]).max(0.0);
-                d2 += o * o;
-            }
+            let d2 = box_distance2(&boxes[n as usize], q);
             let reach = (a + b * maxima[n as usize]) * (1.0 + 1e-12);
             d2 < r2 && d2 < reach * reach
         };
@@ -282,16 +296,7 @@ impl<const D: usize> KdTree<D> {
             top -= 1;
             let n = self.nodes[stack[top] as usize];
             if n.left == 0 {
-                let (s, e) = (n.start as usize, n.end as usize);
-                for (p, &i) in self.pts[s..e].iter().zip(&self.idx[s..e]) {
-                    let mut d2 = 0.0;
-                    for d in 0..D {
-                        d2 += (p[d] - q[d]) * (p[d] - q[d]);
-                    }
-                    if d2 < r2 {
-                        f(i, d2);
-                    }
-                }
+                self.leaf_within(n, q, r2, &mut f);
                 continue;
             }
             for c in [n.left, n.left + 1] {
@@ -348,15 +353,7 @@ impl<const D: usize> KdTree<D> {
         if self.pts.is_empty() {
             return best;
         }
-        let lower = |n: u32| {
-            let [lo, hi] = &boxes[n as usize];
-            let mut d2 = 0.0;
-            for d in 0..D {
-                let o = (lo[d] - q[d]).max(q[d] - hi[d]).max(0.0);
-                d2 += o * o;
-            }
-            minima[n as usize] + g * d2.sqrt()
-        };
+        let lower = |n: u32| minima[n as usize] + g * box_distance2(&boxes[n as usize], q).sqrt();
         // (node, a lower bound of its values); the more promising child on top.
         let mut stack = [(0u32, 0.0f64); 128];
         stack[0].1 = lower(0);

@@ -7,6 +7,19 @@ use super::Bubbles;
 use crate::geometry::kdtree::KdTree;
 use rayon::prelude::*;
 
+/// The rows of a CSR array, `flat[start[i]..start[i + 1]]`, as slices that threads may fill
+/// apart.
+fn row_slices<'a, T>(flat: &'a mut [T], start: &[u32]) -> Vec<&'a mut [T]> {
+    let mut rows = Vec::with_capacity(start.len().saturating_sub(1));
+    let mut rest = flat;
+    for w in start.windows(2) {
+        let (row, r) = rest.split_at_mut((w[1] - w[0]) as usize);
+        rows.push(row);
+        rest = r;
+    }
+    rows
+}
+
 /// The two largest of two pairs (each largest first), largest first: an exact reduction, the
 /// same in any order.
 fn top_two(a: (f64, f64), c: (f64, f64)) -> (f64, f64) {
@@ -77,14 +90,7 @@ pub(super) fn mirrored_rows<E: Copy + Default + Send + Sync>(
             fill[j] += 1;
         }
     }
-    let mut sorted: Vec<&mut [E]> = Vec::with_capacity(n);
-    let mut rest = list.as_mut_slice();
-    for i in 0..n {
-        let (row, r) = rest.split_at_mut((start[i + 1] - start[i]) as usize);
-        sorted.push(row);
-        rest = r;
-    }
-    sorted
+    row_slices(&mut list, &start)
         .par_iter_mut()
         .with_min_len(PAR_MIN)
         .for_each(|row| row.sort_unstable_by_key(|e| partner(e)));
@@ -413,18 +419,9 @@ impl<const D: usize> Neighbours<D> {
         }
         let mut id = vec![0u32; self.list.len()];
         let mut pairs = vec![(0u32, 0u32); base[n] as usize];
-        let (mut id_rows, mut pair_rows) = (Vec::with_capacity(n), Vec::with_capacity(n));
-        let (mut id_rest, mut pair_rest) = (id.as_mut_slice(), pairs.as_mut_slice());
-        for i in 0..n {
-            let (a, r) = id_rest.split_at_mut(self.of(i).len());
-            let (p, q) = pair_rest.split_at_mut((base[i + 1] - base[i]) as usize);
-            id_rows.push(a);
-            pair_rows.push(p);
-            (id_rest, pair_rest) = (r, q);
-        }
-        let symmetric = id_rows
+        let symmetric = row_slices(&mut id, &self.start)
             .into_par_iter()
-            .zip(pair_rows)
+            .zip(row_slices(&mut pairs, &base))
             .enumerate()
             .with_min_len(PAR_MIN)
             .all(|(i, (ids, prs))| {
@@ -483,14 +480,7 @@ fn edge_rows<const D: usize>(simplices: &[u32], n: usize) -> (Vec<u32>, Vec<u32>
             }
         }
     }
-    let mut rows: Vec<&mut [u32]> = Vec::with_capacity(n);
-    let mut rest = raw.as_mut_slice();
-    for i in 0..n {
-        let (a, r) = rest.split_at_mut((count[i + 1] - count[i]) as usize);
-        rows.push(a);
-        rest = r;
-    }
-    let kept: Vec<u32> = rows
+    let kept: Vec<u32> = row_slices(&mut raw, &count)
         .par_iter_mut()
         .with_min_len(PAR_MIN)
         .map(|r| {
